@@ -1,0 +1,83 @@
+//! The [`GaitModel`] trait: what `gait_model!` generates for every model.
+
+use crate::tree::TreeModel;
+
+/// Joint torques with their exact Jacobians. Element `[i][j]` is `d tau_i / d x_j`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RneaDerivatives<const N: usize> {
+    /// Joint torques (N m) or forces (N).
+    pub tau: [f64; N],
+    /// `d tau / d q`.
+    pub dtau_dq: [[f64; N]; N],
+    /// `d tau / d qd`.
+    pub dtau_dqd: [[f64; N]; N],
+    /// `d tau / d qdd`, the joint-space mass matrix.
+    pub dtau_dqdd: [[f64; N]; N],
+}
+
+/// The zero-moment point with its exact Jacobians. Element `[k][j]` is `d zmp_k / d x_j`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ZmpDerivatives<const N: usize> {
+    /// ZMP on the ground plane, root frame (m).
+    pub zmp: [f64; 3],
+    /// `d zmp / d q`.
+    pub dzmp_dq: [[f64; N]; 3],
+    /// `d zmp / d qd`.
+    pub dzmp_dqd: [[f64; N]; 3],
+    /// `d zmp / d qdd`.
+    pub dzmp_dqdd: [[f64; N]; 3],
+}
+
+/// A fixed-base kinematic tree with `N` movable joints, compiled by `gait_model!`.
+///
+/// All quantities are SI, expressed in the root frame (the stance foot, fixed to the ground).
+/// Joint order is the generalised-coordinate order of [`GaitModel::JOINT_NAMES`].
+pub trait GaitModel<const N: usize> {
+    /// Robot name from the model file.
+    const NAME: &'static str;
+    /// Joint names in generalised-coordinate order (depth-first from the root link).
+    const JOINT_NAMES: [&'static str; N];
+    /// Names of the frames, one per link (fixed-joint children included), by frame index.
+    const FRAME_NAMES: &'static [&'static str];
+    /// Mass of the moving bodies (kg); the root link is the support and is excluded.
+    const TOTAL_MASS: f64;
+    /// Gravity in the root frame (m/s^2).
+    const GRAVITY: [f64; 3];
+    /// The static tree description (for the interpreted oracle).
+    const TREE: TreeModel;
+
+    /// Inverse dynamics: joint torques from positions, velocities and accelerations.
+    fn rnea(&self, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> [f64; N];
+    /// Torques with their exact Jacobians w.r.t. `q`, `qd` and `qdd`.
+    fn rnea_derivatives(&self, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> RneaDerivatives<N>;
+    /// Joint-space mass matrix, symmetric positive (semi)definite.
+    fn mass_matrix(&self, q: &[f64; N]) -> [[f64; N]; N];
+    /// Position of frame `frame` (an index into [`GaitModel::FRAME_NAMES`]).
+    ///
+    /// # Panics
+    /// If `frame` is out of range.
+    fn frame_position(&self, frame: usize, q: &[f64; N]) -> [f64; 3];
+    /// Jacobian `d position / d q` of frame `frame`, `[axis][joint]`.
+    ///
+    /// # Panics
+    /// If `frame` is out of range.
+    fn frame_jacobian(&self, frame: usize, q: &[f64; N]) -> [[f64; N]; 3];
+    /// Centre of mass of the moving bodies.
+    fn com(&self, q: &[f64; N]) -> [f64; 3];
+    /// Ground projection of the centre of mass (GCOM, eq 11).
+    fn gcom(&self, q: &[f64; N]) -> [f64; 3];
+    /// Zero-moment point on the ground plane through the root origin, normal to gravity.
+    fn zmp(&self, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> [f64; 3];
+    /// ZMP with its exact Jacobians.
+    fn zmp_derivatives(&self, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> ZmpDerivatives<N>;
+
+    /// Index of the frame called `name`.
+    fn frame_index(name: &str) -> Option<usize> {
+        Self::FRAME_NAMES.iter().position(|&f| f == name)
+    }
+
+    /// Index of the joint called `name`.
+    fn joint_index(name: &str) -> Option<usize> {
+        Self::JOINT_NAMES.iter().position(|&j| j == name)
+    }
+}

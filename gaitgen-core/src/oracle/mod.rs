@@ -1,0 +1,146 @@
+//! The interpreted oracle: the same algorithms as the generated code, written as loops over a
+//! [`TreeModel`] and run on `f64` or on dual numbers.
+//!
+//! It shares no code with the compiler: the joint rotation is the textbook Rodrigues formula,
+//! the mass matrix comes from `n` RNEA calls (`M e_j = rnea(q, 0, e_j) - rnea(q, 0, 0)`), and the
+//! derivatives from forward-mode automatic differentiation (one dual-number sweep per input).
+//! It allocates and loops; it is the reference for the tests and the baseline for benchmarks.
+
+pub mod kinematics;
+pub mod rnea;
+pub mod scalar;
+
+use crate::tree::TreeModel;
+use scalar::{Dual, Scalar};
+
+/// Joint torques.
+pub fn rnea(tree: &TreeModel, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
+    rnea::rnea(tree, q, qd, qdd).tau
+}
+
+/// Mass matrix by columns: `M e_j = rnea(q, 0, e_j) - rnea(q, 0, 0)`.
+pub fn mass_matrix(tree: &TreeModel, q: &[f64]) -> Vec<Vec<f64>> {
+    let n = tree.dof();
+    let zero = vec![0.0; n];
+    let bias = rnea(tree, q, &zero, &zero);
+    let mut m = vec![vec![0.0; n]; n];
+    for j in 0..n {
+        let mut e = zero.clone();
+        e[j] = 1.0;
+        let col = rnea(tree, q, &zero, &e);
+        for i in 0..n {
+            m[i][j] = col[i] - bias[i];
+        }
+    }
+    m
+}
+
+/// Which input a directional derivative seeds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Input {
+    /// Joint positions.
+    Q,
+    /// Joint velocities.
+    Qd,
+    /// Joint accelerations.
+    Qdd,
+}
+
+/// Runs `f` on dual numbers seeded along input `which`, coordinate `j`.
+fn seeded<T>(
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    which: Input,
+    j: usize,
+    f: impl Fn(&[Dual], &[Dual], &[Dual]) -> T,
+) -> T {
+    let lift = |x: &[f64], me: Input| -> Vec<Dual> {
+        x.iter()
+            .enumerate()
+            .map(|(k, &v)| Dual::new(v, if me == which && k == j { 1.0 } else { 0.0 }))
+            .collect()
+    };
+    f(&lift(q, Input::Q), &lift(qd, Input::Qd), &lift(qdd, Input::Qdd))
+}
+
+/// Jacobians `[output][joint]` of a vector function, by forward-mode AD.
+fn jacobians(
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    outputs: usize,
+    f: impl Fn(&[Dual], &[Dual], &[Dual]) -> Vec<Dual>,
+) -> [Vec<Vec<f64>>; 3] {
+    let n = q.len();
+    [Input::Q, Input::Qd, Input::Qdd].map(|which| {
+        let mut jac = vec![vec![0.0; n]; outputs];
+        for j in 0..n {
+            let out = seeded(q, qd, qdd, which, j, &f);
+            for (row, o) in jac.iter_mut().zip(out) {
+                row[j] = o.d;
+            }
+        }
+        jac
+    })
+}
+
+/// Torques and their Jacobians w.r.t. q, qd, qdd (`[i][j] = d tau_i / d x_j`).
+pub fn rnea_derivatives(
+    tree: &TreeModel,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> (Vec<f64>, [Vec<Vec<f64>>; 3]) {
+    let tau = rnea(tree, q, qd, qdd);
+    let jac = jacobians(q, qd, qdd, tau.len(), |q, qd, qdd| {
+        rnea::rnea(tree, q, qd, qdd).tau
+    });
+    (tau, jac)
+}
+
+/// The ZMP on the ground plane.
+pub fn zmp(tree: &TreeModel, q: &[f64], qd: &[f64], qdd: &[f64]) -> [f64; 3] {
+    rnea::zmp(tree, q, qd, qdd)
+}
+
+/// The ZMP and its Jacobians (`[axis][joint]`).
+pub fn zmp_derivatives(
+    tree: &TreeModel,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> ([f64; 3], [Vec<Vec<f64>>; 3]) {
+    let z = zmp(tree, q, qd, qdd);
+    let jac = jacobians(q, qd, qdd, 3, |q, qd, qdd| rnea::zmp(tree, q, qd, qdd).to_vec());
+    (z, jac)
+}
+
+/// World position of a frame.
+pub fn frame_position(tree: &TreeModel, frame: usize, q: &[f64]) -> [f64; 3] {
+    kinematics::frame_position(tree, frame, q)
+}
+
+/// Jacobian `[axis][joint]` of a frame position.
+pub fn frame_jacobian(tree: &TreeModel, frame: usize, q: &[f64]) -> Vec<Vec<f64>> {
+    let zero = vec![0.0; q.len()];
+    let [dq, _, _] = jacobians(q, &zero, &zero, 3, |q, _, _| {
+        kinematics::frame_position(tree, frame, q).to_vec()
+    });
+    dq
+}
+
+/// Centre of mass of the moving bodies.
+pub fn com(tree: &TreeModel, q: &[f64]) -> [f64; 3] {
+    kinematics::com(tree, q)
+}
+
+/// Ground projection of the centre of mass.
+pub fn gcom(tree: &TreeModel, q: &[f64]) -> [f64; 3] {
+    kinematics::gcom(tree, q)
+}
+
+/// `S::from_f64` for callers that build their own inputs.
+pub fn lift<S: Scalar>(x: &[f64]) -> Vec<S> {
+    x.iter().map(|&v| S::from_f64(v)).collect()
+}

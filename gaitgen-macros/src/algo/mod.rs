@@ -1,0 +1,93 @@
+//! Stage 4: the recursions, built symbolically on the expression graph.
+//!
+//! One module per algorithm, as in Pinocchio: [`kinematics`] (forward kinematics, frames, centre
+//! of mass, GCOM), [`rnea`] (inverse dynamics, eqs 5-7), [`zmp`] (eq 10 generalised) and
+//! [`derivatives`] (their exact Jacobians, by symbolic differentiation of the graph).
+
+pub mod derivatives;
+pub mod kinematics;
+pub mod rnea;
+pub mod zmp;
+
+use crate::error::{ensure, Result};
+use crate::ir::Tree;
+use crate::sym::{Graph, Id, V3};
+
+/// Jacobians of a vector of outputs with respect to q, qd and qdd: `[output][joint]`.
+#[derive(Debug, Clone)]
+pub struct Jacobians {
+    /// d out / d q.
+    pub dq: Vec<Vec<Id>>,
+    /// d out / d qd.
+    pub dqd: Vec<Vec<Id>>,
+    /// d out / d qdd.
+    pub dqdd: Vec<Vec<Id>>,
+}
+
+/// Every generated quantity, as graph nodes.
+#[derive(Debug)]
+pub struct Program {
+    /// The validated model.
+    pub tree: Tree,
+    /// The shared expression graph.
+    pub graph: Graph,
+    /// Joint torques / forces (eq 5).
+    pub tau: Vec<Id>,
+    /// Their Jacobians; `tau_jac.dqdd` is the joint-space mass matrix.
+    pub tau_jac: Jacobians,
+    /// World position of every named frame.
+    pub frame_pos: Vec<V3>,
+    /// d frame position / d q, per frame: `[axis][joint]`.
+    pub frame_jac: Vec<Vec<Vec<Id>>>,
+    /// Centre of mass of the moving bodies.
+    pub com: V3,
+    /// Its ground projection (eq 11).
+    pub gcom: V3,
+    /// The zero-moment point on the ground plane.
+    pub zmp: V3,
+    /// Its Jacobians.
+    pub zmp_jac: Jacobians,
+}
+
+impl Program {
+    /// Builds every recursion of the model.
+    pub fn build(tree: Tree) -> Result<Program> {
+        ensure!(
+            tree.dof() > 0,
+            "the model has no movable joint (revolute, continuous or prismatic)"
+        );
+        ensure!(
+            tree.moving_mass() > 0.0,
+            "the moving links have no mass: the centre of mass and the ZMP are undefined"
+        );
+        let mut g = Graph::new();
+        let kin = kinematics::Kinematics::build(&mut g, &tree);
+        let frame_pos: Vec<V3> = tree
+            .frames
+            .iter()
+            .map(|f| kin.point(&mut g, f.body, f.offset.pos))
+            .collect();
+        let frame_jac = frame_pos
+            .iter()
+            .map(|p| derivatives::jacobian(&mut g, p, tree.dof(), derivatives::Wrt::Q))
+            .collect();
+        let com = kin.com(&mut g, &tree);
+        let gcom = zmp::ground_projection(&mut g, &tree, com);
+        let dynamics = rnea::Rnea::build(&mut g, &tree, &kin);
+        let zmp = zmp::zmp(&mut g, &tree, &dynamics);
+        let tau_jac = derivatives::jacobians(&mut g, &dynamics.tau, tree.dof());
+        let zmp_jac = derivatives::jacobians(&mut g, &zmp, tree.dof());
+        Ok(Program {
+            tau: dynamics.tau,
+            tau_jac,
+            frame_pos,
+            frame_jac,
+            com,
+            gcom,
+            zmp,
+            zmp_jac,
+            graph: g,
+            tree,
+        })
+    }
+}

@@ -1,0 +1,137 @@
+//! The recursive Newton-Euler algorithm (paper eqs 5-7), in body coordinates.
+//!
+//! Forward pass (eq 7), root to leaves, with the base accelerating at `-g` so that gravity enters
+//! as an inertial force:
+//! `w_i = E^T w_p + u qd`, `wd_i = E^T wd_p + (E^T w_p) x u qd + u qdd`,
+//! `a_i = E^T (a_p + wd_p x p + w_p x (w_p x p))` (plus `2 w_i x u qd + u qdd` for a prismatic
+//! joint), where `E` is `parent_R_body` and `p` the body origin in the parent frame.
+//! Newton-Euler per body about its centre of mass `c`: `F = m (a + wd x c + w x (w x c))`,
+//! `N = I wd + w x (I w)`.
+//! Backward pass (eq 6), leaves to root: `f_i = F + sum E_k f_k`,
+//! `n_i = N + c x F + sum (E_k n_k + p_k x E_k f_k)`; the joint torque is the axial component
+//! `tau_i = u . n_i` (revolute, eq 5) or the axial force `u . f_i` (prismatic).
+
+use super::kinematics::Kinematics;
+use crate::ir::{JointKind, Tree};
+use crate::sym::{Graph, Id, Var, V3};
+
+/// The symbolic result of the RNEA.
+#[derive(Debug)]
+pub struct Rnea {
+    /// Joint torques (revolute) or forces (prismatic), generalised-coordinate order.
+    pub tau: Vec<Id>,
+    /// Force the root exerts on the moving bodies, root frame (the ground reaction when the root
+    /// is the stance foot).
+    pub root_force: V3,
+    /// Moment of that wrench about the root origin, root frame.
+    pub root_moment: V3,
+}
+
+impl Rnea {
+    /// Builds the forward and backward recursions.
+    pub fn build(g: &mut Graph, tree: &Tree, kin: &Kinematics) -> Rnea {
+        let n = tree.bodies.len();
+        let zero = g.v_const([0.0; 3]);
+        let mut w = vec![zero; n];
+        let mut wd = vec![zero; n];
+        let mut a = vec![zero; n];
+        a[0] = g.v_const(tree.gravity.map(|x| -x));
+        // Forward pass.
+        for (i, body) in tree.bodies.iter().enumerate().skip(1) {
+            let joint = body.joint.as_ref().expect("non-root bodies have a joint");
+            let p = body.parent.expect("non-root bodies have a parent");
+            let e = &kin.rel_rot[i];
+            let r = kin.rel_pos[i];
+            let qd = g.var(Var::Qd((i - 1) as u16));
+            let qdd = g.var(Var::Qdd((i - 1) as u16));
+            let u = g.v_const(joint.axis);
+            let u_qd = g.v_scale(qd, u);
+            let u_qdd = g.v_scale(qdd, u);
+            // Acceleration of the body origin, parent frame.
+            let t1 = g.cross(wd[p], r);
+            let t2 = g.cross(w[p], r);
+            let t3 = g.cross(w[p], t2);
+            let acc = g.v_add(a[p], t1);
+            let acc = g.v_add(acc, t3);
+            let w_in = g.mat_t_vec(e, w[p]);
+            let wd_in = g.mat_t_vec(e, wd[p]);
+            let acc_in = g.mat_t_vec(e, acc);
+            match joint.kind {
+                JointKind::Revolute => {
+                    w[i] = g.v_add(w_in, u_qd);
+                    let coriolis = g.cross(w_in, u_qd);
+                    let s = g.v_add(wd_in, coriolis);
+                    wd[i] = g.v_add(s, u_qdd);
+                    a[i] = acc_in;
+                }
+                JointKind::Prismatic => {
+                    w[i] = w_in;
+                    wd[i] = wd_in;
+                    let two = g.constant(2.0);
+                    let c = g.cross(w_in, u_qd);
+                    let c2 = g.v_scale(two, c);
+                    let s = g.v_add(acc_in, c2);
+                    a[i] = g.v_add(s, u_qdd);
+                }
+            }
+        }
+        // Body wrenches.
+        let mut f = vec![zero; n];
+        let mut m = vec![zero; n];
+        for (i, body) in tree.bodies.iter().enumerate().skip(1) {
+            let inertia = &body.inertia;
+            let c = g.v_const(inertia.com);
+            let t1 = g.cross(wd[i], c);
+            let t2 = g.cross(w[i], c);
+            let t3 = g.cross(w[i], t2);
+            let ac = g.v_add(a[i], t1);
+            let ac = g.v_add(ac, t3);
+            let mass = g.constant(inertia.mass);
+            let force = g.v_scale(mass, ac);
+            let ic = g.m_const(inertia.inertia);
+            let iwd = g.mat_vec(&ic, wd[i]);
+            let iw = g.mat_vec(&ic, w[i]);
+            let gyro = g.cross(w[i], iw);
+            let torque = g.v_add(iwd, gyro);
+            let cf = g.cross(c, force);
+            f[i] = force;
+            m[i] = g.v_add(torque, cf);
+        }
+        // Backward pass: children have larger indices than their parents.
+        let mut root_force = zero;
+        let mut root_moment = zero;
+        for i in (1..n).rev() {
+            let p = tree.bodies[i].parent.expect("non-root bodies have a parent");
+            let e = &kin.rel_rot[i];
+            let r = kin.rel_pos[i];
+            let fp = g.mat_vec(e, f[i]);
+            let np = g.mat_vec(e, m[i]);
+            let lever = g.cross(r, fp);
+            let np = g.v_add(np, lever);
+            if p == 0 {
+                root_force = g.v_add(root_force, fp);
+                root_moment = g.v_add(root_moment, np);
+            } else {
+                f[p] = g.v_add(f[p], fp);
+                m[p] = g.v_add(m[p], np);
+            }
+        }
+        let tau = tree.bodies[1..]
+            .iter()
+            .enumerate()
+            .map(|(k, body)| {
+                let joint = body.joint.as_ref().expect("non-root bodies have a joint");
+                let u = g.v_const(joint.axis);
+                match joint.kind {
+                    JointKind::Revolute => g.dot(u, m[k + 1]),
+                    JointKind::Prismatic => g.dot(u, f[k + 1]),
+                }
+            })
+            .collect();
+        Rnea {
+            tau,
+            root_force,
+            root_moment,
+        }
+    }
+}

@@ -1,0 +1,83 @@
+//! Stage 1a: the macro's arguments.
+//!
+//! `gait_model!("path/to/model.urdf", name = Ident, gravity = [gx, gy, gz])`
+
+use proc_macro2::Span;
+use syn::parse::{Parse, ParseStream};
+use syn::{Ident, LitStr, Token};
+
+/// Parsed macro arguments.
+pub struct Args {
+    /// The model file, relative to the invoking crate's `CARGO_MANIFEST_DIR`.
+    pub path: LitStr,
+    /// Name of the generated type (default: the robot name in UpperCamelCase).
+    pub name: Option<Ident>,
+    /// Gravity in the root frame, with the span of the option.
+    pub gravity: Option<([f64; 3], Span)>,
+}
+
+fn number(input: ParseStream<'_>) -> syn::Result<f64> {
+    let neg = input.parse::<Option<Token![-]>>()?.is_some();
+    let lookahead = input.lookahead1();
+    let v = if lookahead.peek(syn::LitFloat) {
+        input.parse::<syn::LitFloat>()?.base10_parse::<f64>()?
+    } else if lookahead.peek(syn::LitInt) {
+        input.parse::<syn::LitInt>()?.base10_parse::<f64>()?
+    } else {
+        return Err(lookahead.error());
+    };
+    Ok(if neg { -v } else { v })
+}
+
+impl Parse for Args {
+    fn parse(input: ParseStream<'_>) -> syn::Result<Self> {
+        let path: LitStr = input.parse()?;
+        let mut args = Args {
+            path,
+            name: None,
+            gravity: None,
+        };
+        while !input.is_empty() {
+            input.parse::<Token![,]>()?;
+            if input.is_empty() {
+                break;
+            }
+            let key: Ident = input.parse()?;
+            input.parse::<Token![=]>()?;
+            match key.to_string().as_str() {
+                "name" => {
+                    if args.name.is_some() {
+                        return Err(syn::Error::new(key.span(), "`name` given twice"));
+                    }
+                    args.name = Some(input.parse()?);
+                }
+                "gravity" => {
+                    if args.gravity.is_some() {
+                        return Err(syn::Error::new(key.span(), "`gravity` given twice"));
+                    }
+                    let content;
+                    let bracket = syn::bracketed!(content in input);
+                    let mut g = Vec::new();
+                    while !content.is_empty() {
+                        g.push(number(&content)?);
+                        if content.is_empty() {
+                            break;
+                        }
+                        content.parse::<Token![,]>()?;
+                    }
+                    let g: [f64; 3] = g.try_into().map_err(|_| {
+                        syn::Error::new(bracket.span.join(), "`gravity` takes three numbers")
+                    })?;
+                    args.gravity = Some((g, key.span()));
+                }
+                other => {
+                    return Err(syn::Error::new(
+                        key.span(),
+                        format!("unknown option `{other}` (expected `name` or `gravity`)"),
+                    ))
+                }
+            }
+        }
+        Ok(args)
+    }
+}

@@ -1,0 +1,494 @@
+//! Stage 5: emission. Lowers the graph to straight-line Rust and wraps it in the model's items.
+//!
+//! Each generated function walks the nodes its outputs reach, in topological order, into one
+//! `let` binding per operation; the sine and cosine of a joint angle come from one `sin_cos` call.
+//! Nothing else is emitted: no loops, no branches on model data, no allocation.
+
+use crate::algo::{Jacobians, Program};
+use crate::ir::{JointKind, Tree};
+use crate::sym::{Graph, Id, Node, Var};
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::{format_ident, quote};
+use std::collections::HashMap;
+
+/// Operation counts of one generated function.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Counts {
+    /// Additions and subtractions.
+    pub adds: usize,
+    /// Multiplications.
+    pub muls: usize,
+    /// Divisions.
+    pub divs: usize,
+    /// Negations.
+    pub negs: usize,
+    /// `sin_cos` calls (a lone `sin` or `cos` counts as one).
+    pub trig: usize,
+}
+
+impl Counts {
+    fn doc(&self) -> String {
+        format!(
+            "Operation count: {} add/sub, {} mul, {} div, {} neg, {} sin/cos evaluations.",
+            self.adds, self.muls, self.divs, self.negs, self.trig
+        )
+    }
+}
+
+/// The straight-line body of one function.
+struct Lowered {
+    stmts: Vec<TokenStream>,
+    exprs: HashMap<Id, TokenStream>,
+    counts: Counts,
+    /// Whether q, qd, qdd are read.
+    uses: [bool; 3],
+}
+
+fn literal(x: f64) -> TokenStream {
+    let lit = Literal::f64_unsuffixed(x.abs());
+    if x < 0.0 {
+        quote!(-#lit)
+    } else {
+        quote!(#lit)
+    }
+}
+
+fn lower(g: &Graph, outputs: &[Id]) -> Lowered {
+    let order = g.reachable(outputs);
+    let reached: std::collections::HashSet<Id> = order.iter().copied().collect();
+    let mut l = Lowered {
+        stmts: Vec::new(),
+        exprs: HashMap::new(),
+        counts: Counts::default(),
+        uses: [false; 3],
+    };
+    let mut next = 0usize;
+    for &n in &order {
+        let e = |l: &Lowered, id: Id| l.exprs[&id].clone();
+        let expr = match g.node(n) {
+            Node::Const(bits) => literal(f64::from_bits(bits)),
+            Node::Var(v) => {
+                let (k, name, i) = match v {
+                    Var::Q(i) => (0, "q", i),
+                    Var::Qd(i) => (1, "qd", i),
+                    Var::Qdd(i) => (2, "qdd", i),
+                };
+                l.uses[k] = true;
+                let name = Ident::new(name, Span::call_site());
+                let i = Literal::usize_unsuffixed(i as usize);
+                quote!(#name[#i])
+            }
+            Node::Sin(a) | Node::Cos(a) => {
+                if l.exprs.contains_key(&n) {
+                    continue; // bound together with its twin by `sin_cos`
+                }
+                let (s_name, c_name) = match g.node(a) {
+                    Node::Var(Var::Q(i)) => (format_ident!("s{}", i), format_ident!("c{}", i)),
+                    _ => {
+                        next += 1;
+                        (format_ident!("s_{}", next), format_ident!("c_{}", next))
+                    }
+                };
+                let arg = e(&l, a);
+                let sin_id = g.lookup(Node::Sin(a));
+                let cos_id = g.lookup(Node::Cos(a));
+                let both = sin_id.is_some_and(|s| reached.contains(&s))
+                    && cos_id.is_some_and(|c| reached.contains(&c));
+                l.counts.trig += 1;
+                if both {
+                    l.stmts.push(quote!(let (#s_name, #c_name) = #arg.sin_cos();));
+                    l.exprs.insert(sin_id.unwrap_or(n), quote!(#s_name));
+                    l.exprs.insert(cos_id.unwrap_or(n), quote!(#c_name));
+                } else if matches!(g.node(n), Node::Sin(_)) {
+                    l.stmts.push(quote!(let #s_name = #arg.sin();));
+                    l.exprs.insert(n, quote!(#s_name));
+                } else {
+                    l.stmts.push(quote!(let #c_name = #arg.cos();));
+                    l.exprs.insert(n, quote!(#c_name));
+                }
+                continue;
+            }
+            node => {
+                let value = match node {
+                    Node::Neg(a) => {
+                        l.counts.negs += 1;
+                        let a = e(&l, a);
+                        quote!(-#a)
+                    }
+                    Node::Add(a, b) => {
+                        l.counts.adds += 1;
+                        let (a, b) = (e(&l, a), e(&l, b));
+                        quote!(#a + #b)
+                    }
+                    Node::Sub(a, b) => {
+                        l.counts.adds += 1;
+                        let (a, b) = (e(&l, a), e(&l, b));
+                        quote!(#a - #b)
+                    }
+                    Node::Mul(a, b) => {
+                        l.counts.muls += 1;
+                        let (a, b) = (e(&l, a), e(&l, b));
+                        quote!(#a * #b)
+                    }
+                    Node::Div(a, b) => {
+                        l.counts.divs += 1;
+                        let (a, b) = (e(&l, a), e(&l, b));
+                        quote!(#a / #b)
+                    }
+                    _ => unreachable!("leaves are handled above"),
+                };
+                let name = format_ident!("x{}", next);
+                next += 1;
+                l.stmts.push(quote!(let #name = #value;));
+                quote!(#name)
+            }
+        };
+        l.exprs.insert(n, expr);
+    }
+    l
+}
+
+fn params(uses: [bool; 3], n: &Literal) -> TokenStream {
+    let names = ["q", "qd", "qdd"];
+    let ps = (0..3).map(|k| {
+        let name = if uses[k] {
+            format_ident!("{}", names[k])
+        } else {
+            format_ident!("_{}", names[k])
+        };
+        quote!(#name: &[f64; #n])
+    });
+    quote!(#(#ps),*)
+}
+
+/// The constant-name form of a model name: `swing-ankle` -> `SWING_ANKLE`.
+pub fn const_name(name: &str) -> String {
+    let mut s: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_uppercase()
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if s.starts_with(|c: char| c.is_ascii_digit()) || s.is_empty() {
+        s.insert(0, '_');
+    }
+    s
+}
+
+/// The type-name form of a model name: `biped4` -> `Biped4`, `my_robot` -> `MyRobot`.
+pub fn type_name(name: &str) -> String {
+    let mut s = String::new();
+    for part in name.split(|c: char| !c.is_ascii_alphanumeric()) {
+        let mut chars = part.chars();
+        if let Some(first) = chars.next() {
+            s.push(first.to_ascii_uppercase());
+            s.extend(chars);
+        }
+    }
+    if s.is_empty() || s.starts_with(|c: char| c.is_ascii_digit()) {
+        s.insert(0, 'M');
+    }
+    s
+}
+
+fn array(l: &Lowered, ids: &[Id]) -> TokenStream {
+    let items = ids.iter().map(|id| &l.exprs[id]);
+    quote!([#(#items),*])
+}
+
+fn matrix(l: &Lowered, rows: &[Vec<Id>]) -> TokenStream {
+    let rows = rows.iter().map(|r| array(l, r));
+    quote!([#(#rows),*])
+}
+
+fn flatten(rows: &[Vec<Id>]) -> Vec<Id> {
+    rows.iter().flatten().copied().collect()
+}
+
+fn jac_ids(j: &Jacobians) -> Vec<Id> {
+    [flatten(&j.dq), flatten(&j.dqd), flatten(&j.dqdd)].concat()
+}
+
+/// A generated function: doc comment with counts, signature, straight-line body.
+struct Function {
+    counts: Counts,
+    body: TokenStream,
+}
+
+fn function(g: &Graph, outputs: &[Id], ret: impl FnOnce(&Lowered) -> TokenStream) -> (Lowered, Function) {
+    let l = lower(g, outputs);
+    let stmts = &l.stmts;
+    let value = ret(&l);
+    let body = quote!({ #(#stmts)* #value });
+    let f = Function {
+        counts: l.counts,
+        body,
+    };
+    (l, f)
+}
+
+/// Emits the model struct, its constants and its `GaitModel` implementation.
+pub fn model(p: &Program, ty: &Ident, krate: &TokenStream) -> syn::Result<TokenStream> {
+    let g = &p.graph;
+    let tree = &p.tree;
+    let n = Literal::usize_unsuffixed(tree.dof());
+
+    let (_, rnea) = function(g, &p.tau, |l| array(l, &p.tau));
+    let rnea_uses = lower(g, &p.tau).uses;
+    let tau_d_ids = [p.tau.clone(), jac_ids(&p.tau_jac)].concat();
+    let (ld, rnea_d) = function(g, &tau_d_ids, |l| {
+        let tau = array(l, &p.tau);
+        let dq = matrix(l, &p.tau_jac.dq);
+        let dqd = matrix(l, &p.tau_jac.dqd);
+        let dqdd = matrix(l, &p.tau_jac.dqdd);
+        quote!(#krate::RneaDerivatives { tau: #tau, dtau_dq: #dq, dtau_dqd: #dqd, dtau_dqdd: #dqdd })
+    });
+    let rnea_d_uses = ld.uses;
+    let mm_ids = flatten(&p.tau_jac.dqdd);
+    let (_, mass_fn) = function(g, &mm_ids, |l| matrix(l, &p.tau_jac.dqdd));
+    let (_, com) = function(g, &p.com, |l| array(l, &p.com));
+    let (_, gcom) = function(g, &p.gcom, |l| array(l, &p.gcom));
+    let (lz, zmp) = function(g, &p.zmp, |l| array(l, &p.zmp));
+    let zmp_uses = lz.uses;
+    let zmp_d_ids = [p.zmp.to_vec(), jac_ids(&p.zmp_jac)].concat();
+    let (lzd, zmp_d) = function(g, &zmp_d_ids, |l| {
+        let z = array(l, &p.zmp);
+        let dq = matrix(l, &p.zmp_jac.dq);
+        let dqd = matrix(l, &p.zmp_jac.dqd);
+        let dqdd = matrix(l, &p.zmp_jac.dqdd);
+        quote!(#krate::ZmpDerivatives { zmp: #z, dzmp_dq: #dq, dzmp_dqd: #dqd, dzmp_dqdd: #dqdd })
+    });
+    let zmp_d_uses = lzd.uses;
+
+    // Frames: one straight-line arm per frame.
+    let mut pos_arms = Vec::new();
+    let mut jac_arms = Vec::new();
+    let mut frame_counts = Counts::default();
+    let mut jac_counts = Counts::default();
+    for (k, (pos, jac)) in p.frame_pos.iter().zip(&p.frame_jac).enumerate() {
+        let k = Literal::usize_unsuffixed(k);
+        let (_, f) = function(g, pos, |l| array(l, pos));
+        let body = f.body;
+        pos_arms.push(quote!(#k => #body));
+        frame_counts = max_counts(frame_counts, f.counts);
+        let ids = flatten(jac);
+        let (_, f) = function(g, &ids, |l| matrix(l, jac));
+        let body = f.body;
+        jac_arms.push(quote!(#k => #body));
+        jac_counts = max_counts(jac_counts, f.counts);
+    }
+    let n_frames = tree.frames.len();
+    let frame_pos_uses = p
+        .frame_pos
+        .iter()
+        .any(|v| lower(g, v).uses[0]);
+    let frame_jac_uses = p
+        .frame_jac
+        .iter()
+        .any(|j| lower(g, &flatten(j)).uses[0]);
+    let q_pos = if frame_pos_uses { quote!(q) } else { quote!(_q) };
+    let q_jac = if frame_jac_uses { quote!(q) } else { quote!(_q) };
+
+    // Names and constants.
+    let name = &tree.name;
+    let joint_names: Vec<&str> = tree.joints().map(|j| j.name.as_str()).collect();
+    let frame_names: Vec<&str> = tree.frames.iter().map(|f| f.name.as_str()).collect();
+    let mut seen = HashMap::new();
+    let mut consts = Vec::new();
+    for (kind, names) in [("JOINT", &joint_names), ("FRAME", &frame_names)] {
+        for (i, nm) in names.iter().enumerate() {
+            let c = format!("{kind}_{}", const_name(nm));
+            if let Some(prev) = seen.insert(c.clone(), *nm) {
+                return Err(syn::Error::new(
+                    Span::call_site(),
+                    format!(
+                        "{} names `{prev}` and `{nm}` both map to the constant `{c}`: rename one",
+                        kind.to_lowercase()
+                    ),
+                ));
+            }
+            let ident = Ident::new(&c, Span::call_site());
+            let doc = if kind == "JOINT" {
+                format!("Index of joint `{nm}` in `q`, `qd`, `qdd` and `tau`.")
+            } else {
+                format!("Index of frame `{nm}` for `frame_position` and `frame_jacobian`.")
+            };
+            let i = Literal::usize_unsuffixed(i);
+            consts.push(quote!(#[doc = #doc] pub const #ident: usize = #i;));
+        }
+    }
+    let mass = literal(tree.moving_mass());
+    let gravity = tree.gravity.map(literal);
+    let tree_tokens = tree_model(tree, krate);
+
+    let doc_struct = format!(
+        "The `{name}` model compiled by `gait_model!`: {n} joints ({}), {} bodies, {} frames, \
+         moving mass {} kg.\n\nGeneralised coordinates are the movable joints in depth-first \
+         order from the root link `{}`, children in file order.",
+        joint_names.join(", "),
+        tree.bodies.len(),
+        n_frames,
+        tree.moving_mass(),
+        tree.bodies[0].name,
+    );
+    let doc = |what: &str, c: Counts| format!("{what}\n\n{}", c.doc());
+    let d_rnea = doc("Inverse dynamics: the unrolled Newton-Euler recursions (eqs 5-7).", rnea.counts);
+    let d_rnea_d = doc("Torques and their exact Jacobians w.r.t. q, qd, qdd.", rnea_d.counts);
+    let d_mass = doc("Joint-space mass matrix M(q) = d tau / d qdd.", mass_fn.counts);
+    let d_com = doc("Centre of mass of the moving bodies, root frame.", com.counts);
+    let d_gcom = doc("Ground projection of the centre of mass (eq 11).", gcom.counts);
+    let d_zmp = doc("Zero-moment point on the ground plane (eq 10 with rotational inertia).", zmp.counts);
+    let d_zmp_d = doc("ZMP and its exact Jacobians w.r.t. q, qd, qdd.", zmp_d.counts);
+    let d_fp = doc("World position of a frame (largest arm's count below).", frame_counts);
+    let d_fj = doc("Jacobian d position / d q of a frame (largest arm's count below).", jac_counts);
+    let (rnea_b, rnea_d_b, mass_b, com_b, gcom_b, zmp_b, zmp_d_b) = (
+        rnea.body, rnea_d.body, mass_fn.body, com.body, gcom.body, zmp.body, zmp_d.body,
+    );
+    let p_rnea = params(rnea_uses, &n);
+    let p_rnea_d = params(rnea_d_uses, &n);
+    let p_zmp = params(zmp_uses, &n);
+    let p_zmp_d = params(zmp_d_uses, &n);
+    let q_of = |uses: bool| if uses { quote!(q) } else { quote!(_q) };
+    let q_mass = q_of(lower(g, &mm_ids).uses[0]);
+    let q_com = q_of(lower(g, &p.com).uses[0]);
+    let q_gcom = q_of(lower(g, &p.gcom).uses[0]);
+    let panic_msg = format!("frame index {{}} out of range: `{name}` has {n_frames} frames");
+
+    Ok(quote! {
+        #[doc = #doc_struct]
+        #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+        pub struct #ty;
+
+        impl #ty {
+            #(#consts)*
+        }
+
+        #[allow(clippy::approx_constant, clippy::excessive_precision, clippy::unreadable_literal)]
+        impl #krate::GaitModel<#n> for #ty {
+            const NAME: &'static str = #name;
+            const JOINT_NAMES: [&'static str; #n] = [#(#joint_names),*];
+            const FRAME_NAMES: &'static [&'static str] = &[#(#frame_names),*];
+            const TOTAL_MASS: f64 = #mass;
+            const GRAVITY: [f64; 3] = [#(#gravity),*];
+            const TREE: #krate::TreeModel = #tree_tokens;
+
+            #[doc = #d_rnea]
+            #[inline]
+            fn rnea(&self, #p_rnea) -> [f64; #n] #rnea_b
+
+            #[doc = #d_rnea_d]
+            #[inline]
+            fn rnea_derivatives(&self, #p_rnea_d) -> #krate::RneaDerivatives<#n> #rnea_d_b
+
+            #[doc = #d_mass]
+            #[inline]
+            fn mass_matrix(&self, #q_mass: &[f64; #n]) -> [[f64; #n]; #n] #mass_b
+
+            #[doc = #d_fp]
+            #[inline]
+            fn frame_position(&self, frame: usize, #q_pos: &[f64; #n]) -> [f64; 3] {
+                match frame {
+                    #(#pos_arms,)*
+                    _ => panic!(#panic_msg, frame),
+                }
+            }
+
+            #[doc = #d_fj]
+            #[inline]
+            fn frame_jacobian(&self, frame: usize, #q_jac: &[f64; #n]) -> [[f64; #n]; 3] {
+                match frame {
+                    #(#jac_arms,)*
+                    _ => panic!(#panic_msg, frame),
+                }
+            }
+
+            #[doc = #d_com]
+            #[inline]
+            fn com(&self, #q_com: &[f64; #n]) -> [f64; 3] #com_b
+
+            #[doc = #d_gcom]
+            #[inline]
+            fn gcom(&self, #q_gcom: &[f64; #n]) -> [f64; 3] #gcom_b
+
+            #[doc = #d_zmp]
+            #[inline]
+            fn zmp(&self, #p_zmp) -> [f64; 3] #zmp_b
+
+            #[doc = #d_zmp_d]
+            #[inline]
+            fn zmp_derivatives(&self, #p_zmp_d) -> #krate::ZmpDerivatives<#n> #zmp_d_b
+        }
+    })
+}
+
+fn max_counts(a: Counts, b: Counts) -> Counts {
+    if b.adds + b.muls + b.divs + b.trig > a.adds + a.muls + a.divs + a.trig {
+        b
+    } else {
+        a
+    }
+}
+
+/// The static tree description the interpreted oracle runs on.
+fn tree_model(tree: &Tree, krate: &TokenStream) -> TokenStream {
+    let m3 = |m: &[[f64; 3]; 3]| {
+        let rows = m.iter().map(|r| {
+            let r = r.map(literal);
+            quote!([#(#r),*])
+        });
+        quote!([#(#rows),*])
+    };
+    let v3 = |v: &[f64; 3]| {
+        let v = v.map(literal);
+        quote!([#(#v),*])
+    };
+    let pose = |p: &crate::ir::Pose| {
+        let (r, t) = (m3(&p.rot), v3(&p.pos));
+        quote!(#krate::tree::Pose { rot: #r, pos: #t })
+    };
+    let bodies = tree.bodies.iter().map(|b| {
+        let name = &b.name;
+        let parent = match b.parent {
+            Some(p) => {
+                let p = Literal::usize_unsuffixed(p);
+                quote!(Some(#p))
+            }
+            None => quote!(None),
+        };
+        let joint = match &b.joint {
+            Some(j) => {
+                let jname = &j.name;
+                let kind = match j.kind {
+                    JointKind::Revolute => quote!(#krate::tree::JointKind::Revolute),
+                    JointKind::Prismatic => quote!(#krate::tree::JointKind::Prismatic),
+                };
+                let origin = pose(&j.origin);
+                let axis = v3(&j.axis);
+                quote!(Some(#krate::tree::JointModel { name: #jname, kind: #kind, origin: #origin, axis: #axis }))
+            }
+            None => quote!(None),
+        };
+        let mass = literal(b.inertia.mass);
+        let com = v3(&b.inertia.com);
+        let inertia = m3(&b.inertia.inertia);
+        quote!(#krate::tree::BodyModel { name: #name, parent: #parent, joint: #joint, mass: #mass, com: #com, inertia: #inertia })
+    });
+    let frames = tree.frames.iter().map(|f| {
+        let name = &f.name;
+        let body = Literal::usize_unsuffixed(f.body);
+        let offset = pose(&f.offset);
+        quote!(#krate::tree::FrameModel { name: #name, body: #body, offset: #offset })
+    });
+    let name = &tree.name;
+    let gravity = v3(&tree.gravity);
+    quote!(#krate::TreeModel {
+        name: #name,
+        bodies: &[#(#bodies),*],
+        frames: &[#(#frames),*],
+        gravity: #gravity,
+    })
+}

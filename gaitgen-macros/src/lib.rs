@@ -1,0 +1,95 @@
+//! The `gait_model!` compiler.
+//!
+//! A small compiler, one module per stage:
+//! [`args`] (macro arguments) -> [`load`] (URDF via urdf-rs, DH tables via TOML) -> [`ir`]
+//! (validated kinematic tree) -> [`sym`] (hash-consed expression graph) -> [`algo`] (kinematics,
+//! RNEA, ZMP and their derivatives built on the graph) -> [`emit`] (straight-line Rust).
+//!
+//! Use it through the `gaitgen` facade crate, which documents the generated API.
+
+mod algo;
+mod args;
+mod emit;
+mod error;
+mod ir;
+mod load;
+mod sym;
+
+use proc_macro2::TokenStream;
+use quote::quote;
+use std::path::{Path, PathBuf};
+
+/// Compiles a URDF or Denavit-Hartenberg model into straight-line kinematics and dynamics.
+///
+/// `gait_model!("models/biped4.urdf")`, `gait_model!("models/biped4.dh.toml")`,
+/// `gait_model!("robot.urdf", name = Robot, gravity = [0.0, 0.0, -9.81])`.
+/// See the `gaitgen` crate for the generated API.
+#[proc_macro]
+pub fn gait_model(input: proc_macro::TokenStream) -> proc_macro::TokenStream {
+    let args = syn::parse_macro_input!(input as args::Args);
+    match expand(&args) {
+        Ok(tokens) => tokens.into(),
+        Err(e) => e.to_compile_error().into(),
+    }
+}
+
+fn expand(args: &args::Args) -> syn::Result<TokenStream> {
+    let dir = std::env::var_os("CARGO_MANIFEST_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_default();
+    let path = dir.join(args.path.value());
+    let krate = quote!(::gaitgen);
+    let model = compile(&path, args, &krate)?;
+    let tracked = path.to_string_lossy().into_owned();
+    Ok(quote! {
+        // Makes the build depend on the model file: editing it re-expands the macro.
+        const _: &[u8] = include_bytes!(#tracked);
+        #model
+    })
+}
+
+/// Loads, validates and compiles the model at `path` (every error spanned on the path literal).
+fn compile(path: &Path, args: &args::Args, krate: &TokenStream) -> syn::Result<TokenStream> {
+    let span = args.path.span();
+    let file = args.path.value();
+    let err = |e: error::Error| syn::Error::new(span, format!("gait_model!: {file}: {e}"));
+    let raw = load::load(path).map_err(err)?;
+    let gravity = match (args.gravity, raw.gravity) {
+        (Some((_, gspan)), Some(_)) => {
+            return Err(syn::Error::new(
+                gspan,
+                format!("gait_model!: {file} gives gravity already; remove the `gravity` option"),
+            ))
+        }
+        (Some((g, _)), None) | (None, Some(g)) => g,
+        (None, None) => [0.0, 0.0, -9.81],
+    };
+    let tree = ir::Tree::build(&raw, gravity).map_err(err)?;
+    let ty = match &args.name {
+        Some(name) => name.clone(),
+        None => syn::Ident::new(&emit::type_name(&tree.name), proc_macro2::Span::call_site()),
+    };
+    let program = algo::Program::build(tree).map_err(err)?;
+    emit::model(&program, &ty, krate).map_err(|e| syn::Error::new(span, format!("gait_model!: {file}: {e}")))
+}
+
+#[cfg(test)]
+mod snapshots {
+    //! Snapshots of the generated code: read them, they are the code users inspect.
+
+    use super::*;
+
+    /// Expands a model from the workspace, pretty-printed, without the file-tracking item.
+    pub(crate) fn expand_model(rel: &str) -> String {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let args: args::Args = syn::parse_str(&format!("{rel:?}")).expect("valid arguments");
+        let tokens = compile(&root.join(rel), &args, &quote!(::gaitgen)).expect("model compiles");
+        let file: syn::File = syn::parse2(tokens).expect("generated code parses");
+        prettyplease::unparse(&file)
+    }
+
+    #[test]
+    fn biped4_urdf() {
+        insta::assert_snapshot!(expand_model("models/biped4.urdf"));
+    }
+}

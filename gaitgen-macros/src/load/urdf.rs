@@ -1,0 +1,145 @@
+//! URDF loading, through urdf-rs, with the checks urdf-rs does not make.
+//!
+//! urdf-rs reports XML errors without a position and silently defaults missing elements, so the
+//! document is first read with roxmltree: syntax errors get a line and column, and every joint is
+//! checked for a known, supported `type` and for its `<parent>` and `<child>` before urdf-rs
+//! converts the document. A link without `<inertial>` is massless (the URDF meaning); a joint
+//! without `<axis>` moves about `1 0 0` (the URDF default). `<mimic>` is ignored: mimic joints
+//! are independent coordinates, as in Pinocchio's default.
+
+use crate::error::{ensure, Error, Result};
+use crate::ir::{Inertia, Pose, RawJoint, RawJointKind, RawLink, RawModel};
+
+/// Parses a URDF document.
+pub fn parse(text: &str) -> Result<RawModel> {
+    precheck(text)?;
+    let robot = urdf_rs::read_from_string(text)
+        .map_err(|e| Error::new(format!("invalid URDF: {e}")))?;
+    let links = robot
+        .links
+        .iter()
+        .map(|l| {
+            let i = &l.inertial;
+            let t = &i.inertia;
+            let local = Inertia {
+                mass: i.mass.value,
+                com: [0.0; 3],
+                inertia: [
+                    [t.ixx, t.ixy, t.ixz],
+                    [t.ixy, t.iyy, t.iyz],
+                    [t.ixz, t.iyz, t.izz],
+                ],
+            };
+            let pose = Pose::from_xyz_rpy(i.origin.xyz.0, i.origin.rpy.0);
+            RawLink {
+                name: l.name.clone(),
+                inertia: local.transformed(&pose),
+            }
+        })
+        .collect();
+    let joints = robot
+        .joints
+        .iter()
+        .map(|j| {
+            let kind = match &j.joint_type {
+                urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
+                    RawJointKind::Revolute
+                }
+                urdf_rs::JointType::Prismatic => RawJointKind::Prismatic,
+                urdf_rs::JointType::Fixed => RawJointKind::Fixed,
+                // `precheck` already rejected these with the joint's line number.
+                other => {
+                    return Err(Error::new(format!(
+                        "joint `{}`: joint type {other:?} is not supported",
+                        j.name
+                    )))
+                }
+            };
+            Ok(RawJoint {
+                name: j.name.clone(),
+                kind,
+                parent: j.parent.link.clone(),
+                child: j.child.link.clone(),
+                origin: Pose::from_xyz_rpy(j.origin.xyz.0, j.origin.rpy.0),
+                axis: j.axis.xyz.0,
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok(RawModel {
+        name: robot.name,
+        links,
+        joints,
+        gravity: None,
+    })
+}
+
+/// Checks the XML and the joint elements, with positions.
+fn precheck(text: &str) -> Result<()> {
+    let doc = roxmltree::Document::parse(text)
+        .map_err(|e| Error::new(format!("malformed XML: {e}")))?;
+    let robot = doc.root_element();
+    ensure!(
+        robot.has_tag_name("robot"),
+        "the root element is <{}>, a URDF file has <robot>",
+        robot.tag_name().name()
+    );
+    for el in robot.children().filter(|n| n.is_element()) {
+        let pos = doc.text_pos_at(el.range().start);
+        let name = el.attribute("name");
+        let tag = el.tag_name().name();
+        if tag != "joint" && tag != "link" {
+            continue;
+        }
+        let Some(name) = name else {
+            return Err(Error::new(format!(
+                "<{tag}> at line {} has no `name` attribute",
+                pos.row
+            )));
+        };
+        let what = format!("{tag} `{name}` (line {})", pos.row);
+        for attr_el in el.descendants().filter(|n| n.is_element()) {
+            for a in attr_el.attributes() {
+                let bad = a
+                    .value()
+                    .split_whitespace()
+                    .any(|w| w.parse::<f64>().is_ok_and(|x| !x.is_finite()));
+                ensure!(
+                    !bad,
+                    "{what}: <{} {}=\"{}\"> is not a finite number",
+                    attr_el.tag_name().name(),
+                    a.name(),
+                    a.value()
+                );
+            }
+        }
+        if tag != "joint" {
+            continue;
+        }
+        let ty = el.attribute("type").unwrap_or("");
+        match ty {
+            "revolute" | "continuous" | "prismatic" | "fixed" => {}
+            "floating" | "planar" | "spherical" => {
+                return Err(Error::new(format!(
+                    "{what}: joint type `{ty}` is not supported (the base is fixed to the ground \
+                     and every joint has one degree of freedom: use revolute, continuous, \
+                     prismatic or fixed)"
+                )))
+            }
+            "" => return Err(Error::new(format!("{what}: missing `type` attribute"))),
+            _ => {
+                return Err(Error::new(format!(
+                    "{what}: unknown joint type `{ty}` (expected revolute, continuous, \
+                     prismatic or fixed)"
+                )))
+            }
+        }
+        for part in ["parent", "child"] {
+            let link = el
+                .children()
+                .find(|n| n.has_tag_name(part))
+                .and_then(|n| n.attribute("link"));
+            ensure!(link.is_some(), "{what}: missing <{part} link=\"...\"/>");
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,153 @@
+//! Symbolic differentiation on the graph (forward mode, one input variable per sweep).
+//!
+//! A sweep visits the nodes reachable from the requested outputs in topological order and builds
+//! the derivative of each as new graph nodes. Derivatives that are structurally zero stay the
+//! constant `ZERO` and cost nothing: the smart constructors drop them, so a torque that does not
+//! depend on a joint gets no code for that joint.
+
+use super::graph::{Graph, Id, Node, Var, ONE, ZERO};
+
+impl Graph {
+    /// The derivatives of `outputs` with respect to `var`, one id per output.
+    pub fn derivative(&mut self, outputs: &[Id], var: Var) -> Vec<Id> {
+        let order = self.reachable(outputs);
+        // Dense map from node id to derivative id; ids not visited stay ZERO.
+        let mut d = vec![ZERO; self.len()];
+        for &n in &order {
+            let dn = match self.node(n) {
+                Node::Const(_) => ZERO,
+                Node::Var(v) => {
+                    if v == var {
+                        ONE
+                    } else {
+                        ZERO
+                    }
+                }
+                Node::Sin(a) => {
+                    let da = d[a as usize];
+                    if da == ZERO {
+                        ZERO
+                    } else {
+                        let c = self.cos(a);
+                        self.mul(c, da)
+                    }
+                }
+                Node::Cos(a) => {
+                    let da = d[a as usize];
+                    if da == ZERO {
+                        ZERO
+                    } else {
+                        let s = self.sin(a);
+                        let p = self.mul(s, da);
+                        self.neg(p)
+                    }
+                }
+                Node::Neg(a) => {
+                    let da = d[a as usize];
+                    self.neg(da)
+                }
+                Node::Add(a, b) => {
+                    let (da, db) = (d[a as usize], d[b as usize]);
+                    self.add(da, db)
+                }
+                Node::Sub(a, b) => {
+                    let (da, db) = (d[a as usize], d[b as usize]);
+                    self.sub(da, db)
+                }
+                Node::Mul(a, b) => {
+                    let (da, db) = (d[a as usize], d[b as usize]);
+                    let l = self.mul(da, b);
+                    let r = self.mul(a, db);
+                    self.add(l, r)
+                }
+                Node::Div(a, b) => {
+                    // d(a/b) = (da - (a/b) db) / b, reusing the quotient node itself.
+                    let (da, db) = (d[a as usize], d[b as usize]);
+                    if da == ZERO && db == ZERO {
+                        ZERO
+                    } else {
+                        let t = self.mul(n, db);
+                        let num = self.sub(da, t);
+                        self.div(num, b)
+                    }
+                }
+            };
+            if d.len() < self.len() {
+                d.resize(self.len(), ZERO);
+            }
+            d[n as usize] = dn;
+        }
+        outputs.iter().map(|&o| d[o as usize]).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn value(v: Var) -> f64 {
+        match v {
+            Var::Q(i) => 0.3 + i as f64,
+            Var::Qd(i) => -0.7 + 0.5 * i as f64,
+            Var::Qdd(i) => 1.1 - i as f64,
+        }
+    }
+
+    #[test]
+    fn derivative_matches_central_difference() {
+        let mut g = Graph::new();
+        let q0 = g.var(Var::Q(0));
+        let q1 = g.var(Var::Q(1));
+        let s = g.sin(q0);
+        let c = g.cos(q1);
+        let p = g.mul(s, c);
+        let k = g.constant(2.5);
+        let num = g.add(p, k);
+        let den = g.add(q1, k);
+        let f = g.div(num, den);
+        for (var, i) in [(Var::Q(0), 0usize), (Var::Q(1), 1)] {
+            let df = g.derivative(&[f], var)[0];
+            let h = 1e-6;
+            let shifted = |delta: f64| {
+                move |v: Var| {
+                    if v == var {
+                        value(v) + delta
+                    } else {
+                        value(v)
+                    }
+                }
+            };
+            let fd = (g.eval(f, &shifted(h)) - g.eval(f, &shifted(-h))) / (2.0 * h);
+            let exact = g.eval(df, &value);
+            assert!((fd - exact).abs() < 1e-8, "var {i}: {fd} vs {exact}");
+        }
+    }
+
+    #[test]
+    fn structural_zeros_cost_nothing() {
+        let mut g = Graph::new();
+        let q0 = g.var(Var::Q(0));
+        let s = g.sin(q0);
+        assert_eq!(g.derivative(&[s], Var::Q(1)), vec![ZERO]);
+        let before = g.len();
+        assert_eq!(g.derivative(&[s], Var::Qd(0)), vec![ZERO]);
+        assert_eq!(g.len(), before);
+    }
+
+    #[test]
+    fn hash_consing_shares_subexpressions() {
+        let mut g = Graph::new();
+        let a = g.var(Var::Q(0));
+        let b = g.var(Var::Qd(0));
+        let x = g.mul(a, b);
+        let y = g.mul(b, a);
+        assert_eq!(x, y);
+        let na = g.neg(a);
+        let z = g.mul(na, b);
+        assert_eq!(g.node(z), Node::Neg(x));
+        let k0 = g.constant(0.0);
+        assert_eq!(g.mul(x, k0), ZERO);
+        assert_eq!(g.add(x, ZERO), x);
+        assert_eq!(g.sub(x, x), ZERO);
+    }
+}

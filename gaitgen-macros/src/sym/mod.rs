@@ -1,0 +1,8 @@
+//! Stage 3: the symbolic expression graph, its differentiation, and 3-vector algebra on it.
+
+pub mod diff;
+pub mod graph;
+pub mod vec3;
+
+pub use graph::{Graph, Id, Node, Var, ZERO};
+pub use vec3::{M3, V3};
