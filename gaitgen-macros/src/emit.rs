@@ -53,11 +53,32 @@ fn literal(x: f64) -> TokenStream {
     }
 }
 
+/// Functions with more operations than this keep their intermediates in one scratch array
+/// instead of `let` bindings: rustc nests a scope per `let` and overflows its stack on a few
+/// thousand of them (seen with 3000 on rustc 1.95), while array stores nest nothing. In release
+/// builds LLVM promotes the array's elements back to registers.
+const MAX_LETS: usize = 1500;
+
 fn lower(g: &Graph, outputs: &[Id]) -> Lowered {
     let order = g.reachable(outputs);
     let reached: std::collections::HashSet<Id> = order.iter().copied().collect();
+    let ops = order
+        .iter()
+        .filter(|&&n| {
+            !matches!(
+                g.node(n),
+                Node::Const(_) | Node::Var(_) | Node::Sin(_) | Node::Cos(_)
+            )
+        })
+        .count();
+    let scratch = ops > MAX_LETS;
     let mut l = Lowered {
-        stmts: Vec::new(),
+        stmts: if scratch {
+            let len = Literal::usize_unsuffixed(ops);
+            vec![quote!(let mut t = [0.0f64; #len];)]
+        } else {
+            Vec::new()
+        },
         exprs: HashMap::new(),
         counts: Counts::default(),
         uses: [false; 3],
@@ -85,8 +106,8 @@ fn lower(g: &Graph, outputs: &[Id]) -> Lowered {
                 let (s_name, c_name) = match g.node(a) {
                     Node::Var(Var::Q(i)) => (format_ident!("s{}", i), format_ident!("c{}", i)),
                     _ => {
-                        next += 1;
-                        (format_ident!("s_{}", next), format_ident!("c_{}", next))
+                        let k = l.counts.trig;
+                        (format_ident!("s_{}", k), format_ident!("c_{}", k))
                     }
                 };
                 let arg = e(&l, a);
@@ -137,10 +158,17 @@ fn lower(g: &Graph, outputs: &[Id]) -> Lowered {
                     }
                     _ => unreachable!("leaves are handled above"),
                 };
-                let name = format_ident!("x{}", next);
+                let k = next;
                 next += 1;
-                l.stmts.push(quote!(let #name = #value;));
-                quote!(#name)
+                if scratch {
+                    let k = Literal::usize_unsuffixed(k);
+                    l.stmts.push(quote!(t[#k] = #value;));
+                    quote!(t[#k])
+                } else {
+                    let name = format_ident!("x{}", k);
+                    l.stmts.push(quote!(let #name = #value;));
+                    quote!(#name)
+                }
             }
         };
         l.exprs.insert(n, expr);

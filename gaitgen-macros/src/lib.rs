@@ -93,3 +93,12 @@ mod snapshots {
         insta::assert_snapshot!(expand_model("models/biped4.urdf"));
     }
 }
+
+#[cfg(test)]
+mod probe {
+    #[test]
+    fn tree3d_size() {
+        let s = super::snapshots::expand_model("tests/models/tree3d.urdf");
+        std::fs::write("/tmp/tree3d.rs", &s).unwrap();
+    }
+}
