@@ -10,3 +10,16 @@ pub mod tree;
 
 pub use model::{GaitModel, RneaDerivatives, ZmpDerivatives};
 pub use tree::TreeModel;
+pub mod problem;
+pub mod quadrature;
+mod qp;
+mod rng;
+pub mod sqp;
+pub mod trajectory;
+
+pub use problem::{Bound, Constraint, GaitProblem, Quantity, When};
+pub use quadrature::Quadrature;
+pub use sqp::{solve, GaitError, GaitSolution, SqpOptions, StartReport};
+pub use trajectory::Trajectory;
+pub mod measures;
+pub mod paper;

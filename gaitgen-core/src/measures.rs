@@ -1,0 +1,214 @@
+//! The gait measures of the paper: cost (eq 20), RMS torques (eqs 29, 31), PGM (eq 30), RMS
+//! ZMP-GCOM distance (eq 12), its static limit (eqs 13-14), DGM (eq 15) and its bound K (eq 17).
+
+use crate::model::GaitModel;
+use crate::quadrature::Quadrature;
+use crate::trajectory::Trajectory;
+use serde::Serialize;
+
+/// A stance foot: the support region is `x in [-a, b]` about the stance ankle (m).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Foot {
+    /// Name (`stilt`, `human`, `ski`).
+    pub name: &'static str,
+    /// Rear dimension `a` (m).
+    pub a: f64,
+    /// Front dimension `b` (m).
+    pub b: f64,
+}
+
+/// The stilt foot of the paper, `(a, b) = (5, 5)` cm.
+pub const STILT: Foot = Foot { name: "stilt", a: 0.05, b: 0.05 };
+/// The human foot, `(a, b) = (10, 20)` cm.
+pub const HUMAN: Foot = Foot { name: "human", a: 0.10, b: 0.20 };
+/// The skiboard, `(a, b) = (35, 35)` cm.
+pub const SKI: Foot = Foot { name: "ski", a: 0.35, b: 0.35 };
+/// The three feet of Table IV.
+pub const PAPER_FEET: [Foot; 3] = [STILT, HUMAN, SKI];
+
+/// How the RMS values of eqs 12, 13, 29 and 31 are taken over `[-T, T]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum RmsConvention {
+    /// The integrals as printed, `sqrt(int f^2 dt / 2T)`, by a quadrature rule (the default).
+    Integral(Quadrature),
+    /// The root of the mean of the squares over `n` equally spaced samples, ends included.
+    /// Table IV's DGM columns agree with each other under this convention with n = 11 (and not
+    /// under eq 15 as printed): `d_lim` is then the sampled RMS of `GCOM_lim` (eq 14).
+    GridSamples(usize),
+}
+
+impl Default for RmsConvention {
+    fn default() -> Self {
+        RmsConvention::Integral(Quadrature::Gauss(48))
+    }
+}
+
+impl RmsConvention {
+    /// Times and weights (summing to 1) of the mean over `[-T, T]`.
+    fn mean_rule(&self, half: f64) -> (Vec<f64>, Vec<f64>) {
+        match *self {
+            RmsConvention::Integral(q) => {
+                let r = q.rule(-half, half);
+                let w = r.weights.iter().map(|w| w / (2.0 * half)).collect();
+                (r.nodes, w)
+            }
+            RmsConvention::GridSamples(n) => {
+                let t = crate::trajectory::uniform_grid(half, n);
+                let w = vec![1.0 / n as f64; n];
+                (t, w)
+            }
+        }
+    }
+}
+
+/// `sqrt((a^2 - a b + b^2) / 3)`: the RMS of the limiting static GCOM (eq 13).
+pub fn dbar_lim(a: f64, b: f64) -> f64 {
+    ((a * a - a * b + b * b) / 3.0).sqrt()
+}
+
+/// `GCOM_lim,x(t) = (a + b) / 2T (t + T) - a` (eq 14).
+pub fn gcom_lim(a: f64, b: f64, half: f64, t: f64) -> f64 {
+    (a + b) / (2.0 * half) * (t + half) - a
+}
+
+/// The numerator of eq 17 before the foot term: the horizontal reach of the centre of mass
+/// with every joint fully extended, `sum_i m_i (sum_{j<i} l_j + c_i l_i) / sum_i m_i`.
+pub fn extended_com_reach(lengths: &[f64], masses: &[f64], ratios: &[f64]) -> f64 {
+    let mut along = 0.0;
+    let mut moment = 0.0;
+    for ((l, m), c) in lengths.iter().zip(masses).zip(ratios) {
+        moment += m * (along + c * l);
+        along += l;
+    }
+    moment / masses.iter().sum::<f64>()
+}
+
+/// The least upper bound of the DGM (eq 17): `(reach + max(a, b)) / d_lim`.
+pub fn k_bound(reach: f64, foot: &Foot) -> f64 {
+    (reach + foot.a.max(foot.b)) / dbar_lim(foot.a, foot.b)
+}
+
+/// The measures of one foot.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FootMeasures {
+    /// The foot.
+    pub foot: Foot,
+    /// RMS distance of the limiting static gait (eq 13, or its sampled form).
+    pub dbar_lim: f64,
+    /// Dynamic Gait Measure (eq 15).
+    pub dgm: f64,
+    /// Its bound K (eq 17).
+    pub k: f64,
+    /// Whether `ZMP_x in [-a, b]` throughout.
+    pub zmp_in_support: bool,
+    /// Whether `GCOM_x in [-a, b]` throughout (static walking).
+    pub gcom_in_support: bool,
+}
+
+/// Everything the paper reports for a gait (Table IV), and more.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GaitMeasures {
+    /// Cost J (eq 20).
+    pub cost: f64,
+    /// RMS torque of each joint (eq 29 for joint 1).
+    pub rms_torques: Vec<f64>,
+    /// RMS of the total actuation (eq 31).
+    pub rms_total: f64,
+    /// Passive Gait Measure (eq 30).
+    pub pgm: f64,
+    /// RMS ZMP-GCOM distance along x (eq 12).
+    pub dbar: f64,
+    /// Largest `|ZMP_x|` over the step.
+    pub max_abs_zmp_x: f64,
+    /// Largest `|GCOM_x|` over the step.
+    pub max_abs_gcom_x: f64,
+    /// Per foot.
+    pub feet: Vec<FootMeasures>,
+}
+
+/// Samples used for the extrema and support-region checks.
+const DENSE: usize = 401;
+
+/// Computes the measures of a gait. `weights` and `cost_rule` define J (eq 20); `rms` the RMS
+/// convention of eqs 12-13, 29-31; `reach` the eq 17 reach of the model.
+pub fn evaluate<M: GaitModel<N>, const N: usize>(
+    model: &M,
+    trajectory: &Trajectory<N>,
+    weights: &[f64; N],
+    cost_rule: Quadrature,
+    rms: RmsConvention,
+    feet: &[Foot],
+    reach: f64,
+) -> GaitMeasures {
+    let half = trajectory.half_period;
+    let rule = cost_rule.rule(-half, half);
+    let cost = rule
+        .nodes
+        .iter()
+        .zip(&rule.weights)
+        .map(|(&t, w)| {
+            let (q, qd, qdd) = trajectory.state(t);
+            let tau = model.rnea(&q, &qd, &qdd);
+            w * (0..N).map(|i| weights[i] * tau[i] * tau[i]).sum::<f64>()
+        })
+        .sum();
+    let (times, mw) = rms.mean_rule(half);
+    let mut sq = vec![0.0; N];
+    let mut d2 = 0.0;
+    for (&t, w) in times.iter().zip(&mw) {
+        let (q, qd, qdd) = trajectory.state(t);
+        let tau = model.rnea(&q, &qd, &qdd);
+        for i in 0..N {
+            sq[i] += w * tau[i] * tau[i];
+        }
+        let d = model.zmp(&q, &qd, &qdd)[0] - model.gcom(&q)[0];
+        d2 += w * d * d;
+    }
+    let rms_torques: Vec<f64> = sq.iter().map(|s| s.sqrt()).collect();
+    let rms_total = sq.iter().sum::<f64>().sqrt();
+    let pgm = 1.0 - rms_torques[0] / rms_total;
+    let dbar = d2.sqrt();
+    let dense = crate::trajectory::uniform_grid(half, DENSE);
+    let samples: Vec<(f64, f64)> = dense
+        .iter()
+        .map(|&t| {
+            let (q, qd, qdd) = trajectory.state(t);
+            (model.zmp(&q, &qd, &qdd)[0], model.gcom(&q)[0])
+        })
+        .collect();
+    let max_abs_zmp_x = samples.iter().fold(0.0f64, |m, s| m.max(s.0.abs()));
+    let max_abs_gcom_x = samples.iter().fold(0.0f64, |m, s| m.max(s.1.abs()));
+    let feet = feet
+        .iter()
+        .map(|foot| {
+            let lim = match rms {
+                RmsConvention::Integral(_) => dbar_lim(foot.a, foot.b),
+                RmsConvention::GridSamples(_) => times
+                    .iter()
+                    .zip(&mw)
+                    .map(|(&t, w)| w * gcom_lim(foot.a, foot.b, half, t).powi(2))
+                    .sum::<f64>()
+                    .sqrt(),
+            };
+            let inside = |x: f64| x >= -foot.a && x <= foot.b;
+            FootMeasures {
+                foot: *foot,
+                dbar_lim: lim,
+                dgm: dbar / lim,
+                k: k_bound(reach, foot),
+                zmp_in_support: samples.iter().all(|s| inside(s.0)),
+                gcom_in_support: samples.iter().all(|s| inside(s.1)),
+            }
+        })
+        .collect();
+    GaitMeasures {
+        cost,
+        rms_torques,
+        rms_total,
+        pgm,
+        dbar,
+        max_abs_zmp_x,
+        max_abs_gcom_x,
+        feet,
+    }
+}

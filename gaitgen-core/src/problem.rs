@@ -1,0 +1,192 @@
+//! The gait optimisation problem (eqs 18-28), for any [`GaitModel`](crate::GaitModel).
+//!
+//! Decision variables are the polynomial coefficients of every joint (eq 19). The cost is the
+//! weighted torque integral of eq 20, integrated by a chosen [`Quadrature`]. Constraints name a
+//! quantity (a joint, a linear combination of joints, a coordinate of a frame or of the ZMP), the
+//! times at which it applies and a bound; joint quantities are linear in the coefficients and are
+//! kept exact, frame and ZMP quantities are linearised at every SQP iteration.
+
+use crate::quadrature::Quadrature;
+
+/// A scalar function of the motion at one instant.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Quantity {
+    /// Joint position `q_j` (rad or m).
+    Joint(usize),
+    /// A linear combination `sum c_j q_j` of joint positions.
+    JointCombination(Vec<(usize, f64)>),
+    /// Coordinate `axis` (0 = x, 1 = y, 2 = z) of a frame's position, root frame (m).
+    Frame {
+        /// Frame index (see `GaitModel::FRAME_NAMES`).
+        frame: usize,
+        /// Coordinate.
+        axis: usize,
+    },
+    /// Coordinate `axis` of the ZMP on the ground plane (m).
+    Zmp {
+        /// Coordinate.
+        axis: usize,
+    },
+}
+
+impl Quantity {
+    /// Whether the quantity is linear in the coefficients (joint quantities are).
+    pub fn is_linear(&self) -> bool {
+        matches!(self, Quantity::Joint(_) | Quantity::JointCombination(_))
+    }
+}
+
+/// When a constraint applies.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum When {
+    /// At `t = -T`.
+    Start,
+    /// At `t = 0` (mid-stance).
+    Mid,
+    /// At `t = T`.
+    End,
+    /// At a given time (s).
+    At(f64),
+    /// At every point of the problem's time grid `t_i`.
+    Grid,
+}
+
+/// The admissible values.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Bound {
+    /// `= value`.
+    Eq(f64),
+    /// `<= value`.
+    Le(f64),
+    /// `>= value`.
+    Ge(f64),
+    /// `lo <= . <= hi`.
+    Range(f64, f64),
+}
+
+impl Bound {
+    /// How far `v` lies outside the bound (0 when satisfied).
+    pub fn violation(&self, v: f64) -> f64 {
+        match *self {
+            Bound::Eq(t) => (v - t).abs(),
+            Bound::Le(h) => (v - h).max(0.0),
+            Bound::Ge(l) => (l - v).max(0.0),
+            Bound::Range(l, h) => (l - v).max(v - h).max(0.0),
+        }
+    }
+}
+
+/// One constraint of the gait.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Constraint {
+    /// A name for error messages and reports, e.g. `x4(-T) = -sl`.
+    pub name: String,
+    /// What is constrained.
+    pub quantity: Quantity,
+    /// When.
+    pub when: When,
+    /// The bound.
+    pub bound: Bound,
+}
+
+/// A gait optimisation problem for an `N`-joint model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GaitProblem<const N: usize> {
+    /// `T` (s): the single-support phase spans `[-T, T]` (eq 8: `T = sl / (2 v)`).
+    pub half_period: f64,
+    /// Polynomial degree of every joint trajectory (eq 19 uses 3).
+    pub degree: usize,
+    /// Torque weights `w_i` of the cost (eq 20).
+    pub weights: [f64; N],
+    /// Rule for the time integral of the cost.
+    pub quadrature: Quadrature,
+    /// Number of points of the constraint time grid `t_i` (ends included).
+    pub grid: usize,
+    /// Constraints.
+    pub constraints: Vec<Constraint>,
+    /// Initial guess: `initial[i][k]` multiplies `t^k` (t in s); missing powers are zero.
+    pub initial: [Vec<f64>; N],
+}
+
+impl<const N: usize> GaitProblem<N> {
+    /// The times at which `when` applies.
+    pub fn times(&self, when: When) -> Vec<f64> {
+        match when {
+            When::Start => vec![-self.half_period],
+            When::Mid => vec![0.0],
+            When::End => vec![self.half_period],
+            When::At(t) => vec![t],
+            When::Grid => crate::trajectory::uniform_grid(self.half_period, self.grid),
+        }
+    }
+
+    /// Checks the numbers of the problem.
+    pub fn validate(&self, frames: usize) -> Result<(), String> {
+        let finite = |x: f64, what: &str| {
+            if x.is_finite() {
+                Ok(())
+            } else {
+                Err(format!("{what} is not a finite number ({x})"))
+            }
+        };
+        finite(self.half_period, "the half period T")?;
+        if self.half_period <= 0.0 {
+            return Err(format!("the half period T = {} s must be positive", self.half_period));
+        }
+        if self.degree < 3 {
+            return Err(format!(
+                "polynomial degree {} is below 3: continuous velocity and acceleration need a cubic",
+                self.degree
+            ));
+        }
+        if self.degree > 12 {
+            return Err(format!("polynomial degree {} is above 12 (monomials ill-conditioned)", self.degree));
+        }
+        if self.grid < 2 {
+            return Err(format!("the time grid needs at least 2 points, got {}", self.grid));
+        }
+        self.quadrature.validate()?;
+        for (i, w) in self.weights.iter().enumerate() {
+            finite(*w, &format!("weight w_{}", i + 1))?;
+            if *w < 0.0 {
+                return Err(format!("weight w_{} = {w} is negative", i + 1));
+            }
+        }
+        if self.weights.iter().all(|&w| w == 0.0) {
+            return Err("all torque weights are zero".into());
+        }
+        for c in &self.constraints {
+            let what = format!("constraint `{}`", c.name);
+            match c.bound {
+                Bound::Eq(v) | Bound::Le(v) | Bound::Ge(v) => finite(v, &what)?,
+                Bound::Range(l, h) => {
+                    finite(l, &what)?;
+                    finite(h, &what)?;
+                    if l > h {
+                        return Err(format!("{what}: empty range [{l}, {h}]"));
+                    }
+                }
+            }
+            if let When::At(t) = c.when {
+                finite(t, &what)?;
+            }
+            match &c.quantity {
+                Quantity::Joint(j) if *j >= N => return Err(format!("{what}: no joint {j}")),
+                Quantity::JointCombination(v) if v.iter().any(|(j, c)| *j >= N || !c.is_finite()) => {
+                    return Err(format!("{what}: bad joint combination {v:?}"))
+                }
+                Quantity::Frame { frame, axis } if *frame >= frames || *axis > 2 => {
+                    return Err(format!("{what}: no frame {frame} / axis {axis}"))
+                }
+                Quantity::Zmp { axis } if *axis > 2 => return Err(format!("{what}: no axis {axis}")),
+                _ => {}
+            }
+        }
+        for (i, c) in self.initial.iter().enumerate() {
+            if c.iter().any(|x| !x.is_finite()) {
+                return Err(format!("initial guess of joint {i} is not finite"));
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,183 @@
+//! A Clarabel QP with a fixed sparsity pattern, set up once and updated in place.
+//!
+//! Clarabel has no warm start, but it can update `P`, `q`, `A`, `b` of a problem whose sparsity
+//! does not change, which skips the symbolic analysis. The SQP's QPs all share one pattern: the
+//! matrices are assembled dense and read through a fixed list of positions (zeros included, so
+//! the pattern never depends on the values; `CscMatrix::from(dense)` would drop them).
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
+use nalgebra::{DMatrix, DVector};
+
+/// A fixed sparsity pattern over a dense matrix.
+#[derive(Clone, Debug)]
+struct Pattern {
+    rows: usize,
+    cols: usize,
+    colptr: Vec<usize>,
+    rowval: Vec<usize>,
+}
+
+impl Pattern {
+    fn new(rows: usize, cols: usize, keep: impl Fn(usize, usize) -> bool) -> Pattern {
+        let mut colptr = vec![0];
+        let mut rowval = Vec::new();
+        for c in 0..cols {
+            for r in 0..rows {
+                if keep(r, c) {
+                    rowval.push(r);
+                }
+            }
+            colptr.push(rowval.len());
+        }
+        Pattern {
+            rows,
+            cols,
+            colptr,
+            rowval,
+        }
+    }
+
+    fn values(&self, m: &DMatrix<f64>) -> Vec<f64> {
+        let mut v = Vec::with_capacity(self.rowval.len());
+        for c in 0..self.cols {
+            for &r in &self.rowval[self.colptr[c]..self.colptr[c + 1]] {
+                v.push(m[(r, c)]);
+            }
+        }
+        v
+    }
+
+    fn csc(&self, m: &DMatrix<f64>) -> CscMatrix<f64> {
+        CscMatrix::new(
+            self.rows,
+            self.cols,
+            self.colptr.clone(),
+            self.rowval.clone(),
+            self.values(m),
+        )
+    }
+}
+
+/// The outcome of one QP solve.
+#[derive(Clone, Debug)]
+pub struct QpSolution {
+    /// Primal solution.
+    pub x: DVector<f64>,
+    /// Dual solution (one per constraint row).
+    pub z: DVector<f64>,
+    /// Objective value `x'Px/2 + q'x`.
+    pub objective: f64,
+    /// Clarabel's status.
+    pub status: SolverStatus,
+}
+
+impl QpSolution {
+    /// Whether the status gives a usable primal-dual point.
+    pub fn usable(&self) -> bool {
+        matches!(
+            self.status,
+            SolverStatus::Solved | SolverStatus::AlmostSolved | SolverStatus::InsufficientProgress
+        ) && self.x.iter().all(|v| v.is_finite())
+            && self.z.iter().all(|v| v.is_finite())
+    }
+}
+
+/// `min x'Px/2 + q'x  s.t.  A x + s = b,  s in {0}^eq x R+^(rest)`, re-solved with new values.
+pub struct Qp {
+    p_pattern: Pattern,
+    a_pattern: Pattern,
+    cones: Vec<SupportedConeT<f64>>,
+    solver: Option<DefaultSolver<f64>>,
+}
+
+impl std::fmt::Debug for Qp {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Qp")
+            .field("vars", &self.p_pattern.cols)
+            .field("rows", &self.a_pattern.rows)
+            .finish()
+    }
+}
+
+fn settings() -> DefaultSettings<f64> {
+    DefaultSettingsBuilder::default()
+        .verbose(false)
+        .presolve_enable(false)
+        .max_iter(100)
+        .build()
+        .expect("valid Clarabel settings")
+}
+
+impl Qp {
+    /// A QP whose `P` is non-zero where `p_keep` (upper triangle only is used) and whose `A` is
+    /// non-zero where `a_keep`; the first `eq_rows` rows of `A` are equalities.
+    pub fn new(
+        vars: usize,
+        rows: usize,
+        eq_rows: usize,
+        p_keep: impl Fn(usize, usize) -> bool,
+        a_keep: impl Fn(usize, usize) -> bool,
+    ) -> Qp {
+        let mut cones = Vec::new();
+        if eq_rows > 0 {
+            cones.push(SupportedConeT::ZeroConeT(eq_rows));
+        }
+        if rows > eq_rows {
+            cones.push(SupportedConeT::NonnegativeConeT(rows - eq_rows));
+        }
+        Qp {
+            p_pattern: Pattern::new(vars, vars, |r, c| r <= c && p_keep(r, c)),
+            a_pattern: Pattern::new(rows, vars, a_keep),
+            cones,
+            solver: None,
+        }
+    }
+
+    /// Solves with the given data (`p` symmetric; its upper triangle is read).
+    pub fn solve(
+        &mut self,
+        p: &DMatrix<f64>,
+        q: &DVector<f64>,
+        a: &DMatrix<f64>,
+        b: &DVector<f64>,
+    ) -> Result<QpSolution, String> {
+        let qv: Vec<f64> = q.iter().copied().collect();
+        let bv: Vec<f64> = b.iter().copied().collect();
+        match &mut self.solver {
+            None => {
+                let solver = DefaultSolver::new(
+                    &self.p_pattern.csc(p),
+                    &qv,
+                    &self.a_pattern.csc(a),
+                    &bv,
+                    &self.cones,
+                    settings(),
+                )
+                .map_err(|e| format!("Clarabel setup failed: {e}"))?;
+                self.solver = Some(solver);
+            }
+            Some(s) => {
+                let err = |e: clarabel::solver::DataUpdateError| format!("Clarabel update failed: {e}");
+                s.update_P(&self.p_pattern.values(p)).map_err(err)?;
+                s.update_q(&qv).map_err(err)?;
+                s.update_A(&self.a_pattern.values(a)).map_err(err)?;
+                s.update_b(&bv).map_err(err)?;
+            }
+        }
+        let solver = self.solver.as_mut().expect("set up above");
+        solver.solve();
+        let sol = &solver.solution;
+        if std::env::var_os("GAITGEN_TRACE").is_some() {
+            eprintln!("clarabel: {:?} in {} iterations, {:.1} us", sol.status, sol.iterations, sol.solve_time * 1e6);
+        }
+        Ok(QpSolution {
+            x: DVector::from_column_slice(&sol.x),
+            z: DVector::from_column_slice(&sol.z),
+            objective: sol.obj_val,
+            status: sol.status,
+        })
+    }
+}

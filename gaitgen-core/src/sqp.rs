@@ -1,0 +1,900 @@
+//! Sequential quadratic programming on Clarabel: Fletcher's S-l1-QP with a trust region.
+//!
+//! Variables are the polynomial coefficients in normalised time `s = t / T` (so that every
+//! variable is an angle, well scaled). Linear equalities (joint constraints such as
+//! `theta_1 = -theta_2`, eq 28) are eliminated once through a null-space basis `x = x_p + Z y`,
+//! which also removes their redundancy (eleven grid samples of a cubic identity have rank four);
+//! linear inequalities stay hard rows of every QP and hold exactly from the (projected) start on.
+//!
+//! Each iteration linearises the frame and ZMP constraints and solves one convex QP:
+//! the Gauss-Newton model of the cost (eq 20 is a weighted sum of squared torques, so
+//! `H = 2 J_r' J_r` is positive semidefinite by construction), the linearised constraints made
+//! elastic with l1 penalty slacks (so the QP is always feasible, even when the linearisation is
+//! not), and a box trust region. Steps are accepted on the l1 merit function
+//! `phi = J + rho * sum(violations)` by the ratio of actual to predicted reduction; the penalty
+//! `rho` grows while the QP keeps it binding. Iterations stop on the KKT residual, not on a count.
+
+use crate::model::GaitModel;
+use crate::problem::{Bound, GaitProblem, Quantity};
+use crate::qp::Qp;
+use crate::rng::SplitMix64;
+use crate::trajectory::Trajectory;
+use clarabel::solver::SolverStatus;
+use nalgebra::{DMatrix, DVector};
+use std::fmt;
+
+/// Settings of the SQP.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SqpOptions {
+    /// Iteration limit per start (a safeguard: convergence is judged by the KKT residual).
+    pub max_iterations: usize,
+    /// Tolerance on the relative KKT residual (stationarity and complementarity).
+    pub kkt_tolerance: f64,
+    /// Tolerance on the constraint violation (m or rad).
+    pub feasibility_tolerance: f64,
+    /// Initial trust-region radius (rad, on the normalised coefficients).
+    pub initial_radius: f64,
+    /// Number of starts: the first is the problem's initial guess, the others are seeded
+    /// perturbations of it.
+    pub starts: usize,
+    /// Seed of the perturbations.
+    pub seed: u64,
+    /// Size of the perturbations (rad, on each normalised coefficient).
+    pub perturbation: f64,
+}
+
+impl Default for SqpOptions {
+    fn default() -> Self {
+        SqpOptions {
+            max_iterations: 200,
+            kkt_tolerance: 1e-6,
+            feasibility_tolerance: 1e-8,
+            initial_radius: 0.5,
+            starts: 1,
+            seed: 1,
+            perturbation: 0.15,
+        }
+    }
+}
+
+/// Why a gait could not be generated.
+#[derive(Clone, Debug, PartialEq)]
+pub enum GaitError {
+    /// The problem's data are invalid (a negative duration, a NaN, an unknown frame...).
+    InvalidProblem(String),
+    /// No start reached a point satisfying the constraints: the worst-violated one, by how much.
+    Infeasible {
+        /// Name of the constraint (with its time for grid constraints).
+        constraint: String,
+        /// Its violation at the best point found (m or rad).
+        violation: f64,
+    },
+    /// The QP solver failed in a way the SQP cannot recover from.
+    Solver(String),
+}
+
+impl fmt::Display for GaitError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            GaitError::InvalidProblem(m) => write!(f, "invalid gait problem: {m}"),
+            GaitError::Infeasible {
+                constraint,
+                violation,
+            } => write!(
+                f,
+                "no feasible gait: constraint `{constraint}` is violated by {violation:.6}"
+            ),
+            GaitError::Solver(m) => write!(f, "QP solver failure: {m}"),
+        }
+    }
+}
+
+impl std::error::Error for GaitError {}
+
+/// What one start of the multi-start reached.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StartReport {
+    /// Cost J at its final point.
+    pub cost: f64,
+    /// Largest constraint violation there.
+    pub max_violation: f64,
+    /// Whether it met the KKT and feasibility tolerances.
+    pub converged: bool,
+    /// SQP iterations (QP solves).
+    pub iterations: usize,
+}
+
+/// An optimal gait.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GaitSolution<const N: usize> {
+    /// The joint trajectories (coefficients in powers of t in seconds).
+    pub trajectory: Trajectory<N>,
+    /// The cost J (eq 20) with the problem's quadrature.
+    pub cost: f64,
+    /// SQP iterations of the returned start.
+    pub iterations: usize,
+    /// QP solves over all starts.
+    pub qp_solves: usize,
+    /// Whether the returned start met the tolerances.
+    pub converged: bool,
+    /// Relative KKT residual at the returned point.
+    pub kkt_residual: f64,
+    /// Largest constraint violation at the returned point.
+    pub max_violation: f64,
+    /// Every start, in order.
+    pub starts: Vec<StartReport>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Sense {
+    Eq,
+    Le,
+    Ge,
+}
+
+/// One scalar constraint at one time.
+#[derive(Clone, Debug)]
+struct Row {
+    name: String,
+    quantity: Quantity,
+    t: f64,
+    sense: Sense,
+    target: f64,
+}
+
+impl Row {
+    fn violation(&self, v: f64) -> f64 {
+        match self.sense {
+            Sense::Eq => (v - self.target).abs(),
+            Sense::Le => (v - self.target).max(0.0),
+            Sense::Ge => (self.target - v).max(0.0),
+        }
+    }
+}
+
+/// The problem in reduced variables.
+struct Nlp<'a, M, const N: usize> {
+    model: &'a M,
+    problem: &'a GaitProblem<N>,
+    /// Coefficients per joint.
+    d1: usize,
+    /// `x = xp + Z y`.
+    xp: DVector<f64>,
+    z: DMatrix<f64>,
+    /// Linear inequalities `a y <= b` (reduced), with names.
+    lin: Vec<(String, DVector<f64>, f64)>,
+    /// Nonlinear rows.
+    rows: Vec<Row>,
+    /// Quadrature nodes and weights.
+    nodes: Vec<f64>,
+    weights: Vec<f64>,
+}
+
+/// Values (and derivatives) at one point.
+#[derive(Clone, Debug)]
+struct Eval {
+    cost: f64,
+    /// Residuals `sqrt(W_m w_i) tau_i(t_m)` and their Jacobian (reduced).
+    r: DVector<f64>,
+    jr: DMatrix<f64>,
+    /// Nonlinear row values and gradients (reduced).
+    g: Vec<f64>,
+    ga: DMatrix<f64>,
+    /// Largest violation, and the worst row.
+    max_viol: f64,
+    worst: usize,
+}
+
+impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
+    fn new(model: &'a M, problem: &'a GaitProblem<N>) -> Result<Self, GaitError> {
+        problem
+            .validate(M::FRAME_NAMES.len())
+            .map_err(GaitError::InvalidProblem)?;
+        let d1 = problem.degree + 1;
+        let nx = N * d1;
+        let mut rows = Vec::new();
+        let mut lin_eq: Vec<(String, DVector<f64>, f64)> = Vec::new();
+        let mut lin_le: Vec<(String, DVector<f64>, f64)> = Vec::new();
+        for c in &problem.constraints {
+            let times = problem.times(c.when);
+            let many = times.len() > 1;
+            for &t in &times {
+                let name = if many {
+                    format!("{} at t = {:+.4} s", c.name, t)
+                } else {
+                    c.name.clone()
+                };
+                let senses: Vec<(Sense, f64)> = match c.bound {
+                    Bound::Eq(v) => vec![(Sense::Eq, v)],
+                    Bound::Le(v) => vec![(Sense::Le, v)],
+                    Bound::Ge(v) => vec![(Sense::Ge, v)],
+                    Bound::Range(l, h) => vec![(Sense::Ge, l), (Sense::Le, h)],
+                };
+                for (sense, target) in senses {
+                    if c.quantity.is_linear() {
+                        let a = linear_row(&c.quantity, t, problem.half_period, d1, nx);
+                        match sense {
+                            Sense::Eq => lin_eq.push((name.clone(), a, target)),
+                            Sense::Le => lin_le.push((name.clone(), a, target)),
+                            Sense::Ge => lin_le.push((name.clone(), -a, -target)),
+                        }
+                    } else {
+                        rows.push(Row {
+                            name: name.clone(),
+                            quantity: c.quantity.clone(),
+                            t,
+                            sense,
+                            target,
+                        });
+                    }
+                }
+            }
+        }
+        let (xp, z) = null_space(&lin_eq, nx)?;
+        let lin = lin_le
+            .into_iter()
+            .map(|(name, a, b)| {
+                let b = b - a.dot(&xp);
+                (name, z.transpose() * a, b)
+            })
+            .collect();
+        let rule = problem.quadrature.rule(-problem.half_period, problem.half_period);
+        Ok(Nlp {
+            model,
+            problem,
+            d1,
+            xp,
+            z,
+            lin,
+            rows,
+            nodes: rule.nodes,
+            weights: rule.weights,
+        })
+    }
+
+    fn ny(&self) -> usize {
+        self.z.ncols()
+    }
+
+    fn x_of(&self, y: &DVector<f64>) -> DVector<f64> {
+        &self.xp + &self.z * y
+    }
+
+    /// Basis values `[s^k, d/dt, d2/dt2]` at `t`.
+    fn basis(&self, t: f64) -> Vec<[f64; 3]> {
+        basis(t, self.problem.half_period, self.d1)
+    }
+
+    fn state(&self, x: &DVector<f64>, b: &[[f64; 3]]) -> ([f64; N], [f64; N], [f64; N]) {
+        let mut s = ([0.0; N], [0.0; N], [0.0; N]);
+        for i in 0..N {
+            for (k, bk) in b.iter().enumerate() {
+                let c = x[i * self.d1 + k];
+                s.0[i] += c * bk[0];
+                s.1[i] += c * bk[1];
+                s.2[i] += c * bk[2];
+            }
+        }
+        s
+    }
+
+    /// Chains `[d/dq, d/dqd, d/dqdd]` rows (per joint) through the basis into x-space.
+    fn chain(&self, b: &[[f64; 3]], d: [&[f64; N]; 3], out: &mut [f64]) {
+        for j in 0..N {
+            for (k, bk) in b.iter().enumerate() {
+                out[j * self.d1 + k] = d[0][j] * bk[0] + d[1][j] * bk[1] + d[2][j] * bk[2];
+            }
+        }
+    }
+
+    fn eval(&self, y: &DVector<f64>, derivs: bool) -> Option<Eval> {
+        let x = self.x_of(y);
+        let nx = x.len();
+        let nres = self.nodes.len() * N;
+        let mut r = DVector::zeros(nres);
+        let mut jx = DMatrix::zeros(if derivs { nres } else { 0 }, nx);
+        let mut row = vec![0.0; nx];
+        for (m, (&t, &w)) in self.nodes.iter().zip(&self.weights).enumerate() {
+            let b = self.basis(t);
+            let (q, qd, qdd) = self.state(&x, &b);
+            if derivs {
+                let d = self.model.rnea_derivatives(&q, &qd, &qdd);
+                for i in 0..N {
+                    let s = (w * self.problem.weights[i]).sqrt();
+                    r[m * N + i] = s * d.tau[i];
+                    self.chain(&b, [&d.dtau_dq[i], &d.dtau_dqd[i], &d.dtau_dqdd[i]], &mut row);
+                    for (c, v) in row.iter().enumerate() {
+                        jx[(m * N + i, c)] = s * v;
+                    }
+                }
+            } else {
+                let tau = self.model.rnea(&q, &qd, &qdd);
+                for i in 0..N {
+                    r[m * N + i] = (w * self.problem.weights[i]).sqrt() * tau[i];
+                }
+            }
+        }
+        let mut g = Vec::with_capacity(self.rows.len());
+        let mut gx = DMatrix::zeros(if derivs { self.rows.len() } else { 0 }, nx);
+        let (mut max_viol, mut worst) = (0.0, 0);
+        for (k, rw) in self.rows.iter().enumerate() {
+            let b = self.basis(rw.t);
+            let (q, qd, qdd) = self.state(&x, &b);
+            let v = match rw.quantity {
+                Quantity::Frame { frame, axis } => {
+                    if derivs {
+                        let jac = self.model.frame_jacobian(frame, &q);
+                        let zero = [0.0; N];
+                        self.chain(&b, [&jac[axis], &zero, &zero], &mut row);
+                        for (c, v) in row.iter().enumerate() {
+                            gx[(k, c)] = *v;
+                        }
+                    }
+                    self.model.frame_position(frame, &q)[axis]
+                }
+                Quantity::Zmp { axis } => {
+                    let d = self.model.zmp_derivatives(&q, &qd, &qdd);
+                    if derivs {
+                        self.chain(&b, [&d.dzmp_dq[axis], &d.dzmp_dqd[axis], &d.dzmp_dqdd[axis]], &mut row);
+                        for (c, v) in row.iter().enumerate() {
+                            gx[(k, c)] = *v;
+                        }
+                    }
+                    d.zmp[axis]
+                }
+                Quantity::Joint(_) | Quantity::JointCombination(_) => unreachable!("linear rows are eliminated"),
+            };
+            let vi = rw.violation(v);
+            if vi > max_viol {
+                max_viol = vi;
+                worst = k;
+            }
+            g.push(v);
+        }
+        // Linear inequalities hold by construction; count round-off all the same.
+        for (_, a, b) in &self.lin {
+            max_viol = f64::max(max_viol, (a.dot(y) - b).max(0.0));
+        }
+        let cost = r.norm_squared();
+        let finite = cost.is_finite() && g.iter().all(|v| v.is_finite());
+        if !finite {
+            return None;
+        }
+        let (jr, ga) = if derivs {
+            (jx * &self.z, gx * &self.z)
+        } else {
+            (DMatrix::zeros(0, 0), DMatrix::zeros(0, 0))
+        };
+        Some(Eval {
+            cost,
+            r,
+            jr,
+            g,
+            ga,
+            max_viol,
+            worst,
+        })
+    }
+
+    /// The problem's initial guess, in reduced variables.
+    fn initial_y(&self) -> DVector<f64> {
+        let t = self.problem.half_period;
+        let mut x = DVector::zeros(N * self.d1);
+        for i in 0..N {
+            for (k, c) in self.problem.initial[i].iter().enumerate().take(self.d1) {
+                x[i * self.d1 + k] = c * t.powi(k as i32);
+            }
+        }
+        self.z.transpose() * (x - &self.xp)
+    }
+
+    /// The point of the linear inequalities nearest to `y` (a QP), or which of them conflict.
+    fn project(&self, y: &DVector<f64>) -> Result<DVector<f64>, GaitError> {
+        if self.lin.iter().all(|(_, a, b)| a.dot(y) <= *b) {
+            return Ok(y.clone());
+        }
+        let ny = self.ny();
+        let m = self.lin.len();
+        let a = DMatrix::from_fn(m, ny, |r, c| self.lin[r].1[c]);
+        let b = DVector::from_fn(m, |r, _| self.lin[r].2);
+        let mut qp = Qp::new(ny, m, 0, |r, c| r == c, |_, _| true);
+        let sol = qp
+            .solve(&DMatrix::identity(ny, ny), &(-y), &a, &b)
+            .map_err(GaitError::Solver)?;
+        if matches!(sol.status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
+            return Ok(sol.x);
+        }
+        // Phase 1: minimise the total violation to name the conflicting constraints.
+        let mut lp = Qp::new(
+            ny + m,
+            2 * m,
+            0,
+            |_, _| false,
+            |r, c| if r < m { c < ny || c == ny + r } else { c == ny + (r - m) },
+        );
+        let mut a1 = DMatrix::zeros(2 * m, ny + m);
+        for r in 0..m {
+            for c in 0..ny {
+                a1[(r, c)] = a[(r, c)];
+            }
+            a1[(r, ny + r)] = -1.0;
+            a1[(m + r, ny + r)] = -1.0;
+        }
+        let mut b1 = DVector::zeros(2 * m);
+        b1.rows_mut(0, m).copy_from(&b);
+        let mut q1 = DVector::zeros(ny + m);
+        q1.rows_mut(ny, m).fill(1.0);
+        let sol = lp
+            .solve(&DMatrix::zeros(ny + m, ny + m), &q1, &a1, &b1)
+            .map_err(GaitError::Solver)?;
+        let (worst, v) = (0..m)
+            .map(|r| (r, sol.x[ny + r]))
+            .fold((0, 0.0), |acc, (r, v)| if v > acc.1 { (r, v) } else { acc });
+        Err(GaitError::Infeasible {
+            constraint: self.lin[worst].0.clone(),
+            violation: v,
+        })
+    }
+}
+
+/// `[s^k, d/dt s^k, d2/dt2 s^k]` with `s = t / T`, for `k < d1`.
+fn basis(t: f64, half: f64, d1: usize) -> Vec<[f64; 3]> {
+    let s = t / half;
+    (0..d1)
+        .map(|k| {
+            let kf = k as f64;
+            let p = |e: i32| if e < 0 { 0.0 } else { s.powi(e) };
+            [
+                p(k as i32),
+                kf * p(k as i32 - 1) / half,
+                kf * (kf - 1.0) * p(k as i32 - 2) / (half * half),
+            ]
+        })
+        .collect()
+}
+
+/// The coefficient row of a linear quantity at time `t`.
+fn linear_row(q: &Quantity, t: f64, half: f64, d1: usize, nx: usize) -> DVector<f64> {
+    let b = basis(t, half, d1);
+    let mut a = DVector::zeros(nx);
+    let terms: Vec<(usize, f64)> = match q {
+        Quantity::Joint(j) => vec![(*j, 1.0)],
+        Quantity::JointCombination(v) => v.clone(),
+        _ => Vec::new(),
+    };
+    for (j, c) in terms {
+        for (k, bk) in b.iter().enumerate() {
+            a[j * d1 + k] += c * bk[0];
+        }
+    }
+    a
+}
+
+/// `x = xp + Z y` spans `{x : E x = e}`; redundant rows are dropped by the rank test.
+fn null_space(
+    eq: &[(String, DVector<f64>, f64)],
+    nx: usize,
+) -> Result<(DVector<f64>, DMatrix<f64>), GaitError> {
+    if eq.is_empty() {
+        return Ok((DVector::zeros(nx), DMatrix::identity(nx, nx)));
+    }
+    let e = DMatrix::from_fn(eq.len(), nx, |r, c| eq[r].1[c]);
+    let rhs = DVector::from_fn(eq.len(), |r, _| eq[r].2);
+    let gram = e.transpose() * &e;
+    let eig = gram.symmetric_eigen();
+    let top = eig.eigenvalues.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let null: Vec<usize> = (0..nx)
+        .filter(|&i| eig.eigenvalues[i] <= 1e-12 * top)
+        .collect();
+    let z = DMatrix::from_fn(nx, null.len(), |r, c| eig.eigenvectors[(r, null[c])]);
+    let xp = e
+        .clone()
+        .svd(true, true)
+        .solve(&rhs, 1e-12)
+        .map_err(|m| GaitError::Solver(m.to_string()))?;
+    let resid = &e * &xp - &rhs;
+    if let Some((r, v)) = resid
+        .iter()
+        .enumerate()
+        .map(|(r, v)| (r, v.abs()))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+    {
+        if v > 1e-9 {
+            return Err(GaitError::Infeasible {
+                constraint: eq[r].0.clone(),
+                violation: v,
+            });
+        }
+    }
+    Ok((xp, z))
+}
+
+/// The QP of one SQP iteration, with an l-infinity elastic variable `t`:
+///
+/// `min  p' H p / 2 + g' p + rho t`
+/// `s.t. lo - g(y) - t <= a_r p <= hi - g(y) + t` (linearised frame/ZMP rows),
+/// `     a_l p <= b_l - a_l y` (linear inequalities, hard), `t >= 0`, `|p| <= radius`.
+///
+/// One elastic variable for all rows keeps the QP small (Clarabel's time grows with its size)
+/// and feasible whatever the linearisation; the merit function is `J + rho max(violation)`.
+struct Elastic {
+    qp: Qp,
+    /// Per A row: the nonlinear row it linearises and the orientation of its gradient.
+    oriented: Vec<(usize, f64)>,
+    a: DMatrix<f64>,
+    p: DMatrix<f64>,
+    q: DVector<f64>,
+    b: DVector<f64>,
+    lin_start: usize,
+    tr_start: usize,
+}
+
+/// A usable QP solution.
+struct Step {
+    x: DVector<f64>,
+    objective: f64,
+}
+
+impl Elastic {
+    fn new<M: GaitModel<N>, const N: usize>(nlp: &Nlp<'_, M, N>, ny: usize) -> Elastic {
+        let mut oriented = Vec::new();
+        for (k, rw) in nlp.rows.iter().enumerate() {
+            match rw.sense {
+                Sense::Eq => {
+                    oriented.push((k, 1.0));
+                    oriented.push((k, -1.0));
+                }
+                Sense::Le => oriented.push((k, 1.0)),
+                Sense::Ge => oriented.push((k, -1.0)),
+            }
+        }
+        let ne = oriented.len();
+        let lin_start = ne;
+        let tr_start = lin_start + nlp.lin.len() + 1;
+        let nrow = tr_start + 2 * ny;
+        let nvar = ny + 1;
+        let mut a = DMatrix::zeros(nrow, nvar);
+        for r in 0..ne {
+            a[(r, ny)] = -1.0;
+        }
+        for (l, (_, al, _)) in nlp.lin.iter().enumerate() {
+            a.view_mut((lin_start + l, 0), (1, ny)).copy_from(&al.transpose());
+        }
+        a[(tr_start - 1, ny)] = -1.0;
+        for j in 0..ny {
+            a[(tr_start + 2 * j, j)] = 1.0;
+            a[(tr_start + 2 * j + 1, j)] = -1.0;
+        }
+        let dense_rows = tr_start - 1;
+        let pattern = a.clone();
+        let qp = Qp::new(
+            nvar,
+            nrow,
+            0,
+            |i, j| i < ny && j < ny,
+            |i, j| (i < dense_rows && j < ny) || pattern[(i, j)] != 0.0,
+        );
+        Elastic {
+            qp,
+            oriented,
+            a,
+            p: DMatrix::zeros(nvar, nvar),
+            q: DVector::zeros(nvar),
+            b: DVector::zeros(nrow),
+            lin_start,
+            tr_start,
+        }
+    }
+
+    /// Solves the QP at `y`; with `soc = (trial, p)`, the second-order-correction QP whose
+    /// constraint values are `g(y + p) - A p`. `None` when Clarabel gives no usable point.
+    #[allow(clippy::too_many_arguments)]
+    fn solve<M: GaitModel<N>, const N: usize>(
+        &mut self,
+        nlp: &Nlp<'_, M, N>,
+        e: &Eval,
+        y: &DVector<f64>,
+        sigma: f64,
+        rho: f64,
+        radius: f64,
+        soc: Option<(&Eval, &DVector<f64>)>,
+    ) -> Result<Option<Step>, GaitError> {
+        let ny = y.len();
+        let h = e.jr.transpose() * &e.jr * (2.0 * sigma);
+        self.p.view_mut((0, 0), (ny, ny)).copy_from(&h);
+        for j in 0..ny {
+            self.p[(j, j)] += 1e-12;
+        }
+        let grad = e.jr.transpose() * &e.r * (2.0 * sigma);
+        self.q.rows_mut(0, ny).copy_from(&grad);
+        self.q[ny] = rho;
+        for (r, &(k, sign)) in self.oriented.iter().enumerate() {
+            let ga = e.ga.row(k);
+            for c in 0..ny {
+                self.a[(r, c)] = sign * ga[c];
+            }
+            let g = match soc {
+                Some((t, p)) => t.g[k] - (ga * p)[0],
+                None => e.g[k],
+            };
+            self.b[r] = sign * (nlp.rows[k].target - g);
+        }
+        for (l, (_, al, bl)) in nlp.lin.iter().enumerate() {
+            self.b[self.lin_start + l] = bl - al.dot(y);
+        }
+        self.b[self.tr_start - 1] = 0.0;
+        self.b.rows_mut(self.tr_start, 2 * ny).fill(radius);
+        let sol = self
+            .qp
+            .solve(&self.p, &self.q, &self.a, &self.b)
+            .map_err(GaitError::Solver)?;
+        if !sol.usable() {
+            return Ok(None);
+        }
+        Ok(Some(Step {
+            objective: sol.objective,
+            x: sol.x,
+        }))
+    }
+}
+
+/// The outcome of one start.
+struct Run {
+    y: DVector<f64>,
+    eval: Eval,
+    report: StartReport,
+    kkt: f64,
+    qp_solves: usize,
+}
+
+impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
+    /// One SQP run from `y0`.
+    fn run(&self, y0: DVector<f64>, opts: &SqpOptions) -> Result<Run, GaitError> {
+        let trace = std::env::var_os("GAITGEN_TRACE").is_some();
+        let ny = self.ny();
+        let mut y = self.project(&y0)?;
+        let mut e = self.eval(&y, true).ok_or_else(|| {
+            GaitError::InvalidProblem(
+                "the initial guess gives non-finite torques or constraints".into(),
+            )
+        })?;
+        let mut qp = Elastic::new(self, ny);
+        // The cost is scaled to O(1) so that the penalty and the QP tolerances are relative.
+        let mut sigma = 1.0 / e.cost.max(1e-12);
+        let mut rho = 10.0;
+        let mut radius = opts.initial_radius;
+        let mut kkt = f64::INFINITY;
+        let mut iterations = 0;
+        let mut qp_solves = 0;
+        let mut converged = false;
+        let mut failures = 0;
+        while iterations < opts.max_iterations {
+            iterations += 1;
+            let sol = qp.solve(self, &e, &y, sigma, rho, radius, None)?;
+            qp_solves += 1;
+            let Some(sol) = sol else {
+                failures += 1;
+                if failures > 8 {
+                    break;
+                }
+                radius *= 0.25;
+                continue;
+            };
+            failures = 0;
+            let p = sol.x.rows(0, ny).into_owned();
+            let step = p.amax();
+            if trace {
+                eprintln!(
+                    "it {iterations:3} J {:.10} viol {:.2e} radius {:.2e} rho {:.1e} |p| {:.2e}",
+                    e.cost, e.max_viol, radius, rho, step
+                );
+            }
+            // Near a solution, check the first-order conditions themselves.
+            if step <= 1e-2 && e.max_viol <= opts.feasibility_tolerance {
+                kkt = self.kkt_residual(&e, &y, opts.feasibility_tolerance.sqrt())?;
+                if kkt <= opts.kkt_tolerance {
+                    converged = true;
+                    break;
+                }
+            }
+            if sol.x[ny] > 1e-9 && rho < 1e8 {
+                // The elastic variable is positive: at this penalty the QP prefers violating the
+                // linearised constraints to meeting them. Raise the penalty and re-solve.
+                rho *= 10.0;
+                continue;
+            }
+            let phi = sigma * e.cost + rho * e.max_viol;
+            let pred = rho * e.max_viol - sol.objective;
+            if pred <= 1e-15 * phi {
+                break; // the model predicts no progress: stationary up to round-off
+            }
+            let merit = |t: &Option<Eval>| match t {
+                Some(t) => sigma * t.cost + rho * t.max_viol,
+                None => f64::INFINITY,
+            };
+            let mut y_new = &y + &p;
+            let mut trial = self.eval(&y_new, true);
+            let mut ratio = (phi - merit(&trial)) / pred;
+            if ratio < 0.1 {
+                if let Some(t) = &trial {
+                    // Second-order correction (against the Maratos effect): re-solve with the
+                    // constraints' curvature seen at the trial point.
+                    if let Some(soc) = qp.solve(self, &e, &y, sigma, rho, radius, Some((t, &p)))? {
+                        qp_solves += 1;
+                        let y_soc = &y + soc.x.rows(0, ny);
+                        let t_soc = self.eval(&y_soc, true);
+                        let r_soc = (phi - merit(&t_soc)) / pred;
+                        if r_soc >= 0.1 {
+                            y_new = y_soc;
+                            trial = t_soc;
+                            ratio = r_soc;
+                        }
+                    }
+                }
+            }
+            if ratio >= 0.1 {
+                y = y_new;
+                e = trial.expect("a finite trial point");
+                if sigma * e.cost < 1e-2 {
+                    sigma = 1.0 / e.cost.max(1e-12);
+                }
+                if ratio >= 0.75 && step >= 0.99 * radius {
+                    radius = (2.0 * radius).min(10.0);
+                }
+            } else {
+                radius = 0.25 * step.min(radius);
+                if radius < 1e-12 {
+                    break;
+                }
+            }
+        }
+        if !converged && e.max_viol <= opts.feasibility_tolerance {
+            kkt = self.kkt_residual(&e, &y, opts.feasibility_tolerance.sqrt())?;
+            converged = kkt <= opts.kkt_tolerance;
+        }
+        let report = StartReport {
+            cost: e.cost,
+            max_violation: e.max_viol,
+            converged,
+            iterations,
+        };
+        Ok(Run {
+            y,
+            eval: e,
+            report,
+            kkt,
+            qp_solves,
+        })
+    }
+
+    /// The relative first-order (KKT) residual at `y`: `min |grad J + sum lambda_r grad g_r|`
+    /// over multipliers of the active constraints (those within `active` of their bound), with
+    /// the sign conditions of inequalities, divided by `max(1, |grad J|)` (infinity norms).
+    fn kkt_residual(&self, e: &Eval, y: &DVector<f64>, active: f64) -> Result<f64, GaitError> {
+        let ny = self.ny();
+        let grad = e.jr.transpose() * &e.r * 2.0;
+        // Active rows as (gradient, sign-constrained?) with the gradient oriented so that an
+        // inequality is `a . y <= b` and needs a non-negative multiplier.
+        let mut rows: Vec<(DVector<f64>, bool)> = Vec::new();
+        for (k, rw) in self.rows.iter().enumerate() {
+            let a = e.ga.row(k).transpose();
+            match rw.sense {
+                Sense::Eq => rows.push((a, false)),
+                Sense::Le if e.g[k] >= rw.target - active => rows.push((a, true)),
+                Sense::Ge if e.g[k] <= rw.target + active => rows.push((-a, true)),
+                _ => {}
+            }
+        }
+        for (_, a, b) in &self.lin {
+            if a.dot(y) >= b - active {
+                rows.push((a.clone(), true));
+            }
+        }
+        let scale = grad.amax().max(1.0);
+        if rows.is_empty() {
+            return Ok(grad.amax() / scale);
+        }
+        // min |grad + A' lambda|^2  s.t.  lambda_ineq >= 0.
+        let m = rows.len();
+        let at = DMatrix::from_fn(ny, m, |r, c| rows[c].0[r]);
+        let p = at.transpose() * &at * 2.0 + DMatrix::identity(m, m) * 1e-14;
+        let q = at.transpose() * &grad * 2.0;
+        let signed: Vec<usize> = (0..m).filter(|&c| rows[c].1).collect();
+        let mut cons = DMatrix::zeros(signed.len(), m);
+        for (r, &c) in signed.iter().enumerate() {
+            cons[(r, c)] = -1.0;
+        }
+        let mut qp = Qp::new(m, signed.len(), 0, |_, _| true, |r, c| signed[r] == c);
+        let sol = qp
+            .solve(&p, &q, &cons, &DVector::zeros(signed.len()))
+            .map_err(GaitError::Solver)?;
+        if !sol.usable() {
+            return Ok(f64::INFINITY);
+        }
+        let resid = grad + at * sol.x;
+        Ok(resid.amax() / scale)
+    }
+
+    fn worst_name(&self, e: &Eval) -> String {
+        if let Some(rw) = self.rows.get(e.worst) {
+            rw.name.clone()
+        } else {
+            "linear constraints".into()
+        }
+    }
+
+    fn trajectory(&self, y: &DVector<f64>) -> Trajectory<N> {
+        let x = self.x_of(y);
+        let t = self.problem.half_period;
+        Trajectory {
+            half_period: t,
+            coefficients: std::array::from_fn(|i| {
+                (0..self.d1)
+                    .map(|k| x[i * self.d1 + k] / t.powi(k as i32))
+                    .collect()
+            }),
+        }
+    }
+}
+
+/// Optimises the gait: one SQP run per start, the best feasible result returned.
+pub fn solve<M: GaitModel<N>, const N: usize>(
+    model: &M,
+    problem: &GaitProblem<N>,
+    opts: &SqpOptions,
+) -> Result<GaitSolution<N>, GaitError> {
+    let nlp = Nlp::new(model, problem)?;
+    let y_init = nlp.initial_y();
+    let mut rng = SplitMix64::new(opts.seed);
+    let mut best: Option<Run> = None;
+    let mut least_infeasible: Option<Run> = None;
+    let mut starts = Vec::new();
+    let mut qp_solves = 0;
+    for s in 0..opts.starts.max(1) {
+        let y0 = if s == 0 {
+            y_init.clone()
+        } else {
+            y_init.map(|v| v + rng.uniform(-opts.perturbation, opts.perturbation))
+        };
+        let run = match nlp.run(y0, opts) {
+            Ok(r) => r,
+            // A perturbed start whose torques are not finite is skipped; the first is an error.
+            Err(GaitError::InvalidProblem(_)) if s > 0 => continue,
+            Err(e) => return Err(e),
+        };
+        qp_solves += run.qp_solves;
+        starts.push(run.report.clone());
+        let feasible = run.eval.max_viol <= opts.feasibility_tolerance.max(1e-6);
+        if feasible {
+            if best.as_ref().is_none_or(|b| run.eval.cost < b.eval.cost) {
+                best = Some(run);
+            }
+        } else if least_infeasible
+            .as_ref()
+            .is_none_or(|b| run.eval.max_viol < b.eval.max_viol)
+        {
+            least_infeasible = Some(run);
+        }
+    }
+    match best {
+        Some(run) => Ok(GaitSolution {
+            trajectory: nlp.trajectory(&run.y),
+            cost: run.eval.cost,
+            iterations: run.report.iterations,
+            qp_solves,
+            converged: run.report.converged,
+            kkt_residual: run.kkt,
+            max_violation: run.eval.max_viol,
+            starts,
+        }),
+        None => {
+            let run = least_infeasible.ok_or_else(|| {
+                GaitError::InvalidProblem("no start gave finite torques and constraints".into())
+            })?;
+            Err(GaitError::Infeasible {
+                constraint: nlp.worst_name(&run.eval),
+                violation: run.eval.max_viol,
+            })
+        }
+    }
+}
