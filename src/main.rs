@@ -1,1 +1,409 @@
-fn main() {}
+//! The `gaitgen` command: reproduces the paper (no arguments) or optimises one gait (`optimize`).
+
+use gaitgen::measures::{self, Foot, GaitMeasures, RmsConvention, PAPER_FEET};
+use gaitgen::paper::{self, GaitParams, PaperOptions};
+use gaitgen::report::{self, GaitReport};
+use gaitgen::sqp::{self, GaitSolution, SqpOptions};
+use gaitgen::{gait_model, GaitModel, Quadrature};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+gait_model!("models/biped4.urdf");
+
+const USAGE: &str = "\
+usage:
+  gaitgen [--out DIR] [--starts N]
+      Reproduces the paper: both gaits of Tables II-III, Table IV side by side with the paper,
+      and the figures (SVG), trajectories (CSV) and results (JSON) in DIR (default gaitgen-out).
+  gaitgen optimize --speed V --step-length SL [--malleolus-height MHI] [--step-height SH]
+                   [--step-height-tol EPS] [--grid N] [--degree D] [--quadrature RULE:N]
+                   [--starts N] [--seed S] [--zmp-foot stilt|human|ski] [--rms integral|samples:N]
+                   [--json FILE]
+      Optimises one gait of the bundled biped4 model; prints its JSON (or writes FILE).
+";
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let code = match run(&args) {
+        Ok(()) => 0,
+        Err(msg) => {
+            eprintln!("gaitgen: {msg}");
+            2
+        }
+    };
+    std::process::exit(code);
+}
+
+fn run(args: &[String]) -> Result<(), String> {
+    if args.iter().any(|a| a == "--help" || a == "-h") {
+        print!("{USAGE}");
+        return Ok(());
+    }
+    match args.first().map(String::as_str) {
+        Some("optimize") => optimize(&Flags::parse(&args[1..], OPTIMIZE_FLAGS)?),
+        Some(a) if !a.starts_with("--") => Err(format!("unknown command `{a}` (try --help)")),
+        _ => reproduce(&Flags::parse(args, REPRODUCE_FLAGS)?),
+    }
+}
+
+const REPRODUCE_FLAGS: &[&str] = &["out", "starts"];
+const OPTIMIZE_FLAGS: &[&str] = &[
+    "speed",
+    "step-length",
+    "malleolus-height",
+    "step-height",
+    "step-height-tol",
+    "grid",
+    "degree",
+    "quadrature",
+    "starts",
+    "seed",
+    "zmp-foot",
+    "rms",
+    "json",
+];
+
+/// `--name value` / `--name=value` pairs, checked against the known names.
+struct Flags(Vec<(String, String)>);
+
+impl Flags {
+    fn parse(args: &[String], known: &[&str]) -> Result<Flags, String> {
+        let mut out = Vec::new();
+        let mut it = args.iter();
+        while let Some(a) = it.next() {
+            let name = a
+                .strip_prefix("--")
+                .ok_or_else(|| format!("unexpected argument `{a}` (try --help)"))?;
+            let (name, value) = match name.split_once('=') {
+                Some((n, v)) => (n.to_string(), v.to_string()),
+                None => {
+                    let v = it
+                        .next()
+                        .ok_or_else(|| format!("--{name} needs a value"))?;
+                    (name.to_string(), v.clone())
+                }
+            };
+            if !known.contains(&name.as_str()) {
+                return Err(format!("unknown flag --{name} (try --help)"));
+            }
+            if out.iter().any(|(n, _)| *n == name) {
+                return Err(format!("--{name} given twice"));
+            }
+            out.push((name, value));
+        }
+        Ok(Flags(out))
+    }
+
+    fn get(&self, name: &str) -> Option<&str> {
+        self.0.iter().find(|(n, _)| n == name).map(|(_, v)| v.as_str())
+    }
+
+    fn number(&self, name: &str, default: Option<f64>) -> Result<f64, String> {
+        match self.get(name) {
+            None => default.ok_or_else(|| format!("--{name} is required")),
+            Some(v) => {
+                let x: f64 = v
+                    .parse()
+                    .map_err(|_| format!("--{name}: `{v}` is not a number"))?;
+                if x.is_finite() {
+                    Ok(x)
+                } else {
+                    Err(format!("--{name}: `{v}` is not a finite number"))
+                }
+            }
+        }
+    }
+
+    fn count(&self, name: &str, default: usize) -> Result<usize, String> {
+        match self.get(name) {
+            None => Ok(default),
+            Some(v) => v
+                .parse()
+                .map_err(|_| format!("--{name}: `{v}` is not a whole number")),
+        }
+    }
+}
+
+fn parse_rms(v: Option<&str>) -> Result<RmsConvention, String> {
+    match v {
+        None | Some("integral") => Ok(RmsConvention::default()),
+        Some(s) => match s.strip_prefix("samples:").map(str::parse::<usize>) {
+            Some(Ok(n)) if n >= 2 => Ok(RmsConvention::GridSamples(n)),
+            _ => Err(format!("--rms: `{s}` is not `integral` or `samples:N` (N >= 2)")),
+        },
+    }
+}
+
+fn rms_name(r: &RmsConvention) -> String {
+    match r {
+        RmsConvention::Integral(q) => format!("integral ({q})"),
+        RmsConvention::GridSamples(n) => format!("samples:{n}"),
+    }
+}
+
+/// Solves one gait, timing the optimisation alone.
+fn solve(
+    params: &GaitParams,
+    options: &PaperOptions,
+    sqp: &SqpOptions,
+) -> Result<(GaitSolution<4>, f64), String> {
+    let problem = paper::biped4_problem::<Biped4>(params, options).map_err(|e| e.to_string())?;
+    let t0 = Instant::now();
+    let solution = sqp::solve(&Biped4, &problem, sqp).map_err(|e| e.to_string())?;
+    Ok((solution, t0.elapsed().as_secs_f64() * 1e3))
+}
+
+fn evaluate(sol: &GaitSolution<4>, options: &PaperOptions, rms: RmsConvention) -> GaitMeasures {
+    measures::evaluate(
+        &Biped4,
+        &sol.trajectory,
+        &paper::paper_weights(),
+        options.quadrature,
+        rms,
+        &PAPER_FEET,
+        paper::table_i_reach(),
+    )
+}
+
+fn optimize(flags: &Flags) -> Result<(), String> {
+    let params = GaitParams {
+        speed: flags.number("speed", None)?,
+        step_length: flags.number("step-length", None)?,
+        malleolus_height: flags.number("malleolus-height", Some(0.07))?,
+        step_height: flags.number("step-height", Some(0.1))?,
+        step_height_tol: flags.number("step-height-tol", Some(paper::DEFAULT_STEP_HEIGHT_TOL))?,
+    };
+    let zmp_foot = match flags.get("zmp-foot") {
+        None => None,
+        Some(name) => Some(
+            *PAPER_FEET
+                .iter()
+                .find(|f| f.name == name)
+                .ok_or_else(|| format!("--zmp-foot: unknown foot `{name}` (stilt, human, ski)"))?,
+        ),
+    };
+    let options = PaperOptions {
+        degree: flags.count("degree", 3)?,
+        grid: flags.count("grid", 11)?,
+        quadrature: match flags.get("quadrature") {
+            None => Quadrature::default(),
+            Some(q) => q.parse().map_err(|e| format!("--quadrature: {e}"))?,
+        },
+        zmp_foot,
+    };
+    let sqp = SqpOptions {
+        starts: flags.count("starts", 16)?.max(1),
+        seed: flags.count("seed", 1)? as u64,
+        ..SqpOptions::default()
+    };
+    let rms = parse_rms(flags.get("rms"))?;
+    let (sol, ms) = solve(&params, &options, &sqp)?;
+    let m = evaluate(&sol, &options, rms);
+    let report = GaitReport::new(&Biped4::JOINT_NAMES, &sol, &m, ms, &rms_name(&rms));
+    let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
+    match flags.get("json") {
+        Some(path) => {
+            std::fs::write(path, json + "\n").map_err(|e| format!("cannot write {path}: {e}"))?;
+            println!(
+                "cost {:.4}  PGM {:.4}  dbar {:.4} m  DGM human {:.4}  ({} iterations, {:.2} ms, converged: {}) -> {path}",
+                m.cost, m.pgm, m.dbar, m.feet[1].dgm, sol.iterations, ms, sol.converged
+            );
+        }
+        None => println!("{json}"),
+    }
+    Ok(())
+}
+
+/// Table IV of the paper.
+struct PaperRow {
+    name: &'static str,
+    params: GaitParams,
+    cost: f64,
+    pgm: f64,
+    dbar: f64,
+    dgm: [f64; 3],
+}
+
+const TABLE_IV: [PaperRow; 2] = [
+    PaperRow {
+        name: "human-like",
+        params: paper::HUMAN_LIKE,
+        cost: 7.162,
+        pgm: 0.712,
+        dbar: 0.139,
+        dgm: [4.388, 1.294, 0.627],
+    },
+    PaperRow {
+        name: "robotic",
+        params: paper::ROBOTIC,
+        cost: 41.644,
+        pgm: 0.2,
+        dbar: 0.068,
+        dgm: [2.150, 0.634, 0.307],
+    },
+];
+const TABLE_IV_K: [f64; 3] = [33.08, 11.05, 6.21];
+
+fn rel(ours: f64, theirs: f64) -> String {
+    format!("{:+.1}%", 100.0 * (ours - theirs) / theirs)
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> Result<(), String> {
+    let path = dir.join(name);
+    std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+fn reproduce(flags: &Flags) -> Result<(), String> {
+    let out = PathBuf::from(flags.get("out").unwrap_or("gaitgen-out"));
+    let sqp = SqpOptions {
+        starts: flags.count("starts", 16)?.max(1),
+        ..SqpOptions::default()
+    };
+    std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let options = PaperOptions::default();
+    let sampled = RmsConvention::GridSamples(options.grid);
+    let integral = RmsConvention::default();
+    println!("gaitgen: the PGM/DGM paper's biped (Table I), both gaits, {} starts each", sqp.starts);
+    println!(
+        "eps (step-height tolerance, not given in the paper) = {} m; cost by {}; grid of {} points\n",
+        paper::DEFAULT_STEP_HEIGHT_TOL,
+        options.quadrature,
+        options.grid
+    );
+    let mut solutions = Vec::new();
+    let mut json = serde_json::Map::new();
+    let mut misses = Vec::new();
+    for row in &TABLE_IV {
+        let (sol, ms) = solve(&row.params, &options, &sqp)?;
+        let mi = evaluate(&sol, &options, integral);
+        let ms_ = evaluate(&sol, &options, sampled);
+        println!(
+            "{} gait (v = {} m/s, sl = {} m, T = {:.4} s): {} iterations, {} QPs, {:.1} ms, converged: {}, KKT residual {:.1e}",
+            row.name,
+            row.params.speed,
+            row.params.step_length,
+            row.params.half_period(),
+            sol.iterations,
+            sol.qp_solves,
+            ms,
+            sol.converged,
+            sol.kkt_residual
+        );
+        println!(
+            "  {:<24} {:>10} {:>12} {:>8} {:>12} {:>8}",
+            "Table IV", "paper", "integrals", "diff", "11 samples", "diff"
+        );
+        let mut line = |what: &str, paper: f64, a: f64, b: f64| {
+            println!(
+                "  {:<24} {:>10.3} {:>12.3} {:>8} {:>12.3} {:>8}",
+                what,
+                paper,
+                a,
+                rel(a, paper),
+                b,
+                rel(b, paper)
+            );
+            let off = |x: f64| ((x - paper) / paper).abs() > 0.05;
+            if off(a) && off(b) {
+                misses.push(format!("{} {what}: paper {paper}, ours {a:.3} / {b:.3}", row.name));
+            }
+        };
+        line("cost J", row.cost, mi.cost, ms_.cost);
+        line("PGM", row.pgm, mi.pgm, ms_.pgm);
+        line("RMS distance dbar (m)", row.dbar, mi.dbar, ms_.dbar);
+        for (k, foot) in PAPER_FEET.iter().enumerate() {
+            line(
+                &format!("DGM {} foot", foot.name),
+                row.dgm[k],
+                mi.feet[k].dgm,
+                ms_.feet[k].dgm,
+            );
+        }
+        println!(
+            "  max |ZMP_x| = {:.4} m; ZMP in support (stilt/human/ski): {:?}; GCOM in support: {:?}\n",
+            mi.max_abs_zmp_x,
+            mi.feet.iter().map(|f| f.zmp_in_support).collect::<Vec<_>>(),
+            mi.feet.iter().map(|f| f.gcom_in_support).collect::<Vec<_>>()
+        );
+        let mut entry = serde_json::Map::new();
+        let r_int = GaitReport::new(&Biped4::JOINT_NAMES, &sol, &mi, ms, &rms_name(&integral));
+        let r_smp = GaitReport::new(&Biped4::JOINT_NAMES, &sol, &ms_, ms, &rms_name(&sampled));
+        entry.insert("integral".into(), serde_json::to_value(r_int).map_err(|e| e.to_string())?);
+        entry.insert("samples".into(), serde_json::to_value(r_smp).map_err(|e| e.to_string())?);
+        json.insert(row.name.into(), serde_json::Value::Object(entry));
+        solutions.push((row.name, sol));
+    }
+    println!("  {:<24} {:>10} {:>12}", "bound K (eq 17)", "paper", "gaitgen");
+    let reach = paper::table_i_reach();
+    for (k, foot) in PAPER_FEET.iter().enumerate() {
+        let ours = measures::k_bound(reach, foot);
+        println!("  {:<24} {:>10.2} {:>12.4}", format!("K {} foot", foot.name), TABLE_IV_K[k], ours);
+    }
+    println!();
+    if misses.is_empty() {
+        println!("Every Table IV value is reproduced within 5% under at least one RMS convention.");
+    } else {
+        println!("Not reproduced within 5% under either RMS convention:");
+        for m in &misses {
+            println!("  - {m}");
+        }
+        println!(
+            "Why, as far as we can tell: the paper leaves eps and its quadrature unstated and used\n\
+             Mathematica's NMinimize (a global, derivative-free search); gaitgen's multi-start SQP\n\
+             returns the best local optimum it finds under eps = {} m. See README, \"Reproducing the paper\".",
+            paper::DEFAULT_STEP_HEIGHT_TOL
+        );
+    }
+
+    // Files.
+    let up = paper::vertical_axis(Biped4::GRAVITY);
+    let frames = [
+        (Biped4::FRAME_TORSO, "torso"),
+        (Biped4::FRAME_SWING_ANKLE, "swing_ankle"),
+    ];
+    let gaits: Vec<(&str, &gaitgen::Trajectory<4>)> =
+        solutions.iter().map(|(n, s)| (*n, &s.trajectory)).collect();
+    for (name, traj) in &gaits {
+        let file = name.replace('-', "_");
+        write(&out, &format!("{file}.csv"), &report::csv(&Biped4, traj, &frames, up, 201))?;
+        write(
+            &out,
+            &format!("{file}_joints.svg"),
+            &report::joints_figure(&Biped4, traj, &format!("Joint angles and velocities, {name} (Figs. 8, 12)")),
+        )?;
+        write(
+            &out,
+            &format!("{file}_torso.svg"),
+            &report::frame_figure(&Biped4, traj, Biped4::FRAME_TORSO, up, &format!("Torso point mass, {name} (Figs. 9, 13)"), true),
+        )?;
+        write(
+            &out,
+            &format!("{file}_swing_ankle.svg"),
+            &report::frame_figure(&Biped4, traj, Biped4::FRAME_SWING_ANKLE, up, &format!("Swing ankle, {name} (Figs. 10, 14)"), false),
+        )?;
+        write(
+            &out,
+            &format!("{file}_stick.svg"),
+            &report::stick_figure(&Biped4, traj, up, 9, &format!("Generated {name} walking motion (Figs. 7, 11)")),
+        )?;
+    }
+    write(&out, "torques.svg", &report::torques_figure(&Biped4, &gaits))?;
+    write(&out, "zmp_gcom.svg", &report::zmp_figure(&Biped4, &gaits, &PAPER_FEET))?;
+    let feet: Vec<&Foot> = PAPER_FEET.iter().collect();
+    json.insert(
+        "k".into(),
+        serde_json::to_value(
+            feet.iter()
+                .map(|f| (f.name.to_string(), measures::k_bound(reach, f)))
+                .collect::<std::collections::BTreeMap<_, _>>(),
+        )
+        .map_err(|e| e.to_string())?,
+    );
+    write(
+        &out,
+        "results.json",
+        &(serde_json::to_string_pretty(&serde_json::Value::Object(json)).map_err(|e| e.to_string())? + "\n"),
+    )?;
+    println!("\nWrote figures (SVG), trajectories (CSV) and results (JSON) to {}/", out.display());
+    Ok(())
+}

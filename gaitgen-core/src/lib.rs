@@ -23,3 +23,5 @@ pub use sqp::{solve, GaitError, GaitSolution, SqpOptions, StartReport};
 pub use trajectory::Trajectory;
 pub mod measures;
 pub mod paper;
+pub mod plot;
+pub mod report;
