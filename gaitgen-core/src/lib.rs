@@ -19,7 +19,7 @@ pub mod trajectory;
 
 pub use problem::{Bound, Constraint, GaitProblem, Quantity, When};
 pub use quadrature::Quadrature;
-pub use sqp::{solve, GaitError, GaitSolution, SqpOptions, StartReport};
+pub use sqp::{solve, GaitError, GaitNlp, GaitSolution, SqpOptions, StartReport};
 pub use trajectory::Trajectory;
 pub mod measures;
 pub mod paper;

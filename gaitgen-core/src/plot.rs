@@ -82,6 +82,7 @@ fn nice_step(range: f64) -> f64 {
 
 fn fmt_tick(v: f64, step: f64) -> String {
     let decimals = (-step.log10().floor()).max(0.0) as usize;
+    let v = if v.abs() < 1e-9 * step { 0.0 } else { v };
     format!("{:.*}", decimals, v)
 }
 

@@ -332,7 +332,7 @@ pub fn stick_figure<M: GaitModel<N>, const N: usize>(
     let tree = &M::TREE;
     let t = traj.grid(n);
     let mut p = Panel {
-        title: title.to_string(),
+        title: format!("{n} instants from -T (light) to T (dark)"),
         xlabel: "x (m)".into(),
         ylabel: "height (m)".into(),
         equal_aspect: true,
@@ -361,7 +361,7 @@ pub fn stick_figure<M: GaitModel<N>, const N: usize>(
         }
         for (f, frame) in tree.frames.iter().enumerate() {
             if f != owner[frame.body] && frame.offset.pos != [0.0; 3] {
-                p.segments.push((pos(owner[frame.body]), pos(f), COLORS[1], opacity));
+                p.segments.push((pos(owner[frame.body]), pos(f), COLORS[0], opacity));
             }
         }
     }

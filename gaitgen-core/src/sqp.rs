@@ -165,9 +165,19 @@ struct Nlp<'a, M, const N: usize> {
     lin: Vec<(String, DVector<f64>, f64)>,
     /// Nonlinear rows.
     rows: Vec<Row>,
+    /// Every linear row in full coefficient space: name, gradient, sense, target.
+    lin_full: Vec<(String, DVector<f64>, Sense, f64)>,
     /// Quadrature nodes and weights.
     nodes: Vec<f64>,
     weights: Vec<f64>,
+}
+
+/// Values and full-space Jacobians at one point.
+struct EvalX {
+    r: DVector<f64>,
+    jx: DMatrix<f64>,
+    g: Vec<f64>,
+    gx: DMatrix<f64>,
 }
 
 /// Values (and derivatives) at one point.
@@ -193,6 +203,7 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
         let d1 = problem.degree + 1;
         let nx = N * d1;
         let mut rows = Vec::new();
+        let mut lin_full = Vec::new();
         let mut lin_eq: Vec<(String, DVector<f64>, f64)> = Vec::new();
         let mut lin_le: Vec<(String, DVector<f64>, f64)> = Vec::new();
         for c in &problem.constraints {
@@ -213,6 +224,7 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
                 for (sense, target) in senses {
                     if c.quantity.is_linear() {
                         let a = linear_row(&c.quantity, t, problem.half_period, d1, nx);
+                        lin_full.push((name.clone(), a.clone(), sense, target));
                         match sense {
                             Sense::Eq => lin_eq.push((name.clone(), a, target)),
                             Sense::Le => lin_le.push((name.clone(), a, target)),
@@ -247,6 +259,7 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
             z,
             lin,
             rows,
+            lin_full,
             nodes: rule.nodes,
             weights: rule.weights,
         })
@@ -289,6 +302,41 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
 
     fn eval(&self, y: &DVector<f64>, derivs: bool) -> Option<Eval> {
         let x = self.x_of(y);
+        let EvalX { r, jx, g, gx } = self.eval_x(&x, derivs);
+        let (mut max_viol, mut worst) = (0.0, 0);
+        for (k, (rw, &v)) in self.rows.iter().zip(&g).enumerate() {
+            let vi = rw.violation(v);
+            if vi > max_viol {
+                max_viol = vi;
+                worst = k;
+            }
+        }
+        // Linear inequalities hold by construction; count round-off all the same.
+        for (_, a, b) in &self.lin {
+            max_viol = f64::max(max_viol, (a.dot(y) - b).max(0.0));
+        }
+        let cost = r.norm_squared();
+        if !(cost.is_finite() && g.iter().all(|v| v.is_finite())) {
+            return None;
+        }
+        let (jr, ga) = if derivs {
+            (jx * &self.z, gx * &self.z)
+        } else {
+            (DMatrix::zeros(0, 0), DMatrix::zeros(0, 0))
+        };
+        Some(Eval {
+            cost,
+            r,
+            jr,
+            g,
+            ga,
+            max_viol,
+            worst,
+        })
+    }
+
+    /// Residuals, nonlinear constraint values and their Jacobians in full coefficient space.
+    fn eval_x(&self, x: &DVector<f64>, derivs: bool) -> EvalX {
         let nx = x.len();
         let nres = self.nodes.len() * N;
         let mut r = DVector::zeros(nres);
@@ -296,7 +344,7 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
         let mut row = vec![0.0; nx];
         for (m, (&t, &w)) in self.nodes.iter().zip(&self.weights).enumerate() {
             let b = self.basis(t);
-            let (q, qd, qdd) = self.state(&x, &b);
+            let (q, qd, qdd) = self.state(x, &b);
             if derivs {
                 let d = self.model.rnea_derivatives(&q, &qd, &qdd);
                 for i in 0..N {
@@ -316,10 +364,9 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
         }
         let mut g = Vec::with_capacity(self.rows.len());
         let mut gx = DMatrix::zeros(if derivs { self.rows.len() } else { 0 }, nx);
-        let (mut max_viol, mut worst) = (0.0, 0);
         for (k, rw) in self.rows.iter().enumerate() {
             let b = self.basis(rw.t);
-            let (q, qd, qdd) = self.state(&x, &b);
+            let (q, qd, qdd) = self.state(x, &b);
             let v = match rw.quantity {
                 Quantity::Frame { frame, axis } => {
                     if derivs {
@@ -344,36 +391,9 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
                 }
                 Quantity::Joint(_) | Quantity::JointCombination(_) => unreachable!("linear rows are eliminated"),
             };
-            let vi = rw.violation(v);
-            if vi > max_viol {
-                max_viol = vi;
-                worst = k;
-            }
             g.push(v);
         }
-        // Linear inequalities hold by construction; count round-off all the same.
-        for (_, a, b) in &self.lin {
-            max_viol = f64::max(max_viol, (a.dot(y) - b).max(0.0));
-        }
-        let cost = r.norm_squared();
-        let finite = cost.is_finite() && g.iter().all(|v| v.is_finite());
-        if !finite {
-            return None;
-        }
-        let (jr, ga) = if derivs {
-            (jx * &self.z, gx * &self.z)
-        } else {
-            (DMatrix::zeros(0, 0), DMatrix::zeros(0, 0))
-        };
-        Some(Eval {
-            cost,
-            r,
-            jr,
-            g,
-            ga,
-            max_viol,
-            worst,
-        })
+        EvalX { r, jx, g, gx }
     }
 
     /// The problem's initial guess, in reduced variables.
@@ -712,9 +732,13 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                 Some(t) => sigma * t.cost + rho * t.max_viol,
                 None => f64::INFINITY,
             };
+            // Round-off of the merit function: the cost to ~1e-13 relative, the constraints to
+            // ~1e-12 m (amplified by the penalty). Reductions below it are noise, not failure.
+            let noise = 1e-13 * sigma * e.cost + rho * 1e-12;
+            let ratio_of = |t: &Option<Eval>| (phi - merit(t) + noise) / pred;
             let mut y_new = &y + &p;
             let mut trial = self.eval(&y_new, true);
-            let mut ratio = (phi - merit(&trial)) / pred;
+            let mut ratio = ratio_of(&trial);
             if ratio < 0.1 {
                 if let Some(t) = &trial {
                     // Second-order correction (against the Maratos effect): re-solve with the
@@ -723,7 +747,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                         qp_solves += 1;
                         let y_soc = &y + soc.x.rows(0, ny);
                         let t_soc = self.eval(&y_soc, true);
-                        let r_soc = (phi - merit(&t_soc)) / pred;
+                        let r_soc = ratio_of(&t_soc);
                         if r_soc >= 0.1 {
                             y_new = y_soc;
                             trial = t_soc;
@@ -733,8 +757,9 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                 }
             }
             if ratio >= 0.1 {
+                let t = trial.expect("a finite trial point");
                 y = y_new;
-                e = trial.expect("a finite trial point");
+                e = t;
                 if sigma * e.cost < 1e-2 {
                     sigma = 1.0 / e.cost.max(1e-12);
                 }
@@ -837,6 +862,76 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
     }
 }
 
+/// The gait NLP in the problem's own variables: coefficients `c[i][k]` of `t^k` (t in s),
+/// flattened as `i * (degree + 1) + k`. For checking the derivatives the SQP uses, and for users
+/// who bring their own optimiser.
+pub struct GaitNlp<'a, M, const N: usize>(Nlp<'a, M, N>);
+
+impl<'a, M: GaitModel<N>, const N: usize> GaitNlp<'a, M, N> {
+    /// Builds the NLP (validating the problem).
+    pub fn new(model: &'a M, problem: &'a GaitProblem<N>) -> Result<Self, GaitError> {
+        Nlp::new(model, problem).map(GaitNlp)
+    }
+
+    /// Number of variables.
+    pub fn len(&self) -> usize {
+        N * self.0.d1
+    }
+
+    /// Always false: a model has at least one joint.
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// Seconds-basis coefficients to the internal normalised-time ones, and the chain factor.
+    fn to_internal(&self, c: &[f64]) -> DVector<f64> {
+        let t = self.0.problem.half_period;
+        DVector::from_fn(self.len(), |r, _| c[r] * t.powi((r % self.0.d1) as i32))
+    }
+
+    fn chain_factor(&self, r: usize) -> f64 {
+        self.0.problem.half_period.powi((r % self.0.d1) as i32)
+    }
+
+    /// The cost J (eq 20) and its gradient.
+    pub fn cost(&self, c: &[f64]) -> (f64, Vec<f64>) {
+        let e = self.0.eval_x(&self.to_internal(c), true);
+        let g = e.jx.transpose() * &e.r * 2.0;
+        (
+            e.r.norm_squared(),
+            (0..self.len()).map(|r| g[r] * self.chain_factor(r)).collect(),
+        )
+    }
+
+    /// Every scalar constraint row as `(name, value, bound)` with its gradient: linear joint rows
+    /// first, then frame and ZMP rows.
+    pub fn constraints(&self, c: &[f64]) -> Vec<(String, f64, Bound, Vec<f64>)> {
+        let x = self.to_internal(c);
+        let e = self.0.eval_x(&x, true);
+        let bound = |sense: Sense, t: f64| match sense {
+            Sense::Eq => Bound::Eq(t),
+            Sense::Le => Bound::Le(t),
+            Sense::Ge => Bound::Ge(t),
+        };
+        let scale = |v: Vec<f64>| -> Vec<f64> {
+            v.into_iter().enumerate().map(|(r, g)| g * self.chain_factor(r)).collect()
+        };
+        let mut out = Vec::new();
+        for (name, a, sense, t) in &self.0.lin_full {
+            out.push((name.clone(), a.dot(&x), bound(*sense, *t), scale(a.iter().copied().collect())));
+        }
+        for (k, rw) in self.0.rows.iter().enumerate() {
+            out.push((
+                rw.name.clone(),
+                e.g[k],
+                bound(rw.sense, rw.target),
+                scale(e.gx.row(k).iter().copied().collect()),
+            ));
+        }
+        out
+    }
+}
+
 /// Optimises the gait: one SQP run per start, the best feasible result returned.
 pub fn solve<M: GaitModel<N>, const N: usize>(
     model: &M,
@@ -864,9 +959,19 @@ pub fn solve<M: GaitModel<N>, const N: usize>(
         };
         qp_solves += run.qp_solves;
         starts.push(run.report.clone());
-        let feasible = run.eval.max_viol <= opts.feasibility_tolerance.max(1e-6);
+        let feasible = run.eval.max_viol <= opts.feasibility_tolerance;
         if feasible {
-            if best.as_ref().is_none_or(|b| run.eval.cost < b.eval.cost) {
+            // The lowest cost wins; between costs equal to 1e-9 (the same optimum reached
+            // twice), a converged run wins over one that stalled.
+            let better = |b: &Run| {
+                let tie = (run.eval.cost - b.eval.cost).abs() <= 1e-9 * b.eval.cost;
+                if tie {
+                    run.report.converged && !b.report.converged
+                } else {
+                    run.eval.cost < b.eval.cost
+                }
+            };
+            if best.as_ref().is_none_or(better) {
                 best = Some(run);
             }
         } else if least_infeasible
