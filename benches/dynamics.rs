@@ -1,1 +1,85 @@
-fn main() {}
+//! Generated code against the interpreted oracle, in one run: rnea, rnea_derivatives, mass
+//! matrix, ZMP and its derivatives, on biped4 and on the 6-joint 3D test tree.
+//!
+//! `cargo bench --bench dynamics`
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use gaitgen::{gait_model, oracle, GaitModel};
+use std::hint::black_box;
+
+gait_model!("models/biped4.urdf");
+gait_model!("tests/models/tree3d.urdf");
+
+fn state<const N: usize>() -> ([f64; N], [f64; N], [f64; N]) {
+    (
+        std::array::from_fn(|i| 0.3 + 0.4 * i as f64),
+        std::array::from_fn(|i| -0.5 + 0.3 * i as f64),
+        std::array::from_fn(|i| 1.5 - 0.7 * i as f64),
+    )
+}
+
+fn model<M: GaitModel<N>, const N: usize>(c: &mut Criterion, m: M) {
+    let (q, qd, qdd) = state::<N>();
+    let tree = &M::TREE;
+    let name = M::NAME;
+    let mut g = c.benchmark_group(format!("{name}/rnea"));
+    g.bench_function("generated", |b| {
+        b.iter(|| m.rnea(black_box(&q), black_box(&qd), black_box(&qdd)))
+    });
+    g.bench_function("interpreted", |b| {
+        b.iter(|| oracle::rnea(tree, black_box(&q), black_box(&qd), black_box(&qdd)))
+    });
+    g.finish();
+    let mut g = c.benchmark_group(format!("{name}/rnea_derivatives"));
+    g.bench_function("generated", |b| {
+        b.iter(|| m.rnea_derivatives(black_box(&q), black_box(&qd), black_box(&qdd)))
+    });
+    g.bench_function("interpreted", |b| {
+        b.iter(|| oracle::rnea_derivatives(tree, black_box(&q), black_box(&qd), black_box(&qdd)))
+    });
+    g.finish();
+    let mut g = c.benchmark_group(format!("{name}/mass_matrix"));
+    g.bench_function("generated", |b| b.iter(|| m.mass_matrix(black_box(&q))));
+    g.bench_function("interpreted", |b| {
+        b.iter(|| oracle::mass_matrix(tree, black_box(&q)))
+    });
+    g.finish();
+    let mut g = c.benchmark_group(format!("{name}/zmp"));
+    g.bench_function("generated", |b| {
+        b.iter(|| m.zmp(black_box(&q), black_box(&qd), black_box(&qdd)))
+    });
+    g.bench_function("interpreted", |b| {
+        b.iter(|| oracle::zmp(tree, black_box(&q), black_box(&qd), black_box(&qdd)))
+    });
+    g.finish();
+    let mut g = c.benchmark_group(format!("{name}/zmp_derivatives"));
+    g.bench_function("generated", |b| {
+        b.iter(|| m.zmp_derivatives(black_box(&q), black_box(&qd), black_box(&qdd)))
+    });
+    g.bench_function("interpreted", |b| {
+        b.iter(|| oracle::zmp_derivatives(tree, black_box(&q), black_box(&qd), black_box(&qdd)))
+    });
+    g.finish();
+}
+
+/// What the joint angles' sines and cosines cost on their own (biped4 needs four).
+fn trig(c: &mut Criterion) {
+    let (q, _, _) = state::<4>();
+    let mut g = c.benchmark_group("biped4/sin_cos");
+    g.bench_function("4 x sin_cos", |b| {
+        b.iter(|| {
+            let q = black_box(&q);
+            q.map(f64::sin_cos)
+        })
+    });
+    g.finish();
+}
+
+fn all(c: &mut Criterion) {
+    model(c, Biped4);
+    model(c, Tree3d);
+    trig(c);
+}
+
+criterion_group!(benches, all);
+criterion_main!(benches);

@@ -1,1 +1,126 @@
-fn main() {}
+//! The gait optimisation: one SQP solve of the human-like gait from the default start, the full
+//! multi-start, and the same solve with finite-difference derivatives instead of the generated
+//! ones (what the compiler buys).
+//!
+//! `cargo bench --bench sqp`
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use gaitgen::paper::{self, PaperOptions};
+use gaitgen::sqp::{self, SqpOptions};
+use gaitgen::{gait_model, GaitModel, RneaDerivatives, TreeModel, ZmpDerivatives};
+use std::hint::black_box;
+
+gait_model!("models/biped4.urdf");
+
+/// biped4 with every derivative replaced by central differences of the generated values.
+struct FdBiped4;
+
+const H: f64 = 1e-6;
+
+fn fd<const K: usize>(
+    f: impl Fn(&[f64; 4], &[f64; 4], &[f64; 4]) -> [f64; K],
+    x: [[f64; 4]; 3],
+    which: usize,
+) -> [[f64; 4]; K] {
+    let mut out = [[0.0; 4]; K];
+    for j in 0..4 {
+        let (mut p, mut m) = (x, x);
+        p[which][j] += H;
+        m[which][j] -= H;
+        let (a, b) = (f(&p[0], &p[1], &p[2]), f(&m[0], &m[1], &m[2]));
+        for k in 0..K {
+            out[k][j] = (a[k] - b[k]) / (2.0 * H);
+        }
+    }
+    out
+}
+
+impl GaitModel<4> for FdBiped4 {
+    const NAME: &'static str = Biped4::NAME;
+    const JOINT_NAMES: [&'static str; 4] = Biped4::JOINT_NAMES;
+    const FRAME_NAMES: &'static [&'static str] = Biped4::FRAME_NAMES;
+    const TOTAL_MASS: f64 = Biped4::TOTAL_MASS;
+    const GRAVITY: [f64; 3] = Biped4::GRAVITY;
+    const TREE: TreeModel = Biped4::TREE;
+
+    fn rnea(&self, q: &[f64; 4], qd: &[f64; 4], qdd: &[f64; 4]) -> [f64; 4] {
+        Biped4.rnea(q, qd, qdd)
+    }
+    fn rnea_derivatives(&self, q: &[f64; 4], qd: &[f64; 4], qdd: &[f64; 4]) -> RneaDerivatives<4> {
+        let f = |a: &[f64; 4], b: &[f64; 4], c: &[f64; 4]| Biped4.rnea(a, b, c);
+        let x = [*q, *qd, *qdd];
+        RneaDerivatives {
+            tau: Biped4.rnea(q, qd, qdd),
+            dtau_dq: fd(f, x, 0),
+            dtau_dqd: fd(f, x, 1),
+            dtau_dqdd: fd(f, x, 2),
+        }
+    }
+    fn mass_matrix(&self, q: &[f64; 4]) -> [[f64; 4]; 4] {
+        Biped4.mass_matrix(q)
+    }
+    fn frame_position(&self, frame: usize, q: &[f64; 4]) -> [f64; 3] {
+        Biped4.frame_position(frame, q)
+    }
+    fn frame_jacobian(&self, frame: usize, q: &[f64; 4]) -> [[f64; 4]; 3] {
+        fd(
+            |a, _, _| Biped4.frame_position(frame, a),
+            [*q, [0.0; 4], [0.0; 4]],
+            0,
+        )
+    }
+    fn com(&self, q: &[f64; 4]) -> [f64; 3] {
+        Biped4.com(q)
+    }
+    fn gcom(&self, q: &[f64; 4]) -> [f64; 3] {
+        Biped4.gcom(q)
+    }
+    fn zmp(&self, q: &[f64; 4], qd: &[f64; 4], qdd: &[f64; 4]) -> [f64; 3] {
+        Biped4.zmp(q, qd, qdd)
+    }
+    fn zmp_derivatives(&self, q: &[f64; 4], qd: &[f64; 4], qdd: &[f64; 4]) -> ZmpDerivatives<4> {
+        let f = |a: &[f64; 4], b: &[f64; 4], c: &[f64; 4]| Biped4.zmp(a, b, c);
+        let x = [*q, *qd, *qdd];
+        ZmpDerivatives {
+            zmp: Biped4.zmp(q, qd, qdd),
+            dzmp_dq: fd(f, x, 0),
+            dzmp_dqd: fd(f, x, 1),
+            dzmp_dqdd: fd(f, x, 2),
+        }
+    }
+}
+
+fn bench(c: &mut Criterion) {
+    let problem =
+        paper::biped4_problem::<Biped4>(&paper::HUMAN_LIKE, &PaperOptions::default()).unwrap();
+    let one = SqpOptions::default();
+    let multi = SqpOptions {
+        starts: 16,
+        ..SqpOptions::default()
+    };
+    // Iteration and QP counts, printed once beside the timings.
+    for (what, opts) in [("default start", &one), ("16 starts", &multi)] {
+        let s = sqp::solve(&Biped4, &problem, opts).unwrap();
+        let f = sqp::solve(&FdBiped4, &problem, opts).unwrap();
+        eprintln!(
+            "human-like, {what}: generated {} iterations / {} QPs (J = {:.6}); finite differences {} iterations / {} QPs (J = {:.6})",
+            s.iterations, s.qp_solves, s.cost, f.iterations, f.qp_solves, f.cost
+        );
+    }
+    let mut g = c.benchmark_group("sqp/human-like");
+    g.sample_size(20);
+    g.bench_function("default start, generated derivatives", |b| {
+        b.iter(|| sqp::solve(&Biped4, black_box(&problem), &one).unwrap())
+    });
+    g.bench_function("default start, finite differences", |b| {
+        b.iter(|| sqp::solve(&FdBiped4, black_box(&problem), &one).unwrap())
+    });
+    g.sample_size(10);
+    g.bench_function("16 starts, generated derivatives", |b| {
+        b.iter(|| sqp::solve(&Biped4, black_box(&problem), &multi).unwrap())
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

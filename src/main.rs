@@ -77,9 +77,7 @@ impl Flags {
             let (name, value) = match name.split_once('=') {
                 Some((n, v)) => (n.to_string(), v.to_string()),
                 None => {
-                    let v = it
-                        .next()
-                        .ok_or_else(|| format!("--{name} needs a value"))?;
+                    let v = it.next().ok_or_else(|| format!("--{name} needs a value"))?;
                     (name.to_string(), v.clone())
                 }
             };
@@ -95,7 +93,10 @@ impl Flags {
     }
 
     fn get(&self, name: &str) -> Option<&str> {
-        self.0.iter().find(|(n, _)| n == name).map(|(_, v)| v.as_str())
+        self.0
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_str())
     }
 
     fn number(&self, name: &str, default: Option<f64>) -> Result<f64, String> {
@@ -129,7 +130,9 @@ fn parse_rms(v: Option<&str>) -> Result<RmsConvention, String> {
         None | Some("integral") => Ok(RmsConvention::default()),
         Some(s) => match s.strip_prefix("samples:").map(str::parse::<usize>) {
             Some(Ok(n)) if n >= 2 => Ok(RmsConvention::GridSamples(n)),
-            _ => Err(format!("--rms: `{s}` is not `integral` or `samples:N` (N >= 2)")),
+            _ => Err(format!(
+                "--rms: `{s}` is not `integral` or `samples:N` (N >= 2)"
+            )),
         },
     }
 }
@@ -263,7 +266,10 @@ fn reproduce(flags: &Flags) -> Result<(), String> {
     let options = PaperOptions::default();
     let sampled = RmsConvention::GridSamples(options.grid);
     let integral = RmsConvention::default();
-    println!("gaitgen: the PGM/DGM paper's biped (Table I), both gaits, {} starts each", sqp.starts);
+    println!(
+        "gaitgen: the PGM/DGM paper's biped (Table I), both gaits, {} starts each",
+        sqp.starts
+    );
     println!(
         "eps (step-height tolerance, not given in the paper) = {} m; cost by {}; grid of {} points\n",
         paper::DEFAULT_STEP_HEIGHT_TOL,
@@ -305,7 +311,10 @@ fn reproduce(flags: &Flags) -> Result<(), String> {
             );
             let off = |x: f64| ((x - paper) / paper).abs() > 0.05;
             if off(a) && off(b) {
-                misses.push(format!("{} {what}: paper {paper}, ours {a:.3} / {b:.3}", row.name));
+                misses.push(format!(
+                    "{} {what}: paper {paper}, ours {a:.3} / {b:.3}",
+                    row.name
+                ));
             }
         };
         line("cost J", row.cost, mi.cost, ms_.cost);
@@ -328,16 +337,30 @@ fn reproduce(flags: &Flags) -> Result<(), String> {
         let mut entry = serde_json::Map::new();
         let r_int = GaitReport::new(&Biped4::JOINT_NAMES, &sol, &mi, ms, &rms_name(&integral));
         let r_smp = GaitReport::new(&Biped4::JOINT_NAMES, &sol, &ms_, ms, &rms_name(&sampled));
-        entry.insert("integral".into(), serde_json::to_value(r_int).map_err(|e| e.to_string())?);
-        entry.insert("samples".into(), serde_json::to_value(r_smp).map_err(|e| e.to_string())?);
+        entry.insert(
+            "integral".into(),
+            serde_json::to_value(r_int).map_err(|e| e.to_string())?,
+        );
+        entry.insert(
+            "samples".into(),
+            serde_json::to_value(r_smp).map_err(|e| e.to_string())?,
+        );
         json.insert(row.name.into(), serde_json::Value::Object(entry));
         solutions.push((row.name, sol));
     }
-    println!("  {:<24} {:>10} {:>12}", "bound K (eq 17)", "paper", "gaitgen");
+    println!(
+        "  {:<24} {:>10} {:>12}",
+        "bound K (eq 17)", "paper", "gaitgen"
+    );
     let reach = paper::table_i_reach();
     for (k, foot) in PAPER_FEET.iter().enumerate() {
         let ours = measures::k_bound(reach, foot);
-        println!("  {:<24} {:>10.2} {:>12.4}", format!("K {} foot", foot.name), TABLE_IV_K[k], ours);
+        println!(
+            "  {:<24} {:>10.2} {:>12.4}",
+            format!("K {} foot", foot.name),
+            TABLE_IV_K[k],
+            ours
+        );
     }
     println!();
     if misses.is_empty() {
@@ -355,6 +378,52 @@ fn reproduce(flags: &Flags) -> Result<(), String> {
         );
     }
 
+    // What the paper leaves open: eps, and the polynomial degree it calls negligible.
+    println!("\nSensitivity (cost J / PGM / DGM human foot, integrals):");
+    println!(
+        "  {:<26} {:>28} {:>28}",
+        "", TABLE_IV[0].name, TABLE_IV[1].name
+    );
+    let variants = [
+        ("eps = 0.01 m, cubic", 0.01, 3),
+        ("eps = 0.02 m, cubic", 0.02, 3),
+        ("eps = 0.05 m, cubic", 0.05, 3),
+        ("eps = 0.01 m, quartic", 0.01, 4),
+        ("eps = 0.01 m, quintic", 0.01, 5),
+    ];
+    let mut sensitivity = Vec::new();
+    for (label, eps, degree) in variants {
+        let mut cells = Vec::new();
+        for row in &TABLE_IV {
+            let params = GaitParams {
+                step_height_tol: eps,
+                ..row.params
+            };
+            let opts = PaperOptions { degree, ..options };
+            let cell = match solve(&params, &opts, &sqp) {
+                Ok((sol, _)) => {
+                    let m = evaluate(&sol, &opts, integral);
+                    sensitivity.push(serde_json::json!({
+                        "gait": row.name, "eps": eps, "degree": degree, "cost": m.cost,
+                        "pgm": m.pgm, "dgm_human": m.feet[1].dgm, "converged": sol.converged,
+                    }));
+                    format!(
+                        "{:.3} / {:.3} / {:.3}{}",
+                        m.cost,
+                        m.pgm,
+                        m.feet[1].dgm,
+                        if sol.converged { "" } else { " (*)" }
+                    )
+                }
+                Err(e) => format!("error: {e}"),
+            };
+            cells.push(cell);
+        }
+        println!("  {:<26} {:>28} {:>28}", label, cells[0], cells[1]);
+    }
+    println!("  (*) the SQP stopped before meeting its KKT tolerance");
+    json.insert("sensitivity".into(), serde_json::Value::Array(sensitivity));
+
     // Files.
     let up = paper::vertical_axis(Biped4::GRAVITY);
     let frames = [
@@ -365,30 +434,66 @@ fn reproduce(flags: &Flags) -> Result<(), String> {
         solutions.iter().map(|(n, s)| (*n, &s.trajectory)).collect();
     for (name, traj) in &gaits {
         let file = name.replace('-', "_");
-        write(&out, &format!("{file}.csv"), &report::csv(&Biped4, traj, &frames, up, 201))?;
+        write(
+            &out,
+            &format!("{file}.csv"),
+            &report::csv(&Biped4, traj, &frames, up, 201),
+        )?;
         write(
             &out,
             &format!("{file}_joints.svg"),
-            &report::joints_figure(&Biped4, traj, &format!("Joint angles and velocities, {name} (Figs. 8, 12)")),
+            &report::joints_figure(
+                &Biped4,
+                traj,
+                &format!("Joint angles and velocities, {name} (Figs. 8, 12)"),
+            ),
         )?;
         write(
             &out,
             &format!("{file}_torso.svg"),
-            &report::frame_figure(&Biped4, traj, Biped4::FRAME_TORSO, up, &format!("Torso point mass, {name} (Figs. 9, 13)"), true),
+            &report::frame_figure(
+                &Biped4,
+                traj,
+                Biped4::FRAME_TORSO,
+                up,
+                &format!("Torso point mass, {name} (Figs. 9, 13)"),
+                true,
+            ),
         )?;
         write(
             &out,
             &format!("{file}_swing_ankle.svg"),
-            &report::frame_figure(&Biped4, traj, Biped4::FRAME_SWING_ANKLE, up, &format!("Swing ankle, {name} (Figs. 10, 14)"), false),
+            &report::frame_figure(
+                &Biped4,
+                traj,
+                Biped4::FRAME_SWING_ANKLE,
+                up,
+                &format!("Swing ankle, {name} (Figs. 10, 14)"),
+                false,
+            ),
         )?;
         write(
             &out,
             &format!("{file}_stick.svg"),
-            &report::stick_figure(&Biped4, traj, up, 9, &format!("Generated {name} walking motion (Figs. 7, 11)")),
+            &report::stick_figure(
+                &Biped4,
+                traj,
+                up,
+                9,
+                &format!("Generated {name} walking motion (Figs. 7, 11)"),
+            ),
         )?;
     }
-    write(&out, "torques.svg", &report::torques_figure(&Biped4, &gaits))?;
-    write(&out, "zmp_gcom.svg", &report::zmp_figure(&Biped4, &gaits, &PAPER_FEET))?;
+    write(
+        &out,
+        "torques.svg",
+        &report::torques_figure(&Biped4, &gaits),
+    )?;
+    write(
+        &out,
+        "zmp_gcom.svg",
+        &report::zmp_figure(&Biped4, &gaits, &PAPER_FEET),
+    )?;
     let feet: Vec<&Foot> = PAPER_FEET.iter().collect();
     json.insert(
         "k".into(),
@@ -402,8 +507,13 @@ fn reproduce(flags: &Flags) -> Result<(), String> {
     write(
         &out,
         "results.json",
-        &(serde_json::to_string_pretty(&serde_json::Value::Object(json)).map_err(|e| e.to_string())? + "\n"),
+        &(serde_json::to_string_pretty(&serde_json::Value::Object(json))
+            .map_err(|e| e.to_string())?
+            + "\n"),
     )?;
-    println!("\nWrote figures (SVG), trajectories (CSV) and results (JSON) to {}/", out.display());
+    println!(
+        "\nWrote figures (SVG), trajectories (CSV) and results (JSON) to {}/",
+        out.display()
+    );
     Ok(())
 }

@@ -40,7 +40,14 @@ struct PlanarPoint {
     jac: [[f64; 2]; 4],
 }
 
-fn planar_point(i: usize, along: f64, perp: f64, q: &[f64; 4], qd: &[f64; 4], qdd: &[f64; 4]) -> PlanarPoint {
+fn planar_point(
+    i: usize,
+    along: f64,
+    perp: f64,
+    q: &[f64; 4],
+    qd: &[f64; 4],
+    qdd: &[f64; 4],
+) -> PlanarPoint {
     let ph = phis(q, qd, qdd);
     let mut p = PlanarPoint {
         pos: [0.0; 2],
@@ -109,10 +116,20 @@ fn joint_positions_follow_eq_3() {
         ];
         for (i, f) in frames.into_iter().enumerate() {
             let p = planar_point(i, L[i], 0.0, &q, &zero, &zero).pos;
-            assert_close(&Biped4.frame_position(f, &q), &xz(p), 1e-12, &format!("p_{}", i + 1));
+            assert_close(
+                &Biped4.frame_position(f, &q),
+                &xz(p),
+                1e-12,
+                &format!("p_{}", i + 1),
+            );
         }
         let torso = planar_point(1, C[1] * L[1], TORSO, &q, &zero, &zero).pos;
-        assert_close(&Biped4.frame_position(Biped4::FRAME_TORSO, &q), &xz(torso), 1e-12, "s_2");
+        assert_close(
+            &Biped4.frame_position(Biped4::FRAME_TORSO, &q),
+            &xz(torso),
+            1e-12,
+            "s_2",
+        );
     }
 }
 
@@ -154,7 +171,11 @@ fn zmp_follows_eq_10_and_gcom_eq_11() {
         let zmp_dh = Biped4Dh.zmp(&q, &qd, &qdd);
         assert_close(&[zmp_dh[0]], &[num / den], 1e-12, "ZMP_x (DH)");
 
-        let gx: f64 = pts.iter().zip(M).map(|(p, m)| m * p.pos[0] * G).sum::<f64>()
+        let gx: f64 = pts
+            .iter()
+            .zip(M)
+            .map(|(p, m)| m * p.pos[0] * G)
+            .sum::<f64>()
             / (M.iter().sum::<f64>() * G);
         assert_close(&Biped4.gcom(&q), &[gx, 0.0, 0.0], 1e-12, "GCOM (eq 11)");
         let cy: f64 = pts.iter().zip(M).map(|(p, m)| m * p.pos[1]).sum::<f64>() / 75.0;

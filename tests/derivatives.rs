@@ -30,7 +30,11 @@ fn check<M: GaitModel<N>, const N: usize>(model: M, seed: u64) {
     // they can confirm; the exact derivatives themselves are checked to 1e-10 by the oracle test.
     let (h, tol) = (1e-5, 1e-7);
     for _ in 0..20 {
-        let x = [rng.array::<N>(-2.0, 2.0), rng.array::<N>(-3.0, 3.0), rng.array::<N>(-10.0, 10.0)];
+        let x = [
+            rng.array::<N>(-2.0, 2.0),
+            rng.array::<N>(-3.0, 3.0),
+            rng.array::<N>(-10.0, 10.0),
+        ];
         let d = model.rnea_derivatives(&x[0], &x[1], &x[2]);
         let rnea = |q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]| model.rnea(q, qd, qdd);
         let jacs = [d.dtau_dq, d.dtau_dqd, d.dtau_dqdd];
@@ -38,7 +42,12 @@ fn check<M: GaitModel<N>, const N: usize>(model: M, seed: u64) {
             for j in 0..N {
                 let fd = central(&rnea, x, which, j, h);
                 let exact: Vec<f64> = (0..N).map(|i| jac[i][j]).collect();
-                assert_close(&exact, &fd, tol, &format!("{} dtau/d[{which}][{j}]", M::NAME));
+                assert_close(
+                    &exact,
+                    &fd,
+                    tol,
+                    &format!("{} dtau/d[{which}][{j}]", M::NAME),
+                );
             }
         }
         // Keep the ZMP away from a vanishing vertical reaction: scale down velocities for it.
@@ -49,7 +58,12 @@ fn check<M: GaitModel<N>, const N: usize>(model: M, seed: u64) {
             for j in 0..N {
                 let fd = central(&zmp, xz, which, j, h);
                 let exact: Vec<f64> = (0..3).map(|k| jac[k][j]).collect();
-                assert_close(&exact, &fd, tol, &format!("{} dzmp/d[{which}][{j}]", M::NAME));
+                assert_close(
+                    &exact,
+                    &fd,
+                    tol,
+                    &format!("{} dzmp/d[{which}][{j}]", M::NAME),
+                );
             }
         }
         for f in 0..M::FRAME_NAMES.len() {
@@ -108,7 +122,8 @@ fn mass_matrix_structure<M: GaitModel<N>, const N: usize>(model: M, seed: u64) {
         // tau = M qdd + tau(q, qd, 0).
         let zero = [0.0; N];
         let bias = model.rnea(&q, &qd, &zero);
-        let mq: [f64; N] = std::array::from_fn(|i| bias[i] + (0..N).map(|j| m[i][j] * qdd[j]).sum::<f64>());
+        let mq: [f64; N] =
+            std::array::from_fn(|i| bias[i] + (0..N).map(|j| m[i][j] * qdd[j]).sum::<f64>());
         assert_close(&model.rnea(&q, &qd, &qdd), &mq, 1e-12, "tau = M qdd + h");
     }
 }

@@ -21,10 +21,13 @@ fn options() -> SqpOptions {
 
 #[test]
 fn nlp_gradients_match_finite_differences() {
-    let problem = paper::biped4_problem::<Biped4>(&paper::HUMAN_LIKE, &PaperOptions {
-        zmp_foot: Some(measures::HUMAN),
-        ..PaperOptions::default()
-    })
+    let problem = paper::biped4_problem::<Biped4>(
+        &paper::HUMAN_LIKE,
+        &PaperOptions {
+            zmp_foot: Some(measures::HUMAN),
+            ..PaperOptions::default()
+        },
+    )
     .unwrap();
     let nlp = GaitNlp::new(&Biped4, &problem).unwrap();
     // Away from the initial guess's special structure: a perturbed point.
@@ -69,7 +72,8 @@ fn steepest_feasible_descent(nlp: &GaitNlp<'_, Biped4, 4>, c: &[f64], half: f64,
     use clarabel::algebra::CscMatrix;
     use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SupportedConeT};
     let n = c.len();
-    let unscale = |g: &[f64]| -> Vec<f64> { (0..n).map(|r| g[r] / half.powi((r % d1) as i32)).collect() };
+    let unscale =
+        |g: &[f64]| -> Vec<f64> { (0..n).map(|r| g[r] / half.powi((r % d1) as i32)).collect() };
     let grad = unscale(&nlp.cost(c).1);
     let mut eq = Vec::new();
     let mut le = Vec::new();
@@ -98,7 +102,10 @@ fn steepest_feasible_descent(nlp: &GaitNlp<'_, Biped4, 4>, c: &[f64], half: f64,
         SupportedConeT::ZeroConeT(eq.len()),
         SupportedConeT::NonnegativeConeT(le.len() + 2 * n),
     ];
-    let settings = DefaultSettingsBuilder::default().verbose(false).build().unwrap();
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .build()
+        .unwrap();
     let mut solver = DefaultSolver::new(&p, &grad, &a, &b, &cones, settings).unwrap();
     solver.solve();
     let scale = grad.iter().fold(0.0f64, |m, g| m.max(g.abs()));
@@ -127,14 +134,22 @@ fn check_optimum(params: &GaitParams) {
     // descent direction. With |stationarity| <= 1e-6 per coordinate, a unit box of 16
     // coordinates can descend by at most 1.6e-5.
     let descent = steepest_feasible_descent(&nlp, &c, problem.half_period, problem.degree + 1);
-    assert!(descent >= -2e-5, "a feasible descent direction exists: {descent}");
+    assert!(
+        descent >= -2e-5,
+        "a feasible descent direction exists: {descent}"
+    );
     // The cost the solver reports is the NLP's.
     assert!((nlp.cost(&c).0 - sol.cost).abs() <= 1e-12 * sol.cost);
     // No start of the multi-start found a lower feasible cost.
     for s in &sol.starts {
         if s.max_violation <= opts.feasibility_tolerance {
             // Costs equal to 1e-9 are the same optimum (the solver then prefers a converged run).
-            assert!(s.cost >= sol.cost - 1e-9 * sol.cost, "a start found {} < {}", s.cost, sol.cost);
+            assert!(
+                s.cost >= sol.cost - 1e-9 * sol.cost,
+                "a start found {} < {}",
+                s.cost,
+                sol.cost
+            );
         }
     }
     // The measures' bounds (eqs 16 and 32).
@@ -150,7 +165,12 @@ fn check_optimum(params: &GaitParams) {
         );
         assert!((0.0..=1.0).contains(&m.pgm), "PGM {}", m.pgm);
         for f in &m.feet {
-            assert!(f.dgm >= 0.0 && f.dgm <= f.k, "DGM {} outside [0, K = {}]", f.dgm, f.k);
+            assert!(
+                f.dgm >= 0.0 && f.dgm <= f.k,
+                "DGM {} outside [0, K = {}]",
+                f.dgm,
+                f.k
+            );
         }
         assert!((m.cost - sol.cost).abs() <= 1e-9 * sol.cost);
     }
@@ -169,7 +189,8 @@ fn robotic_optimum_is_a_kkt_point() {
 #[test]
 fn higher_degree_never_costs_more() {
     // Cubics are quartics with a zero leading coefficient: the quartic optimum is no worse.
-    let cubic = paper::biped4_problem::<Biped4>(&paper::HUMAN_LIKE, &PaperOptions::default()).unwrap();
+    let cubic =
+        paper::biped4_problem::<Biped4>(&paper::HUMAN_LIKE, &PaperOptions::default()).unwrap();
     let quartic = paper::biped4_problem::<Biped4>(
         &paper::HUMAN_LIKE,
         &PaperOptions {
@@ -181,34 +202,56 @@ fn higher_degree_never_costs_more() {
     let a = sqp::solve(&Biped4, &cubic, &options()).unwrap();
     let b = sqp::solve(&Biped4, &quartic, &options()).unwrap();
     assert!(b.converged);
-    assert!(b.cost <= a.cost * (1.0 + 1e-9), "quartic {} > cubic {}", b.cost, a.cost);
+    assert!(
+        b.cost <= a.cost * (1.0 + 1e-9),
+        "quartic {} > cubic {}",
+        b.cost,
+        a.cost
+    );
 }
 
 #[test]
 fn k_matches_table_iv_to_its_printed_digits() {
     let reach = paper::table_i_reach();
-    let k: Vec<f64> = PAPER_FEET.iter().map(|f| measures::k_bound(reach, f)).collect();
+    let k: Vec<f64> = PAPER_FEET
+        .iter()
+        .map(|f| measures::k_bound(reach, f))
+        .collect();
     let printed: Vec<f64> = k.iter().map(|v| (v * 100.0).round() / 100.0).collect();
     assert_eq!(printed, vec![33.08, 11.05, 6.21]);
 }
 
 #[test]
 fn dbar_lim_is_the_rms_of_the_limiting_gcom() {
-    for (a, b, half) in [(0.05, 0.05, 0.16), (0.1, 0.2, 0.58), (0.35, 0.35, 1.0), (0.02, 0.3, 0.3)] {
+    for (a, b, half) in [
+        (0.05, 0.05, 0.16),
+        (0.1, 0.2, 0.58),
+        (0.35, 0.35, 1.0),
+        (0.02, 0.3, 0.3),
+    ] {
         // Composite Simpson on 2001 points: the integrand is a quadratic, so this is exact.
         let n = 2001;
         let h = 2.0 * half / (n - 1) as f64;
         let integral: f64 = (0..n)
             .map(|i| {
                 let t = -half + h * i as f64;
-                let w = if i == 0 || i == n - 1 { 1.0 } else if i % 2 == 1 { 4.0 } else { 2.0 };
+                let w = if i == 0 || i == n - 1 {
+                    1.0
+                } else if i % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
                 w * measures::gcom_lim(a, b, half, t).powi(2)
             })
             .sum::<f64>()
             * h
             / 3.0;
         let rms = (integral / (2.0 * half)).sqrt();
-        assert!((rms - measures::dbar_lim(a, b)).abs() < 1e-14, "a {a} b {b}: {rms}");
+        assert!(
+            (rms - measures::dbar_lim(a, b)).abs() < 1e-14,
+            "a {a} b {b}: {rms}"
+        );
     }
 }
 
@@ -223,14 +266,23 @@ fn the_sampled_convention_explains_table_iv() {
         .zip(table)
         .map(|(f, dgm)| {
             let t = gaitgen::trajectory::uniform_grid(half, 11);
-            let lim = (t.iter().map(|&t| measures::gcom_lim(f.a, f.b, half, t).powi(2)).sum::<f64>() / 11.0).sqrt();
+            let lim = (t
+                .iter()
+                .map(|&t| measures::gcom_lim(f.a, f.b, half, t).powi(2))
+                .sum::<f64>()
+                / 11.0)
+                .sqrt();
             dgm * lim
         })
         .collect();
     for d in &dbar {
         assert!((d - 0.1388).abs() < 0.0005, "{dbar:?}");
     }
-    let integral: Vec<f64> = PAPER_FEET.iter().zip(table).map(|(f, dgm)| dgm * measures::dbar_lim(f.a, f.b)).collect();
+    let integral: Vec<f64> = PAPER_FEET
+        .iter()
+        .zip(table)
+        .map(|(f, dgm)| dgm * measures::dbar_lim(f.a, f.b))
+        .collect();
     assert!((integral[0] - integral[1]).abs() > 0.002, "{integral:?}");
 }
 
@@ -241,7 +293,10 @@ fn a_step_longer_than_the_legs_is_an_error_naming_the_constraint() {
         ..paper::HUMAN_LIKE
     };
     match paper::biped4_problem::<Biped4>(&params, &PaperOptions::default()) {
-        Err(GaitError::Infeasible { constraint, violation }) => {
+        Err(GaitError::Infeasible {
+            constraint,
+            violation,
+        }) => {
             assert!(constraint.contains("x4(-T)"), "{constraint}");
             assert!(violation > 0.0);
         }
@@ -251,7 +306,8 @@ fn a_step_longer_than_the_legs_is_an_error_naming_the_constraint() {
 
 #[test]
 fn contradictory_constraints_are_an_error_naming_the_constraint() {
-    let mut problem = paper::biped4_problem::<Biped4>(&paper::HUMAN_LIKE, &PaperOptions::default()).unwrap();
+    let mut problem =
+        paper::biped4_problem::<Biped4>(&paper::HUMAN_LIKE, &PaperOptions::default()).unwrap();
     problem.constraints.push(Constraint {
         name: "theta4(T) >= 0.3".into(),
         quantity: Quantity::Joint(Biped4::JOINT_SWING_KNEE),
@@ -260,7 +316,10 @@ fn contradictory_constraints_are_an_error_naming_the_constraint() {
     });
     let err = sqp::solve(&Biped4, &problem, &options()).unwrap_err();
     match &err {
-        GaitError::Infeasible { constraint, violation } => {
+        GaitError::Infeasible {
+            constraint,
+            violation,
+        } => {
             assert!(constraint.starts_with("theta4"), "{constraint}");
             assert!((violation - 0.3).abs() < 1e-6, "{violation}");
         }
@@ -269,10 +328,14 @@ fn contradictory_constraints_are_an_error_naming_the_constraint() {
     assert!(err.to_string().contains("violated by"));
 
     // A nonlinear contradiction: the swing ankle cannot reach 2 m high at mid-stance.
-    let mut problem = paper::biped4_problem::<Biped4>(&paper::HUMAN_LIKE, &PaperOptions::default()).unwrap();
+    let mut problem =
+        paper::biped4_problem::<Biped4>(&paper::HUMAN_LIKE, &PaperOptions::default()).unwrap();
     problem.constraints.push(Constraint {
         name: "y4(0) >= 2".into(),
-        quantity: Quantity::Frame { frame: Biped4::FRAME_SWING_ANKLE, axis: 2 },
+        quantity: Quantity::Frame {
+            frame: Biped4::FRAME_SWING_ANKLE,
+            axis: 2,
+        },
         when: When::Mid,
         bound: Bound::Ge(2.0),
     });
@@ -285,17 +348,33 @@ fn contradictory_constraints_are_an_error_naming_the_constraint() {
 #[test]
 fn invalid_parameters_are_errors_not_nans() {
     for params in [
-        GaitParams { speed: -1.0, ..paper::HUMAN_LIKE },
-        GaitParams { speed: f64::NAN, ..paper::HUMAN_LIKE },
-        GaitParams { step_length: 0.0, ..paper::HUMAN_LIKE },
-        GaitParams { step_height_tol: f64::INFINITY, ..paper::HUMAN_LIKE },
+        GaitParams {
+            speed: -1.0,
+            ..paper::HUMAN_LIKE
+        },
+        GaitParams {
+            speed: f64::NAN,
+            ..paper::HUMAN_LIKE
+        },
+        GaitParams {
+            step_length: 0.0,
+            ..paper::HUMAN_LIKE
+        },
+        GaitParams {
+            step_height_tol: f64::INFINITY,
+            ..paper::HUMAN_LIKE
+        },
     ] {
         assert!(matches!(
             paper::biped4_problem::<Biped4>(&params, &PaperOptions::default()),
             Err(GaitError::InvalidProblem(_))
         ));
     }
-    let mut problem = paper::biped4_problem::<Biped4>(&paper::HUMAN_LIKE, &PaperOptions::default()).unwrap();
+    let mut problem =
+        paper::biped4_problem::<Biped4>(&paper::HUMAN_LIKE, &PaperOptions::default()).unwrap();
     problem.degree = 2;
-    assert!(matches!(sqp::solve(&Biped4, &problem, &options()), Err(GaitError::InvalidProblem(_))));
+    assert!(matches!(
+        sqp::solve(&Biped4, &problem, &options()),
+        Err(GaitError::InvalidProblem(_))
+    ));
 }

@@ -29,10 +29,20 @@ fn check_against_oracle<M: GaitModel<N>, const N: usize>(model: M, seed: u64) {
         assert_close(&d.tau, &tau_o, TOL, &what("rnea_derivatives.tau"));
         assert_close(&flat(&d.dtau_dq), &flat_vec(&dq), TOL, &what("dtau/dq"));
         assert_close(&flat(&d.dtau_dqd), &flat_vec(&dqd), TOL, &what("dtau/dqd"));
-        assert_close(&flat(&d.dtau_dqdd), &flat_vec(&dqdd), TOL, &what("dtau/dqdd"));
+        assert_close(
+            &flat(&d.dtau_dqdd),
+            &flat_vec(&dqdd),
+            TOL,
+            &what("dtau/dqdd"),
+        );
 
         let m = model.mass_matrix(&q);
-        assert_close(&flat(&m), &flat_vec(&oracle::mass_matrix(tree, &q)), TOL, &what("M"));
+        assert_close(
+            &flat(&m),
+            &flat_vec(&oracle::mass_matrix(tree, &q)),
+            TOL,
+            &what("M"),
+        );
 
         assert_close(&model.com(&q), &oracle::com(tree, &q), TOL, &what("com"));
         assert_close(&model.gcom(&q), &oracle::gcom(tree, &q), TOL, &what("gcom"));
@@ -61,7 +71,12 @@ fn check_against_oracle<M: GaitModel<N>, const N: usize>(model: M, seed: u64) {
         // their own scale, which the division amplifies.
         assert_close(&flat(&zd.dzmp_dq), &flat_vec(&zq), TOL, &what("dzmp/dq"));
         assert_close(&flat(&zd.dzmp_dqd), &flat_vec(&zqd), TOL, &what("dzmp/dqd"));
-        assert_close(&flat(&zd.dzmp_dqdd), &flat_vec(&zqdd), TOL, &what("dzmp/dqdd"));
+        assert_close(
+            &flat(&zd.dzmp_dqdd),
+            &flat_vec(&zqdd),
+            TOL,
+            &what("dzmp/dqdd"),
+        );
     }
 }
 
@@ -86,18 +101,32 @@ fn names_and_orders_are_as_documented() {
         Biped4::JOINT_NAMES,
         ["stance_ankle", "stance_hip", "swing_hip", "swing_knee"]
     );
-    assert_eq!(Biped4::FRAME_SWING_ANKLE, Biped4::frame_index("swing_ankle").unwrap());
+    assert_eq!(
+        Biped4::FRAME_SWING_ANKLE,
+        Biped4::frame_index("swing_ankle").unwrap()
+    );
     assert_eq!(Biped4::JOINT_SWING_KNEE, 3);
     assert!((Biped4::TOTAL_MASS - 75.0).abs() < 1e-12);
     // Depth-first, children in file order: the left branch before the right, the neck last.
     assert_eq!(
         Tree3d::JOINT_NAMES,
-        ["yaw", "left_shoulder", "left_slide", "right_shoulder", "right_twist", "neck"]
+        [
+            "yaw",
+            "left_shoulder",
+            "left_slide",
+            "right_shoulder",
+            "right_twist",
+            "neck"
+        ]
     );
     // The fixed hand is merged into the prismatic lower arm, its frame kept.
     assert_eq!(Tree3d::TREE.bodies.len(), 7);
     let hand = Tree3d::frame_index("left_hand").unwrap();
-    let lower = Tree3d::TREE.bodies.iter().position(|b| b.name == "left_lower").unwrap();
+    let lower = Tree3d::TREE
+        .bodies
+        .iter()
+        .position(|b| b.name == "left_lower")
+        .unwrap();
     assert_eq!(Tree3d::TREE.frames[hand].body, lower);
     assert!((Tree3d::TREE.bodies[lower].mass - 1.2).abs() < 1e-12);
 }

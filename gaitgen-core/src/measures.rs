@@ -18,11 +18,23 @@ pub struct Foot {
 }
 
 /// The stilt foot of the paper, `(a, b) = (5, 5)` cm.
-pub const STILT: Foot = Foot { name: "stilt", a: 0.05, b: 0.05 };
+pub const STILT: Foot = Foot {
+    name: "stilt",
+    a: 0.05,
+    b: 0.05,
+};
 /// The human foot, `(a, b) = (10, 20)` cm.
-pub const HUMAN: Foot = Foot { name: "human", a: 0.10, b: 0.20 };
+pub const HUMAN: Foot = Foot {
+    name: "human",
+    a: 0.10,
+    b: 0.20,
+};
 /// The skiboard, `(a, b) = (35, 35)` cm.
-pub const SKI: Foot = Foot { name: "ski", a: 0.35, b: 0.35 };
+pub const SKI: Foot = Foot {
+    name: "ski",
+    a: 0.35,
+    b: 0.35,
+};
 /// The three feet of Table IV.
 pub const PAPER_FEET: [Foot; 3] = [STILT, HUMAN, SKI];
 

@@ -155,8 +155,14 @@ pub fn biped4_problem<M: GaitModel<4>>(
         params.step_height,
         params.step_height_tol,
     );
-    let x4 = Quantity::Frame { frame: ankle, axis: 0 };
-    let y4 = Quantity::Frame { frame: ankle, axis: up };
+    let x4 = Quantity::Frame {
+        frame: ankle,
+        axis: 0,
+    };
+    let y4 = Quantity::Frame {
+        frame: ankle,
+        axis: up,
+    };
     let c = |name: &str, quantity: &Quantity, when: When, bound: Bound| Constraint {
         name: name.to_string(),
         quantity: quantity.clone(),
@@ -169,10 +175,30 @@ pub fn biped4_problem<M: GaitModel<4>>(
         c("y4(-T) = mhi", &y4, When::Start, Bound::Eq(mhi)),
         c("y4(T) = 0", &y4, When::End, Bound::Eq(0.0)),
         c("y4(t_i) >= 0", &y4, When::Grid, Bound::Ge(0.0)),
-        c("y4(0) = sh +- eps", &y4, When::Mid, Bound::Range(sh - eps, sh + eps)),
-        c("theta4(t_i) <= 0", &Quantity::Joint(j[3]), When::Grid, Bound::Le(0.0)),
-        c("theta4(T) = 0", &Quantity::Joint(j[3]), When::End, Bound::Eq(0.0)),
-        c("theta3(t_i) <= 0", &Quantity::Joint(j[2]), When::Grid, Bound::Le(0.0)),
+        c(
+            "y4(0) = sh +- eps",
+            &y4,
+            When::Mid,
+            Bound::Range(sh - eps, sh + eps),
+        ),
+        c(
+            "theta4(t_i) <= 0",
+            &Quantity::Joint(j[3]),
+            When::Grid,
+            Bound::Le(0.0),
+        ),
+        c(
+            "theta4(T) = 0",
+            &Quantity::Joint(j[3]),
+            When::End,
+            Bound::Eq(0.0),
+        ),
+        c(
+            "theta3(t_i) <= 0",
+            &Quantity::Joint(j[2]),
+            When::Grid,
+            Bound::Le(0.0),
+        ),
         c(
             "theta3(-T) <= -pi/2",
             &Quantity::Joint(j[2]),
@@ -214,9 +240,13 @@ fn link_lengths<M: GaitModel<4>>(ankle: usize) -> Result<[f64; 4], GaitError> {
     let tree = &M::TREE;
     let mut l = [0.0; 4];
     for (i, li) in l.iter_mut().enumerate().take(3) {
-        let body = tree.bodies.get(i + 2).and_then(|b| b.joint).ok_or_else(|| {
-            GaitError::InvalidProblem("the biped4 preset needs a 4-link chain".into())
-        })?;
+        let body = tree
+            .bodies
+            .get(i + 2)
+            .and_then(|b| b.joint)
+            .ok_or_else(|| {
+                GaitError::InvalidProblem("the biped4 preset needs a 4-link chain".into())
+            })?;
         *li = norm(body.origin.pos);
     }
     l[3] = norm(tree.frames[ankle].offset.pos);
@@ -232,7 +262,11 @@ fn initial_guess(
 ) -> Result<[Vec<f64>; 4], GaitError> {
     let times = [-half, 0.0, half];
     let targets = [
-        ("x4(-T) = -sl, y4(-T) = mhi", -p.step_length, p.malleolus_height),
+        (
+            "x4(-T) = -sl, y4(-T) = mhi",
+            -p.step_length,
+            p.malleolus_height,
+        ),
         ("y4(0) = sh +- eps", 0.0, p.step_height),
         ("x4(T) = sl, y4(T) = 0", p.step_length, 0.0),
     ];
@@ -265,6 +299,10 @@ fn initial_guess(
     }
     // Quadratic through (-T, a), (0, b), (T, c).
     Ok(samples.map(|[a, b, c]| {
-        vec![b, (c - a) / (2.0 * half), (a + c - 2.0 * b) / (2.0 * half * half)]
+        vec![
+            b,
+            (c - a) / (2.0 * half),
+            (a + c - 2.0 * b) / (2.0 * half * half),
+        ]
     }))
 }

@@ -62,7 +62,9 @@ pub struct Panel {
 }
 
 /// A palette for up to six curves.
-pub const COLORS: [&str; 6] = ["#1f4e79", "#c0392b", "#27ae60", "#8e44ad", "#d35400", "#7f8c8d"];
+pub const COLORS: [&str; 6] = [
+    "#1f4e79", "#c0392b", "#27ae60", "#8e44ad", "#d35400", "#7f8c8d",
+];
 
 fn nice_step(range: f64) -> f64 {
     let raw = range / 5.0;
@@ -87,7 +89,9 @@ fn fmt_tick(v: f64, step: f64) -> String {
 }
 
 fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 impl Panel {
@@ -107,7 +111,12 @@ impl Panel {
         for b in &self.bands {
             ys.extend([b.lo, b.hi]);
         }
-        let fin = |v: &Vec<f64>| v.iter().copied().filter(|x| x.is_finite()).collect::<Vec<_>>();
+        let fin = |v: &Vec<f64>| {
+            v.iter()
+                .copied()
+                .filter(|x| x.is_finite())
+                .collect::<Vec<_>>()
+        };
         let (xs, ys) = (fin(&xs), fin(&ys));
         let lo = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
         let hi = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -159,7 +168,11 @@ impl Panel {
             let _ = writeln!(
                 out,
                 r#"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="{}" fill-opacity="0.18"/>"#,
-                px(x0), top, pw, (bot - top).max(0.0), b.color
+                px(x0),
+                top,
+                pw,
+                (bot - top).max(0.0),
+                b.color
             );
         }
         let _ = writeln!(
@@ -178,14 +191,19 @@ impl Panel {
                     let _ = writeln!(
                         out,
                         r##"<line x1="{x:.1}" y1="{:.1}" x2="{x:.1}" y2="{:.1}" stroke="#ddd"/><text x="{x:.1}" y="{:.1}" font-size="11" text-anchor="middle">{label}</text>"##,
-                        oy + mt, oy + mt + ph, oy + mt + ph + 15.0
+                        oy + mt,
+                        oy + mt + ph,
+                        oy + mt + ph + 15.0
                     );
                 } else {
                     let y = py(v);
                     let _ = writeln!(
                         out,
                         r##"<line x1="{:.1}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="#ddd"/><text x="{:.1}" y="{:.1}" font-size="11" text-anchor="end">{label}</text>"##,
-                        ox + ml, ox + ml + pw, ox + ml - 5.0, y + 4.0
+                        ox + ml,
+                        ox + ml + pw,
+                        ox + ml - 5.0,
+                        y + 4.0
                     );
                 }
                 v += step;
@@ -209,7 +227,10 @@ impl Panel {
             let _ = writeln!(
                 out,
                 r#"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="{color}" stroke-opacity="{opacity:.2}" stroke-width="2"/>"#,
-                px(a), py(b), px(c), py(d)
+                px(a),
+                py(b),
+                px(c),
+                py(d)
             );
         }
         for s in &self.series {
@@ -246,7 +267,14 @@ impl Panel {
             let _ = writeln!(
                 out,
                 r#"<line x1="{lx:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="{}" stroke-width="{}"{dash}/><text x="{:.1}" y="{:.1}" font-size="11">{}</text>"#,
-                ly - 4.0, lx + 22.0, ly - 4.0, s.color, s.width, lx + 27.0, ly, escape(&s.label)
+                ly - 4.0,
+                lx + 22.0,
+                ly - 4.0,
+                s.color,
+                s.width,
+                lx + 27.0,
+                ly,
+                escape(&s.label)
             );
             ly += 15.0;
         }
@@ -254,7 +282,11 @@ impl Panel {
             let _ = writeln!(
                 out,
                 r#"<rect x="{lx:.1}" y="{:.1}" width="22" height="9" fill="{}" fill-opacity="0.3"/><text x="{:.1}" y="{:.1}" font-size="11">{}</text>"#,
-                ly - 9.0, b.color, lx + 27.0, ly, escape(&b.label)
+                ly - 9.0,
+                b.color,
+                lx + 27.0,
+                ly,
+                escape(&b.label)
             );
             ly += 15.0;
         }
@@ -280,7 +312,13 @@ pub fn figure(title: &str, panels: &[Panel], cols: usize, panel_w: f64, panel_h:
     );
     for (i, p) in panels.iter().enumerate() {
         let (c, r) = (i % cols, i / cols);
-        p.render(&mut out, c as f64 * panel_w, 30.0 + r as f64 * panel_h, panel_w, panel_h);
+        p.render(
+            &mut out,
+            c as f64 * panel_w,
+            30.0 + r as f64 * panel_h,
+            panel_w,
+            panel_h,
+        );
     }
     out.push_str("</svg>\n");
     out

@@ -131,7 +131,10 @@ impl<const N: usize> GaitProblem<N> {
         };
         finite(self.half_period, "the half period T")?;
         if self.half_period <= 0.0 {
-            return Err(format!("the half period T = {} s must be positive", self.half_period));
+            return Err(format!(
+                "the half period T = {} s must be positive",
+                self.half_period
+            ));
         }
         if self.degree < 3 {
             return Err(format!(
@@ -140,10 +143,16 @@ impl<const N: usize> GaitProblem<N> {
             ));
         }
         if self.degree > 12 {
-            return Err(format!("polynomial degree {} is above 12 (monomials ill-conditioned)", self.degree));
+            return Err(format!(
+                "polynomial degree {} is above 12 (monomials ill-conditioned)",
+                self.degree
+            ));
         }
         if self.grid < 2 {
-            return Err(format!("the time grid needs at least 2 points, got {}", self.grid));
+            return Err(format!(
+                "the time grid needs at least 2 points, got {}",
+                self.grid
+            ));
         }
         self.quadrature.validate()?;
         for (i, w) in self.weights.iter().enumerate() {
@@ -172,13 +181,17 @@ impl<const N: usize> GaitProblem<N> {
             }
             match &c.quantity {
                 Quantity::Joint(j) if *j >= N => return Err(format!("{what}: no joint {j}")),
-                Quantity::JointCombination(v) if v.iter().any(|(j, c)| *j >= N || !c.is_finite()) => {
+                Quantity::JointCombination(v)
+                    if v.iter().any(|(j, c)| *j >= N || !c.is_finite()) =>
+                {
                     return Err(format!("{what}: bad joint combination {v:?}"))
                 }
                 Quantity::Frame { frame, axis } if *frame >= frames || *axis > 2 => {
                     return Err(format!("{what}: no frame {frame} / axis {axis}"))
                 }
-                Quantity::Zmp { axis } if *axis > 2 => return Err(format!("{what}: no axis {axis}")),
+                Quantity::Zmp { axis } if *axis > 2 => {
+                    return Err(format!("{what}: no axis {axis}"))
+                }
                 _ => {}
             }
         }

@@ -68,8 +68,6 @@ pub struct QpSolution {
     pub x: DVector<f64>,
     /// Dual solution (one per constraint row).
     pub z: DVector<f64>,
-    /// Objective value `x'Px/2 + q'x`.
-    pub objective: f64,
     /// Clarabel's status.
     pub status: SolverStatus,
 }
@@ -107,6 +105,7 @@ fn settings() -> DefaultSettings<f64> {
         .verbose(false)
         .presolve_enable(false)
         .max_iter(100)
+        .iterative_refinement_enable(false)
         .build()
         .expect("valid Clarabel settings")
 }
@@ -160,7 +159,8 @@ impl Qp {
                 self.solver = Some(solver);
             }
             Some(s) => {
-                let err = |e: clarabel::solver::DataUpdateError| format!("Clarabel update failed: {e}");
+                let err =
+                    |e: clarabel::solver::DataUpdateError| format!("Clarabel update failed: {e}");
                 s.update_P(&self.p_pattern.values(p)).map_err(err)?;
                 s.update_q(&qv).map_err(err)?;
                 s.update_A(&self.a_pattern.values(a)).map_err(err)?;
@@ -171,12 +171,16 @@ impl Qp {
         solver.solve();
         let sol = &solver.solution;
         if std::env::var_os("GAITGEN_TRACE").is_some() {
-            eprintln!("clarabel: {:?} in {} iterations, {:.1} us", sol.status, sol.iterations, sol.solve_time * 1e6);
+            eprintln!(
+                "clarabel: {:?} in {} iterations, {:.1} us",
+                sol.status,
+                sol.iterations,
+                sol.solve_time * 1e6
+            );
         }
         Ok(QpSolution {
             x: DVector::from_column_slice(&sol.x),
             z: DVector::from_column_slice(&sol.z),
-            objective: sol.obj_val,
             status: sol.status,
         })
     }

@@ -81,7 +81,9 @@ impl Quadrature {
             Quadrature::Simpson(n) if n >= 3 && n % 2 == 1 => Ok(()),
             Quadrature::Gauss(_) => Err("Gauss-Legendre needs at least 1 point".into()),
             Quadrature::Trapezoid(_) => Err("the trapezoid rule needs at least 2 points".into()),
-            Quadrature::Simpson(_) => Err("Simpson's rule needs an odd number of points >= 3".into()),
+            Quadrature::Simpson(_) => {
+                Err("Simpson's rule needs an odd number of points >= 3".into())
+            }
         }
     }
 
@@ -153,7 +155,11 @@ impl FromStr for Quadrature {
             "gauss" => Quadrature::Gauss(n),
             "trapezoid" => Quadrature::Trapezoid(n),
             "simpson" => Quadrature::Simpson(n),
-            _ => return Err(format!("quadrature `{s}`: unknown rule `{kind}` (gauss, trapezoid, simpson)")),
+            _ => {
+                return Err(format!(
+                    "quadrature `{s}`: unknown rule `{kind}` (gauss, trapezoid, simpson)"
+                ))
+            }
         };
         q.validate().map_err(|e| format!("quadrature `{s}`: {e}"))?;
         Ok(q)
@@ -169,9 +175,18 @@ mod tests {
         for n in 1..12 {
             let r = Quadrature::Gauss(n).rule(-0.3, 0.7);
             for d in 0..(2 * n) {
-                let exact = (0.7f64.powi(d as i32 + 1) - (-0.3f64).powi(d as i32 + 1)) / (d + 1) as f64;
-                let got: f64 = r.nodes.iter().zip(&r.weights).map(|(x, w)| w * x.powi(d as i32)).sum();
-                assert!((got - exact).abs() < 1e-14, "n {n} degree {d}: {got} vs {exact}");
+                let exact =
+                    (0.7f64.powi(d as i32 + 1) - (-0.3f64).powi(d as i32 + 1)) / (d + 1) as f64;
+                let got: f64 = r
+                    .nodes
+                    .iter()
+                    .zip(&r.weights)
+                    .map(|(x, w)| w * x.powi(d as i32))
+                    .sum();
+                assert!(
+                    (got - exact).abs() < 1e-14,
+                    "n {n} degree {d}: {got} vs {exact}"
+                );
             }
         }
     }
@@ -180,9 +195,19 @@ mod tests {
     fn simpson_is_exact_for_cubics_and_trapezoid_for_lines() {
         let s = Quadrature::Simpson(5).rule(-1.0, 2.0);
         let t = Quadrature::Trapezoid(7).rule(-1.0, 2.0);
-        let cubic: f64 = s.nodes.iter().zip(&s.weights).map(|(x, w)| w * x * x * x).sum();
+        let cubic: f64 = s
+            .nodes
+            .iter()
+            .zip(&s.weights)
+            .map(|(x, w)| w * x * x * x)
+            .sum();
         assert!((cubic - (16.0 - 1.0) / 4.0).abs() < 1e-13);
-        let line: f64 = t.nodes.iter().zip(&t.weights).map(|(x, w)| w * (2.0 * x + 1.0)).sum();
+        let line: f64 = t
+            .nodes
+            .iter()
+            .zip(&t.weights)
+            .map(|(x, w)| w * (2.0 * x + 1.0))
+            .sum();
         assert!((line - 6.0).abs() < 1e-13);
     }
 

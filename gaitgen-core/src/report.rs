@@ -121,7 +121,11 @@ pub struct Samples<const N: usize> {
 }
 
 /// Samples `n` equally spaced instants of `[-T, T]`.
-pub fn sample<M: GaitModel<N>, const N: usize>(model: &M, traj: &Trajectory<N>, n: usize) -> Samples<N> {
+pub fn sample<M: GaitModel<N>, const N: usize>(
+    model: &M,
+    traj: &Trajectory<N>,
+    n: usize,
+) -> Samples<N> {
     let t = traj.grid(n);
     let mut s = Samples {
         t: t.clone(),
@@ -209,7 +213,11 @@ fn series(label: &str, t: &[f64], y: impl Iterator<Item = f64>, i: usize, dash: 
 const DASHES: [Dash; 4] = [Dash::Solid, Dash::Solid, Dash::Dotted, Dash::Dashed];
 
 /// Joint angles and velocities (Figs 8, 12).
-pub fn joints_figure<M: GaitModel<N>, const N: usize>(model: &M, traj: &Trajectory<N>, title: &str) -> String {
+pub fn joints_figure<M: GaitModel<N>, const N: usize>(
+    model: &M,
+    traj: &Trajectory<N>,
+    title: &str,
+) -> String {
     let s = sample(model, traj, 201);
     let deg = 180.0 / std::f64::consts::PI;
     let mut angles = Panel {
@@ -225,14 +233,29 @@ pub fn joints_figure<M: GaitModel<N>, const N: usize>(model: &M, traj: &Trajecto
         ..Default::default()
     };
     for (j, name) in M::JOINT_NAMES.iter().enumerate() {
-        angles.series.push(series(name, &s.t, s.q.iter().map(|q| q[j] * deg), j, DASHES[j % 4]));
-        rates.series.push(series(name, &s.t, s.qd.iter().map(|q| q[j] * deg), j, DASHES[j % 4]));
+        angles.series.push(series(
+            name,
+            &s.t,
+            s.q.iter().map(|q| q[j] * deg),
+            j,
+            DASHES[j % 4],
+        ));
+        rates.series.push(series(
+            name,
+            &s.t,
+            s.qd.iter().map(|q| q[j] * deg),
+            j,
+            DASHES[j % 4],
+        ));
     }
     figure(title, &[angles, rates], 2, 520.0, 360.0)
 }
 
 /// Actuator torques of several gaits (Fig 15).
-pub fn torques_figure<M: GaitModel<N>, const N: usize>(model: &M, gaits: &[(&str, &Trajectory<N>)]) -> String {
+pub fn torques_figure<M: GaitModel<N>, const N: usize>(
+    model: &M,
+    gaits: &[(&str, &Trajectory<N>)],
+) -> String {
     let panels: Vec<Panel> = gaits
         .iter()
         .map(|(name, traj)| {
@@ -244,12 +267,24 @@ pub fn torques_figure<M: GaitModel<N>, const N: usize>(model: &M, gaits: &[(&str
                 ..Default::default()
             };
             for (j, jn) in M::JOINT_NAMES.iter().enumerate() {
-                p.series.push(series(jn, &s.t, s.tau.iter().map(|v| v[j]), j, DASHES[j % 4]));
+                p.series.push(series(
+                    jn,
+                    &s.t,
+                    s.tau.iter().map(|v| v[j]),
+                    j,
+                    DASHES[j % 4],
+                ));
             }
             p
         })
         .collect();
-    figure("Actuator torques (Fig. 15)", &panels, panels.len(), 520.0, 360.0)
+    figure(
+        "Actuator torques (Fig. 15)",
+        &panels,
+        panels.len(),
+        520.0,
+        360.0,
+    )
 }
 
 /// ZMP against GCOM with the feet's support regions shaded (Fig 16).
@@ -285,7 +320,13 @@ pub fn zmp_figure<M: GaitModel<N>, const N: usize>(
             }
         })
         .collect();
-    figure("ZMP and GCOM with the foot support regions (Fig. 16)", &panels, panels.len(), 520.0, 380.0)
+    figure(
+        "ZMP and GCOM with the foot support regions (Fig. 16)",
+        &panels,
+        panels.len(),
+        520.0,
+        380.0,
+    )
 }
 
 /// Displacement, velocity (and acceleration) of a frame, forward and vertical (Figs 9, 10,
@@ -302,17 +343,38 @@ pub fn frame_figure<M: GaitModel<N>, const N: usize>(
     let panels: Vec<Panel> = [(0usize, "forward x"), (up, "vertical")]
         .iter()
         .map(|&(axis, dir)| {
-            let m: Vec<[f64; 3]> = t.iter().map(|&ti| frame_motion(model, traj, frame, axis, ti)).collect();
+            let m: Vec<[f64; 3]> = t
+                .iter()
+                .map(|&ti| frame_motion(model, traj, frame, axis, ti))
+                .collect();
             let mut p = Panel {
                 title: format!("{dir}"),
                 xlabel: "t (s)".into(),
                 ylabel: "m, m/s, m/s^2".into(),
                 ..Default::default()
             };
-            p.series.push(series("displacement (m)", &t, m.iter().map(|v| v[0]), 0, Dash::Solid));
-            p.series.push(series("velocity (m/s)", &t, m.iter().map(|v| v[1]), 1, Dash::Solid));
+            p.series.push(series(
+                "displacement (m)",
+                &t,
+                m.iter().map(|v| v[0]),
+                0,
+                Dash::Solid,
+            ));
+            p.series.push(series(
+                "velocity (m/s)",
+                &t,
+                m.iter().map(|v| v[1]),
+                1,
+                Dash::Solid,
+            ));
             if with_acceleration {
-                p.series.push(series("acceleration (m/s^2)", &t, m.iter().map(|v| v[2]), 2, Dash::Dashed));
+                p.series.push(series(
+                    "acceleration (m/s^2)",
+                    &t,
+                    m.iter().map(|v| v[2]),
+                    2,
+                    Dash::Dashed,
+                ));
             }
             p
         })
@@ -356,12 +418,14 @@ pub fn stick_figure<M: GaitModel<N>, const N: usize>(
         };
         for (b, body) in tree.bodies.iter().enumerate().skip(1) {
             if let Some(parent) = body.parent {
-                p.segments.push((pos(owner[parent]), pos(owner[b]), COLORS[0], opacity));
+                p.segments
+                    .push((pos(owner[parent]), pos(owner[b]), COLORS[0], opacity));
             }
         }
         for (f, frame) in tree.frames.iter().enumerate() {
             if f != owner[frame.body] && frame.offset.pos != [0.0; 3] {
-                p.segments.push((pos(owner[frame.body]), pos(f), COLORS[0], opacity));
+                p.segments
+                    .push((pos(owner[frame.body]), pos(f), COLORS[0], opacity));
             }
         }
     }

@@ -250,7 +250,9 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
                 (name, z.transpose() * a, b)
             })
             .collect();
-        let rule = problem.quadrature.rule(-problem.half_period, problem.half_period);
+        let rule = problem
+            .quadrature
+            .rule(-problem.half_period, problem.half_period);
         Ok(Nlp {
             model,
             problem,
@@ -350,7 +352,11 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
                 for i in 0..N {
                     let s = (w * self.problem.weights[i]).sqrt();
                     r[m * N + i] = s * d.tau[i];
-                    self.chain(&b, [&d.dtau_dq[i], &d.dtau_dqd[i], &d.dtau_dqdd[i]], &mut row);
+                    self.chain(
+                        &b,
+                        [&d.dtau_dq[i], &d.dtau_dqd[i], &d.dtau_dqdd[i]],
+                        &mut row,
+                    );
                     for (c, v) in row.iter().enumerate() {
                         jx[(m * N + i, c)] = s * v;
                     }
@@ -382,14 +388,20 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
                 Quantity::Zmp { axis } => {
                     let d = self.model.zmp_derivatives(&q, &qd, &qdd);
                     if derivs {
-                        self.chain(&b, [&d.dzmp_dq[axis], &d.dzmp_dqd[axis], &d.dzmp_dqdd[axis]], &mut row);
+                        self.chain(
+                            &b,
+                            [&d.dzmp_dq[axis], &d.dzmp_dqd[axis], &d.dzmp_dqdd[axis]],
+                            &mut row,
+                        );
                         for (c, v) in row.iter().enumerate() {
                             gx[(k, c)] = *v;
                         }
                     }
                     d.zmp[axis]
                 }
-                Quantity::Joint(_) | Quantity::JointCombination(_) => unreachable!("linear rows are eliminated"),
+                Quantity::Joint(_) | Quantity::JointCombination(_) => {
+                    unreachable!("linear rows are eliminated")
+                }
             };
             g.push(v);
         }
@@ -421,7 +433,10 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
         let sol = qp
             .solve(&DMatrix::identity(ny, ny), &(-y), &a, &b)
             .map_err(GaitError::Solver)?;
-        if matches!(sol.status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
+        if matches!(
+            sol.status,
+            SolverStatus::Solved | SolverStatus::AlmostSolved
+        ) {
             return Ok(sol.x);
         }
         // Phase 1: minimise the total violation to name the conflicting constraints.
@@ -430,7 +445,13 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
             2 * m,
             0,
             |_, _| false,
-            |r, c| if r < m { c < ny || c == ny + r } else { c == ny + (r - m) },
+            |r, c| {
+                if r < m {
+                    c < ny || c == ny + r
+                } else {
+                    c == ny + (r - m)
+                }
+            },
         );
         let mut a1 = DMatrix::zeros(2 * m, ny + m);
         for r in 0..m {
@@ -552,7 +573,6 @@ struct Elastic {
 /// A usable QP solution.
 struct Step {
     x: DVector<f64>,
-    objective: f64,
 }
 
 impl Elastic {
@@ -578,7 +598,8 @@ impl Elastic {
             a[(r, ny)] = -1.0;
         }
         for (l, (_, al, _)) in nlp.lin.iter().enumerate() {
-            a.view_mut((lin_start + l, 0), (1, ny)).copy_from(&al.transpose());
+            a.view_mut((lin_start + l, 0), (1, ny))
+                .copy_from(&al.transpose());
         }
         a[(tr_start - 1, ny)] = -1.0;
         for j in 0..ny {
@@ -651,10 +672,7 @@ impl Elastic {
         if !sol.usable() {
             return Ok(None);
         }
-        Ok(Some(Step {
-            objective: sol.objective,
-            x: sol.x,
-        }))
+        Ok(Some(Step { x: sol.x }))
     }
 }
 
@@ -724,7 +742,10 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                 continue;
             }
             let phi = sigma * e.cost + rho * e.max_viol;
-            let pred = rho * e.max_viol - sol.objective;
+            // The model's reduction, evaluated exactly at the step (not from the QP objective,
+            // which carries the interior-point tolerance).
+            let pred = rho * (e.max_viol - self.linearised_violation(&e, &y, &p))
+                - (sigma * (2.0 * e.r.dot(&(&e.jr * &p)) + (&e.jr * &p).norm_squared()));
             if pred <= 1e-15 * phi {
                 break; // the model predicts no progress: stationary up to round-off
             }
@@ -790,6 +811,21 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
             kkt,
             qp_solves,
         })
+    }
+
+    /// The largest violation of the linearised constraints after the step `p` from `y`.
+    fn linearised_violation(&self, e: &Eval, y: &DVector<f64>, p: &DVector<f64>) -> f64 {
+        let nl = self
+            .rows
+            .iter()
+            .enumerate()
+            .map(|(k, rw)| rw.violation(e.g[k] + (e.ga.row(k) * p)[0]))
+            .fold(0.0, f64::max);
+        let yp = y + p;
+        self.lin
+            .iter()
+            .map(|(_, a, b)| (a.dot(&yp) - b).max(0.0))
+            .fold(nl, f64::max)
     }
 
     /// The relative first-order (KKT) residual at `y`: `min |grad J + sum lambda_r grad g_r|`
@@ -899,7 +935,9 @@ impl<'a, M: GaitModel<N>, const N: usize> GaitNlp<'a, M, N> {
         let g = e.jx.transpose() * &e.r * 2.0;
         (
             e.r.norm_squared(),
-            (0..self.len()).map(|r| g[r] * self.chain_factor(r)).collect(),
+            (0..self.len())
+                .map(|r| g[r] * self.chain_factor(r))
+                .collect(),
         )
     }
 
@@ -914,11 +952,19 @@ impl<'a, M: GaitModel<N>, const N: usize> GaitNlp<'a, M, N> {
             Sense::Ge => Bound::Ge(t),
         };
         let scale = |v: Vec<f64>| -> Vec<f64> {
-            v.into_iter().enumerate().map(|(r, g)| g * self.chain_factor(r)).collect()
+            v.into_iter()
+                .enumerate()
+                .map(|(r, g)| g * self.chain_factor(r))
+                .collect()
         };
         let mut out = Vec::new();
         for (name, a, sense, t) in &self.0.lin_full {
-            out.push((name.clone(), a.dot(&x), bound(*sense, *t), scale(a.iter().copied().collect())));
+            out.push((
+                name.clone(),
+                a.dot(&x),
+                bound(*sense, *t),
+                scale(a.iter().copied().collect()),
+            ));
         }
         for (k, rw) in self.0.rows.iter().enumerate() {
             out.push((

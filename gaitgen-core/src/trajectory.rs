@@ -20,7 +20,11 @@ pub fn monomial(k: usize, t: f64) -> [f64; 3] {
     [
         p(k),
         if k >= 1 { kf * p(k - 1) } else { 0.0 },
-        if k >= 2 { kf * (kf - 1.0) * p(k - 2) } else { 0.0 },
+        if k >= 2 {
+            kf * (kf - 1.0) * p(k - 2)
+        } else {
+            0.0
+        },
     ]
 }
 

@@ -117,7 +117,8 @@ fn lower(g: &Graph, outputs: &[Id]) -> Lowered {
                     && cos_id.is_some_and(|c| reached.contains(&c));
                 l.counts.trig += 1;
                 if both {
-                    l.stmts.push(quote!(let (#s_name, #c_name) = #arg.sin_cos();));
+                    l.stmts
+                        .push(quote!(let (#s_name, #c_name) = #arg.sin_cos();));
                     l.exprs.insert(sin_id.unwrap_or(n), quote!(#s_name));
                     l.exprs.insert(cos_id.unwrap_or(n), quote!(#c_name));
                 } else if matches!(g.node(n), Node::Sin(_)) {
@@ -247,7 +248,11 @@ struct Function {
     body: TokenStream,
 }
 
-fn function(g: &Graph, outputs: &[Id], ret: impl FnOnce(&Lowered) -> TokenStream) -> (Lowered, Function) {
+fn function(
+    g: &Graph,
+    outputs: &[Id],
+    ret: impl FnOnce(&Lowered) -> TokenStream,
+) -> (Lowered, Function) {
     let l = lower(g, outputs);
     let stmts = &l.stmts;
     let value = ret(&l);
@@ -310,16 +315,18 @@ pub fn model(p: &Program, ty: &Ident, krate: &TokenStream) -> syn::Result<TokenS
         jac_counts = max_counts(jac_counts, f.counts);
     }
     let n_frames = tree.frames.len();
-    let frame_pos_uses = p
-        .frame_pos
-        .iter()
-        .any(|v| lower(g, v).uses[0]);
-    let frame_jac_uses = p
-        .frame_jac
-        .iter()
-        .any(|j| lower(g, &flatten(j)).uses[0]);
-    let q_pos = if frame_pos_uses { quote!(q) } else { quote!(_q) };
-    let q_jac = if frame_jac_uses { quote!(q) } else { quote!(_q) };
+    let frame_pos_uses = p.frame_pos.iter().any(|v| lower(g, v).uses[0]);
+    let frame_jac_uses = p.frame_jac.iter().any(|j| lower(g, &flatten(j)).uses[0]);
+    let q_pos = if frame_pos_uses {
+        quote!(q)
+    } else {
+        quote!(_q)
+    };
+    let q_jac = if frame_jac_uses {
+        quote!(q)
+    } else {
+        quote!(_q)
+    };
 
     // Names and constants.
     let name = &tree.name;
@@ -364,17 +371,50 @@ pub fn model(p: &Program, ty: &Ident, krate: &TokenStream) -> syn::Result<TokenS
         tree.bodies[0].name,
     );
     let doc = |what: &str, c: Counts| format!("{what}\n\n{}", c.doc());
-    let d_rnea = doc("Inverse dynamics: the unrolled Newton-Euler recursions (eqs 5-7).", rnea.counts);
-    let d_rnea_d = doc("Torques and their exact Jacobians w.r.t. q, qd, qdd.", rnea_d.counts);
-    let d_mass = doc("Joint-space mass matrix M(q) = d tau / d qdd.", mass_fn.counts);
-    let d_com = doc("Centre of mass of the moving bodies, root frame.", com.counts);
-    let d_gcom = doc("Ground projection of the centre of mass (eq 11).", gcom.counts);
-    let d_zmp = doc("Zero-moment point on the ground plane (eq 10 with rotational inertia).", zmp.counts);
-    let d_zmp_d = doc("ZMP and its exact Jacobians w.r.t. q, qd, qdd.", zmp_d.counts);
-    let d_fp = doc("World position of a frame (largest arm's count below).", frame_counts);
-    let d_fj = doc("Jacobian d position / d q of a frame (largest arm's count below).", jac_counts);
+    let d_rnea = doc(
+        "Inverse dynamics: the unrolled Newton-Euler recursions (eqs 5-7).",
+        rnea.counts,
+    );
+    let d_rnea_d = doc(
+        "Torques and their exact Jacobians w.r.t. q, qd, qdd.",
+        rnea_d.counts,
+    );
+    let d_mass = doc(
+        "Joint-space mass matrix M(q) = d tau / d qdd.",
+        mass_fn.counts,
+    );
+    let d_com = doc(
+        "Centre of mass of the moving bodies, root frame.",
+        com.counts,
+    );
+    let d_gcom = doc(
+        "Ground projection of the centre of mass (eq 11).",
+        gcom.counts,
+    );
+    let d_zmp = doc(
+        "Zero-moment point on the ground plane (eq 10 with rotational inertia).",
+        zmp.counts,
+    );
+    let d_zmp_d = doc(
+        "ZMP and its exact Jacobians w.r.t. q, qd, qdd.",
+        zmp_d.counts,
+    );
+    let d_fp = doc(
+        "World position of a frame (largest arm's count below).",
+        frame_counts,
+    );
+    let d_fj = doc(
+        "Jacobian d position / d q of a frame (largest arm's count below).",
+        jac_counts,
+    );
     let (rnea_b, rnea_d_b, mass_b, com_b, gcom_b, zmp_b, zmp_d_b) = (
-        rnea.body, rnea_d.body, mass_fn.body, com.body, gcom.body, zmp.body, zmp_d.body,
+        rnea.body,
+        rnea_d.body,
+        mass_fn.body,
+        com.body,
+        gcom.body,
+        zmp.body,
+        zmp_d.body,
     );
     let p_rnea = params(rnea_uses, &n);
     let p_rnea_d = params(rnea_d_uses, &n);

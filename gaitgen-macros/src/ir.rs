@@ -91,7 +91,10 @@ impl Pose {
     }
 
     fn is_finite(&self) -> bool {
-        self.pos.iter().chain(self.rot.iter().flatten()).all(|x| x.is_finite())
+        self.pos
+            .iter()
+            .chain(self.rot.iter().flatten())
+            .all(|x| x.is_finite())
     }
 }
 
@@ -363,7 +366,10 @@ impl Tree {
                 ))
             })?;
             let c = *link_index.get(joint.child.as_str()).ok_or_else(|| {
-                Error::new(format!("{what}: child link `{}` is not defined", joint.child))
+                Error::new(format!(
+                    "{what}: child link `{}` is not defined",
+                    joint.child
+                ))
             })?;
             ensure!(p != c, "{what}: link `{}` is its own parent", joint.parent);
             if let Some(other) = parent_joint[c] {
@@ -385,7 +391,11 @@ impl Tree {
             );
             if joint.kind != RawJointKind::Fixed {
                 let n = joint.axis.iter().map(|x| x * x).sum::<f64>().sqrt();
-                ensure!(n > 1e-12, "{what}: axis {:?} is the zero vector", joint.axis);
+                ensure!(
+                    n > 1e-12,
+                    "{what}: axis {:?} is the zero vector",
+                    joint.axis
+                );
             }
             parent_joint[c] = Some(j);
             children[p].push(j);
@@ -393,25 +403,24 @@ impl Tree {
         let roots: Vec<usize> = (0..raw.links.len())
             .filter(|&l| parent_joint[l].is_none())
             .collect();
-        let root = match roots.as_slice() {
-            [r] => *r,
-            [] => {
-                return Err(Error::new(
+        let root =
+            match roots.as_slice() {
+                [r] => *r,
+                [] => return Err(Error::new(
                     "every link has a parent joint: the joints form a cycle and there is no root \
                      link",
-                ))
-            }
-            [a, b, ..] => {
-                return Err(Error::new(format!(
-                    "the model has {} root links (`{}`, `{}`{}): a tree has exactly one; \
+                )),
+                [a, b, ..] => {
+                    return Err(Error::new(format!(
+                        "the model has {} root links (`{}`, `{}`{}): a tree has exactly one; \
                      connect them with joints",
-                    roots.len(),
-                    raw.links[*a].name,
-                    raw.links[*b].name,
-                    if roots.len() > 2 { ", ..." } else { "" }
-                )))
-            }
-        };
+                        roots.len(),
+                        raw.links[*a].name,
+                        raw.links[*b].name,
+                        if roots.len() > 2 { ", ..." } else { "" }
+                    )))
+                }
+            };
 
         let mut tree = Tree {
             name: raw.name.clone(),

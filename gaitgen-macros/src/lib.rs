@@ -70,7 +70,8 @@ fn compile(path: &Path, args: &args::Args, krate: &TokenStream) -> syn::Result<T
         None => syn::Ident::new(&emit::type_name(&tree.name), proc_macro2::Span::call_site()),
     };
     let program = algo::Program::build(tree).map_err(err)?;
-    emit::model(&program, &ty, krate).map_err(|e| syn::Error::new(span, format!("gait_model!: {file}: {e}")))
+    emit::model(&program, &ty, krate)
+        .map_err(|e| syn::Error::new(span, format!("gait_model!: {file}: {e}")))
 }
 
 #[cfg(test)]
@@ -95,10 +96,23 @@ mod snapshots {
 }
 
 #[cfg(test)]
-mod probe {
+mod expansion_time {
+    /// Expansion of a 36-joint humanoid with all derivatives, in the unoptimised build that
+    /// downstream crates get. Printed, not asserted: performance is measured, not tested.
     #[test]
-    fn tree3d_size() {
-        let s = super::snapshots::expand_model("tests/models/tree3d.urdf");
-        std::fs::write("/tmp/tree3d.rs", &s).unwrap();
+    fn humanoid36_expands() {
+        use super::*;
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let rel = "tests/models/humanoid36.urdf";
+        let args: args::Args = syn::parse_str(&format!("{rel:?}")).expect("valid arguments");
+        let t0 = std::time::Instant::now();
+        let tokens = compile(&root.join(rel), &args, &quote!(::gaitgen)).expect("model compiles");
+        let elapsed = t0.elapsed();
+        let text = tokens.to_string();
+        eprintln!(
+            "humanoid36: expanded in {elapsed:.2?}, {} bytes of tokens",
+            text.len()
+        );
+        assert!(text.contains("GaitModel < 36 > for Humanoid36"));
     }
 }

@@ -61,7 +61,11 @@ fn seeded<T>(
             .map(|(k, &v)| Dual::new(v, if me == which && k == j { 1.0 } else { 0.0 }))
             .collect()
     };
-    f(&lift(q, Input::Q), &lift(qd, Input::Qd), &lift(qdd, Input::Qdd))
+    f(
+        &lift(q, Input::Q),
+        &lift(qd, Input::Qd),
+        &lift(qdd, Input::Qdd),
+    )
 }
 
 /// Jacobians `[output][joint]` of a vector function, by forward-mode AD.
@@ -112,7 +116,9 @@ pub fn zmp_derivatives(
     qdd: &[f64],
 ) -> ([f64; 3], [Vec<Vec<f64>>; 3]) {
     let z = zmp(tree, q, qd, qdd);
-    let jac = jacobians(q, qd, qdd, 3, |q, qd, qdd| rnea::zmp(tree, q, qd, qdd).to_vec());
+    let jac = jacobians(q, qd, qdd, 3, |q, qd, qdd| {
+        rnea::zmp(tree, q, qd, qdd).to_vec()
+    });
     (z, jac)
 }
 

@@ -34,7 +34,10 @@ pub fn rnea<S: Scalar>(tree: &TreeModel, q: &[S], qd: &[S], qdd: &[S]) -> Wrench
         let e = &p.rel_rot[i];
         let r = p.rel_pos[i];
         let u = v_const::<S>(joint.axis);
-        let acc_parent = add(add(a[par], cross(wd[par], r)), cross(w[par], cross(w[par], r)));
+        let acc_parent = add(
+            add(a[par], cross(wd[par], r)),
+            cross(w[par], cross(w[par], r)),
+        );
         let w_in = mat_t_vec(e, w[par]);
         let wd_in = mat_t_vec(e, wd[par]);
         let acc = mat_t_vec(e, acc_parent);

@@ -101,7 +101,9 @@ impl Rnea {
         let mut root_force = zero;
         let mut root_moment = zero;
         for i in (1..n).rev() {
-            let p = tree.bodies[i].parent.expect("non-root bodies have a parent");
+            let p = tree.bodies[i]
+                .parent
+                .expect("non-root bodies have a parent");
             let e = &kin.rel_rot[i];
             let r = kin.rel_pos[i];
             let fp = g.mat_vec(e, f[i]);

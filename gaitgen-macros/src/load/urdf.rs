@@ -13,8 +13,8 @@ use crate::ir::{Inertia, Pose, RawJoint, RawJointKind, RawLink, RawModel};
 /// Parses a URDF document.
 pub fn parse(text: &str) -> Result<RawModel> {
     precheck(text)?;
-    let robot = urdf_rs::read_from_string(text)
-        .map_err(|e| Error::new(format!("invalid URDF: {e}")))?;
+    let robot =
+        urdf_rs::read_from_string(text).map_err(|e| Error::new(format!("invalid URDF: {e}")))?;
     let links = robot
         .links
         .iter()
@@ -75,8 +75,8 @@ pub fn parse(text: &str) -> Result<RawModel> {
 
 /// Checks the XML and the joint elements, with positions.
 fn precheck(text: &str) -> Result<()> {
-    let doc = roxmltree::Document::parse(text)
-        .map_err(|e| Error::new(format!("malformed XML: {e}")))?;
+    let doc =
+        roxmltree::Document::parse(text).map_err(|e| Error::new(format!("malformed XML: {e}")))?;
     let robot = doc.root_element();
     ensure!(
         robot.has_tag_name("robot"),
