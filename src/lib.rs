@@ -1,6 +1,4 @@
-//! gaitgen: a compiler for biped models.
-//!
-//! See the README for the generated API and the gait optimisation.
+#![doc = include_str!("../README.md")]
 
 extern crate self as gaitgen;
 

@@ -747,7 +747,13 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
             let pred = rho * (e.max_viol - self.linearised_violation(&e, &y, &p))
                 - (sigma * (2.0 * e.r.dot(&(&e.jr * &p)) + (&e.jr * &p).norm_squared()));
             if pred <= 1e-15 * phi {
-                break; // the model predicts no progress: stationary up to round-off
+                if step <= 1e-10 {
+                    break; // the model predicts no progress: stationary up to round-off
+                }
+                // A step the model itself does not favour: the QP was solved loosely. A smaller
+                // trust region gives a better-conditioned QP.
+                radius = 0.5 * step;
+                continue;
             }
             let merit = |t: &Option<Eval>| match t {
                 Some(t) => sigma * t.cost + rho * t.max_viol,
@@ -872,8 +878,27 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
         if !sol.usable() {
             return Ok(f64::INFINITY);
         }
-        let resid = grad + at * sol.x;
-        Ok(resid.amax() / scale)
+        let resid = &grad + &at * &sol.x;
+        // Polish: the interior point leaves the squared residual accurate to its tolerance only,
+        // the residual to its square root. Re-solve the least squares exactly on the sign pattern
+        // it found (free multipliers, inequality ones kept only where positive).
+        let keep: Vec<usize> = (0..m)
+            .filter(|&c| !rows[c].1 || sol.x[c] > 1e-9 * sol.x.amax().max(1e-300))
+            .collect();
+        let sub = DMatrix::from_fn(ny, keep.len(), |r, c| at[(r, keep[c])]);
+        let polished = sub
+            .clone()
+            .svd(true, true)
+            .solve(&(-&grad), 1e-13)
+            .ok()
+            .filter(|l| {
+                keep.iter()
+                    .zip(l.iter())
+                    .all(|(&c, &v)| !rows[c].1 || v >= 0.0)
+            })
+            .map(|l| (&grad + &sub * l).amax());
+        let best = polished.map_or(resid.amax(), |p| p.min(resid.amax()));
+        Ok(best / scale)
     }
 
     fn worst_name(&self, e: &Eval) -> String {

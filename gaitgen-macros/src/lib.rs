@@ -93,6 +93,11 @@ mod snapshots {
     fn biped4_urdf() {
         insta::assert_snapshot!(expand_model("models/biped4.urdf"));
     }
+
+    #[test]
+    fn tree3d_urdf() {
+        insta::assert_snapshot!(expand_model("tests/models/tree3d.urdf"));
+    }
 }
 
 #[cfg(test)]

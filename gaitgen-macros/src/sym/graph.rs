@@ -194,6 +194,11 @@ impl Graph {
                 return self.add(a, k);
             }
         }
+        if let Node::Neg(na) = self.nodes[a as usize] {
+            // -x - b = -(x + b): one negation instead of two.
+            let s = self.add(na, b);
+            return self.neg(s);
+        }
         if let Some(x) = self.as_const(a) {
             if x < 0.0 {
                 // -c - b = -(c + b)
