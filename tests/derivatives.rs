@@ -1,4 +1,5 @@
 //! Exact derivatives against central finite differences, and the structure of the mass matrix.
+#![allow(clippy::needless_range_loop)] // index loops mirror the [i][j] of the Jacobians
 
 mod common;
 
@@ -8,9 +9,13 @@ use gaitgen::{gait_model, GaitModel};
 gait_model!("models/biped4.urdf");
 gait_model!("tests/models/tree3d.urdf");
 
+/// A function of (q, qd, qdd).
+type StateFn<'a, const N: usize, const K: usize> =
+    &'a dyn Fn(&[f64; N], &[f64; N], &[f64; N]) -> [f64; K];
+
 /// Central difference of `f` along coordinate `j` of input `which` (0 = q, 1 = qd, 2 = qdd).
 fn central<const N: usize, const K: usize>(
-    f: &dyn Fn(&[f64; N], &[f64; N], &[f64; N]) -> [f64; K],
+    f: StateFn<'_, N, K>,
     x: [[f64; N]; 3],
     which: usize,
     j: usize,

@@ -53,12 +53,12 @@ fn nlp_gradients_match_finite_differences() {
         );
         let (rp, rm) = (nlp.constraints(&p), nlp.constraints(&m));
         for (k, row) in rows.iter().enumerate() {
-            let fd = (rp[k].1 - rm[k].1) / (2.0 * h);
+            let fd = (rp[k].value - rm[k].value) / (2.0 * h);
             assert!(
-                (fd - row.3[j]).abs() <= 1e-6 * row.3[j].abs().max(1.0),
+                (fd - row.gradient[j]).abs() <= 1e-6 * row.gradient[j].abs().max(1.0),
                 "d({})/dc[{j}]: {} vs fd {fd}",
-                row.0,
-                row.3[j]
+                row.name,
+                row.gradient[j]
             );
         }
     }
@@ -77,9 +77,9 @@ fn steepest_feasible_descent(nlp: &GaitNlp<'_, Biped4, 4>, c: &[f64], half: f64,
     let grad = unscale(&nlp.cost(c).1);
     let mut eq = Vec::new();
     let mut le = Vec::new();
-    for (_, v, bound, g) in nlp.constraints(c) {
-        let g = unscale(&g);
-        match bound {
+    for row in nlp.constraints(c) {
+        let (v, g) = (row.value, unscale(&row.gradient));
+        match row.bound {
             Bound::Eq(_) => eq.push(g),
             Bound::Le(t) if v >= t - 1e-7 => le.push(g),
             Bound::Ge(t) if v <= t + 1e-7 => le.push(g.iter().map(|x| -x).collect()),
@@ -121,8 +121,9 @@ fn check_optimum(params: &GaitParams) {
     let nlp = GaitNlp::new(&Biped4, &problem).unwrap();
     let c = flatten(&sol.trajectory.coefficients);
     // Every constraint holds, evaluated afresh.
-    for (name, v, bound, _) in nlp.constraints(&c) {
-        let viol = match bound {
+    for row in nlp.constraints(&c) {
+        let (name, v) = (&row.name, row.value);
+        let viol = match row.bound {
             Bound::Eq(t) => (v - t).abs(),
             Bound::Le(t) => v - t,
             Bound::Ge(t) => t - v,

@@ -1,5 +1,7 @@
 //! Generated code vs the interpreted oracle (loops over the same tree, Rodrigues rotations,
 //! mass matrix by RNEA columns, derivatives by dual numbers), on random states.
+//! The generated code must also be warning-free in a crate that denies warnings and clippy.
+#![deny(warnings, clippy::all)]
 
 mod common;
 

@@ -57,9 +57,12 @@ pub struct Panel {
     pub bands: Vec<Band>,
     /// Same scale on both axes (stick figures).
     pub equal_aspect: bool,
-    /// Segments drawn without legend: `((x0, y0), (x1, y1), colour, opacity)`.
-    pub segments: Vec<((f64, f64), (f64, f64), &'static str, f64)>,
+    /// Segments drawn without legend.
+    pub segments: Vec<Segment>,
 }
+
+/// A line segment `(from, to, colour, opacity)` of a stick figure.
+pub type Segment = ((f64, f64), (f64, f64), &'static str, f64);
 
 /// A palette for up to six curves.
 pub const COLORS: [&str; 6] = [

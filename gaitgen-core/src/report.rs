@@ -348,7 +348,7 @@ pub fn frame_figure<M: GaitModel<N>, const N: usize>(
                 .map(|&ti| frame_motion(model, traj, frame, axis, ti))
                 .collect();
             let mut p = Panel {
-                title: format!("{dir}"),
+                title: dir.to_string(),
                 xlabel: "t (s)".into(),
                 ylabel: "m, m/s, m/s^2".into(),
                 ..Default::default()

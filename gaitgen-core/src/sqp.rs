@@ -923,6 +923,19 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
     }
 }
 
+/// One scalar constraint of the NLP at a point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConstraintRow {
+    /// Name, with its time for grid constraints.
+    pub name: String,
+    /// Value at the point.
+    pub value: f64,
+    /// Its bound (one-sided or an equality).
+    pub bound: Bound,
+    /// Gradient w.r.t. the coefficients.
+    pub gradient: Vec<f64>,
+}
+
 /// The gait NLP in the problem's own variables: coefficients `c[i][k]` of `t^k` (t in s),
 /// flattened as `i * (degree + 1) + k`. For checking the derivatives the SQP uses, and for users
 /// who bring their own optimiser.
@@ -966,9 +979,9 @@ impl<'a, M: GaitModel<N>, const N: usize> GaitNlp<'a, M, N> {
         )
     }
 
-    /// Every scalar constraint row as `(name, value, bound)` with its gradient: linear joint rows
-    /// first, then frame and ZMP rows.
-    pub fn constraints(&self, c: &[f64]) -> Vec<(String, f64, Bound, Vec<f64>)> {
+    /// Every scalar constraint row with its value and gradient: linear joint rows first, then
+    /// frame and ZMP rows.
+    pub fn constraints(&self, c: &[f64]) -> Vec<ConstraintRow> {
         let x = self.to_internal(c);
         let e = self.0.eval_x(&x, true);
         let bound = |sense: Sense, t: f64| match sense {
@@ -984,20 +997,20 @@ impl<'a, M: GaitModel<N>, const N: usize> GaitNlp<'a, M, N> {
         };
         let mut out = Vec::new();
         for (name, a, sense, t) in &self.0.lin_full {
-            out.push((
-                name.clone(),
-                a.dot(&x),
-                bound(*sense, *t),
-                scale(a.iter().copied().collect()),
-            ));
+            out.push(ConstraintRow {
+                name: name.clone(),
+                value: a.dot(&x),
+                bound: bound(*sense, *t),
+                gradient: scale(a.iter().copied().collect()),
+            });
         }
         for (k, rw) in self.0.rows.iter().enumerate() {
-            out.push((
-                rw.name.clone(),
-                e.g[k],
-                bound(rw.sense, rw.target),
-                scale(e.gx.row(k).iter().copied().collect()),
-            ));
+            out.push(ConstraintRow {
+                name: rw.name.clone(),
+                value: e.g[k],
+                bound: bound(rw.sense, rw.target),
+                gradient: scale(e.gx.row(k).iter().copied().collect()),
+            });
         }
         out
     }

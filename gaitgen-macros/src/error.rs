@@ -28,7 +28,8 @@ pub type Result<T> = std::result::Result<T, Error>;
 /// Returns an error unless `cond` holds.
 macro_rules! ensure {
     ($cond:expr, $($fmt:tt)+) => {
-        if !$cond {
+        if $cond {
+        } else {
             return Err($crate::error::Error::new(format!($($fmt)+)));
         }
     };

@@ -148,6 +148,7 @@ impl Graph {
     }
 
     /// `a + b`.
+    #[allow(clippy::redundant_guards)] // `x == 0.0` reads as the identity it applies
     pub fn add(&mut self, a: Id, b: Id) -> Id {
         match (self.as_const(a), self.as_const(b)) {
             (Some(x), Some(y)) => return self.constant(x + y),
@@ -175,6 +176,7 @@ impl Graph {
     }
 
     /// `a - b`.
+    #[allow(clippy::redundant_guards)]
     pub fn sub(&mut self, a: Id, b: Id) -> Id {
         if a == b {
             return ZERO;
@@ -211,6 +213,7 @@ impl Graph {
     }
 
     /// `a * b`.
+    #[allow(clippy::redundant_guards)]
     pub fn mul(&mut self, a: Id, b: Id) -> Id {
         match (self.as_const(a), self.as_const(b)) {
             (Some(x), Some(y)) => return self.constant(x * y),
@@ -249,6 +252,7 @@ impl Graph {
     }
 
     /// `a / b`.
+    #[allow(clippy::redundant_guards)]
     pub fn div(&mut self, a: Id, b: Id) -> Id {
         match (self.as_const(a), self.as_const(b)) {
             (Some(x), Some(y)) if y != 0.0 => return self.constant(x / y),
