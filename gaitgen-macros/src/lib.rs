@@ -1,9 +1,9 @@
 //! The `gait_model!` compiler.
 //!
 //! A small compiler, one module per stage:
-//! [`args`] (macro arguments) -> [`load`] (URDF via urdf-rs, DH tables via TOML) -> [`ir`]
-//! (validated kinematic tree) -> [`sym`] (hash-consed expression graph) -> [`algo`] (kinematics,
-//! RNEA, ZMP and their derivatives built on the graph) -> [`emit`] (straight-line Rust).
+//! `args` (macro arguments) -> `load` (URDF via urdf-rs, DH tables via TOML) -> `ir`
+//! (validated kinematic tree) -> `sym` (hash-consed expression graph) -> `algo` (kinematics,
+//! RNEA, ZMP and their derivatives built on the graph) -> `emit` (straight-line Rust).
 //!
 //! Use it through the `gaitgen` facade crate, which documents the generated API.
 
