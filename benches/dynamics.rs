@@ -62,15 +62,16 @@ fn model<M: GaitModel<N>, const N: usize>(c: &mut Criterion, m: M) {
     g.finish();
 }
 
-/// What the joint angles' sines and cosines cost on their own (biped4 needs four).
+/// What the joint angles' sines and cosines cost on their own (biped4 needs four): one libm
+/// call per angle against the fused, vectorised `gaitgen::trig::sin_cos` the generated code uses.
 fn trig(c: &mut Criterion) {
     let (q, _, _) = state::<4>();
-    let mut g = c.benchmark_group("biped4/sin_cos");
-    g.bench_function("4 x sin_cos", |b| {
-        b.iter(|| {
-            let q = black_box(&q);
-            q.map(f64::sin_cos)
-        })
+    let mut g = c.benchmark_group("biped4/sin_cos of 4 angles");
+    g.bench_function("f64::sin_cos each", |b| {
+        b.iter(|| black_box(&q).map(f64::sin_cos))
+    });
+    g.bench_function("gaitgen::trig::sin_cos", |b| {
+        b.iter(|| gaitgen::trig::sin_cos(*black_box(&q)))
     });
     g.finish();
 }

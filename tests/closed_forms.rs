@@ -9,6 +9,7 @@ use gaitgen::{gait_model, GaitModel};
 
 gait_model!("models/biped4.urdf");
 gait_model!("models/biped4.dh.toml", name = Biped4Dh);
+gait_model!("tests/models/biped4_modified.dh.toml");
 
 const G: f64 = 9.81;
 /// Table I: link lengths, masses, COM ratios.
@@ -143,6 +144,12 @@ fn torques_follow_lagranges_equations() {
         let expect = lagrange_torques(&q, &qd, &qdd);
         assert_close(&Biped4.rnea(&q, &qd, &qdd), &expect, 1e-11, "tau (URDF)");
         assert_close(&Biped4Dh.rnea(&q, &qd, &qdd), &expect, 1e-11, "tau (DH)");
+        assert_close(
+            &Biped4Modified.rnea(&q, &qd, &qdd),
+            &expect,
+            1e-11,
+            "tau (modified DH)",
+        );
     }
 }
 
@@ -200,5 +207,16 @@ fn urdf_and_dh_give_the_same_joint_space_dynamics() {
         let pu = Biped4.frame_position(Biped4::FRAME_SWING_ANKLE, &q);
         let pd = Biped4Dh.frame_position(Biped4Dh::FRAME_SWING_ANKLE, &q);
         assert_close(&[pu[0], pu[2]], &[pd[0], pd[1]], 1e-12, "p_4");
+        // Modified DH: frame i is on joint i, so the shank frame is the knee p_3.
+        let knee = Biped4.frame_position(Biped4::FRAME_SWING_SHANK, &q);
+        let km = Biped4Modified.frame_position(Biped4Modified::FRAME_SWING_SHANK, &q);
+        assert_close(
+            &[knee[0], knee[2]],
+            &[km[0], km[1]],
+            1e-12,
+            "p_3 (modified DH)",
+        );
+        let m = Biped4Modified.mass_matrix(&q);
+        assert_close(&flat(&a.dtau_dqdd), &flat(&m), 1e-11, "M (modified DH)");
     }
 }

@@ -25,6 +25,7 @@ mod rng;
 pub mod sqp;
 pub mod trajectory;
 pub mod tree;
+pub mod trig;
 
 pub use model::{GaitModel, RneaDerivatives, ZmpDerivatives};
 pub use problem::{Bound, Constraint, GaitProblem, Quantity, When};

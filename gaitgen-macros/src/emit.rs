@@ -59,7 +59,7 @@ fn literal(x: f64) -> TokenStream {
 /// builds LLVM promotes the array's elements back to registers.
 const MAX_LETS: usize = 1500;
 
-fn lower(g: &Graph, outputs: &[Id]) -> Lowered {
+fn lower(g: &Graph, outputs: &[Id], krate: &TokenStream) -> Lowered {
     let order = g.reachable(outputs);
     let reached: std::collections::HashSet<Id> = order.iter().copied().collect();
     let ops = order
@@ -83,6 +83,43 @@ fn lower(g: &Graph, outputs: &[Id]) -> Lowered {
         counts: Counts::default(),
         uses: [false; 3],
     };
+    // The sines and cosines of the joint angles, all from one vectorised call when there are
+    // several (they can cost more than the rest of a small model's arithmetic).
+    let mut angles: Vec<(u16, Option<Id>, Option<Id>)> = Vec::new();
+    for &n in &order {
+        if let Node::Sin(a) | Node::Cos(a) = g.node(n) {
+            if let Node::Var(Var::Q(i)) = g.node(a) {
+                if !angles.iter().any(|e| e.0 == i) {
+                    let sin = g.lookup(Node::Sin(a)).filter(|s| reached.contains(s));
+                    let cos = g.lookup(Node::Cos(a)).filter(|c| reached.contains(c));
+                    angles.push((i, sin, cos));
+                }
+            }
+        }
+    }
+    if angles.len() >= 2 {
+        let mut pats = Vec::new();
+        let mut args = Vec::new();
+        for &(i, sin, cos) in &angles {
+            let pat = |id: Option<Id>, name: String, l: &mut Lowered| match id {
+                Some(id) => {
+                    let ident = format_ident!("{}", name);
+                    l.exprs.insert(id, quote!(#ident));
+                    quote!(#ident)
+                }
+                None => quote!(_),
+            };
+            let ps = pat(sin, format!("s{i}"), &mut l);
+            let pc = pat(cos, format!("c{i}"), &mut l);
+            pats.push(quote!((#ps, #pc)));
+            let i = Literal::usize_unsuffixed(i as usize);
+            args.push(quote!(q[#i]));
+        }
+        l.uses[0] = true;
+        l.counts.trig += angles.len();
+        l.stmts
+            .push(quote!(let [#(#pats),*] = #krate::trig::sin_cos([#(#args),*]);));
+    }
     let mut next = 0usize;
     for &n in &order {
         let e = |l: &Lowered, id: Id| l.exprs[&id].clone();
@@ -250,10 +287,11 @@ struct Function {
 
 fn function(
     g: &Graph,
+    krate: &TokenStream,
     outputs: &[Id],
     ret: impl FnOnce(&Lowered) -> TokenStream,
 ) -> (Lowered, Function) {
-    let l = lower(g, outputs);
+    let l = lower(g, outputs, krate);
     let stmts = &l.stmts;
     let value = ret(&l);
     let body = quote!({ #(#stmts)* #value });
@@ -270,10 +308,10 @@ pub fn model(p: &Program, ty: &Ident, krate: &TokenStream) -> syn::Result<TokenS
     let tree = &p.tree;
     let n = Literal::usize_unsuffixed(tree.dof());
 
-    let (_, rnea) = function(g, &p.tau, |l| array(l, &p.tau));
-    let rnea_uses = lower(g, &p.tau).uses;
+    let (_, rnea) = function(g, krate, &p.tau, |l| array(l, &p.tau));
+    let rnea_uses = lower(g, &p.tau, krate).uses;
     let tau_d_ids = [p.tau.clone(), jac_ids(&p.tau_jac)].concat();
-    let (ld, rnea_d) = function(g, &tau_d_ids, |l| {
+    let (ld, rnea_d) = function(g, krate, &tau_d_ids, |l| {
         let tau = array(l, &p.tau);
         let dq = matrix(l, &p.tau_jac.dq);
         let dqd = matrix(l, &p.tau_jac.dqd);
@@ -282,13 +320,13 @@ pub fn model(p: &Program, ty: &Ident, krate: &TokenStream) -> syn::Result<TokenS
     });
     let rnea_d_uses = ld.uses;
     let mm_ids = flatten(&p.tau_jac.dqdd);
-    let (_, mass_fn) = function(g, &mm_ids, |l| matrix(l, &p.tau_jac.dqdd));
-    let (_, com) = function(g, &p.com, |l| array(l, &p.com));
-    let (_, gcom) = function(g, &p.gcom, |l| array(l, &p.gcom));
-    let (lz, zmp) = function(g, &p.zmp, |l| array(l, &p.zmp));
+    let (_, mass_fn) = function(g, krate, &mm_ids, |l| matrix(l, &p.tau_jac.dqdd));
+    let (_, com) = function(g, krate, &p.com, |l| array(l, &p.com));
+    let (_, gcom) = function(g, krate, &p.gcom, |l| array(l, &p.gcom));
+    let (lz, zmp) = function(g, krate, &p.zmp, |l| array(l, &p.zmp));
     let zmp_uses = lz.uses;
     let zmp_d_ids = [p.zmp.to_vec(), jac_ids(&p.zmp_jac)].concat();
-    let (lzd, zmp_d) = function(g, &zmp_d_ids, |l| {
+    let (lzd, zmp_d) = function(g, krate, &zmp_d_ids, |l| {
         let z = array(l, &p.zmp);
         let dq = matrix(l, &p.zmp_jac.dq);
         let dqd = matrix(l, &p.zmp_jac.dqd);
@@ -304,19 +342,22 @@ pub fn model(p: &Program, ty: &Ident, krate: &TokenStream) -> syn::Result<TokenS
     let mut jac_counts = Counts::default();
     for (k, (pos, jac)) in p.frame_pos.iter().zip(&p.frame_jac).enumerate() {
         let k = Literal::usize_unsuffixed(k);
-        let (_, f) = function(g, pos, |l| array(l, pos));
+        let (_, f) = function(g, krate, pos, |l| array(l, pos));
         let body = f.body;
         pos_arms.push(quote!(#k => #body));
         frame_counts = max_counts(frame_counts, f.counts);
         let ids = flatten(jac);
-        let (_, f) = function(g, &ids, |l| matrix(l, jac));
+        let (_, f) = function(g, krate, &ids, |l| matrix(l, jac));
         let body = f.body;
         jac_arms.push(quote!(#k => #body));
         jac_counts = max_counts(jac_counts, f.counts);
     }
     let n_frames = tree.frames.len();
-    let frame_pos_uses = p.frame_pos.iter().any(|v| lower(g, v).uses[0]);
-    let frame_jac_uses = p.frame_jac.iter().any(|j| lower(g, &flatten(j)).uses[0]);
+    let frame_pos_uses = p.frame_pos.iter().any(|v| lower(g, v, krate).uses[0]);
+    let frame_jac_uses = p
+        .frame_jac
+        .iter()
+        .any(|j| lower(g, &flatten(j), krate).uses[0]);
     let q_pos = if frame_pos_uses {
         quote!(q)
     } else {
@@ -421,9 +462,9 @@ pub fn model(p: &Program, ty: &Ident, krate: &TokenStream) -> syn::Result<TokenS
     let p_zmp = params(zmp_uses, &n);
     let p_zmp_d = params(zmp_d_uses, &n);
     let q_of = |uses: bool| if uses { quote!(q) } else { quote!(_q) };
-    let q_mass = q_of(lower(g, &mm_ids).uses[0]);
-    let q_com = q_of(lower(g, &p.com).uses[0]);
-    let q_gcom = q_of(lower(g, &p.gcom).uses[0]);
+    let q_mass = q_of(lower(g, &mm_ids, krate).uses[0]);
+    let q_com = q_of(lower(g, &p.com, krate).uses[0]);
+    let q_gcom = q_of(lower(g, &p.gcom, krate).uses[0]);
     let panic_msg = format!("frame index {{}} out of range: `{name}` has {n_frames} frames");
 
     Ok(quote! {
