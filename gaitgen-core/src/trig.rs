@@ -8,25 +8,25 @@
 
 /// `pi/2` in three parts (fdlibm's `pio2_1`, `pio2_2`, `pio2_2t`); the first two have 33 bits
 /// so that `n * part` is exact for `|n| < 2^20`.
-const PIO2_1: f64 = 1.570_796_326_734_125_614_17e+00;
-const PIO2_2: f64 = 6.077_100_506_303_965_976_60e-11;
-const PIO2_2T: f64 = 2.022_266_248_795_950_631_54e-21;
-const TWO_OVER_PI: f64 = 6.366_197_723_675_813_824_33e-01;
+const PIO2_1: f64 = 1.5707963267341256;
+const PIO2_2: f64 = 6.077100506303966e-11;
+const PIO2_2T: f64 = 2.0222662487959506e-21;
+const TWO_OVER_PI: f64 = std::f64::consts::FRAC_2_PI;
 /// Largest argument reduced here.
-const LIMIT: f64 = 823_549.664_582_717_3; // 2^19 * pi / 2
+const LIMIT: f64 = 823549.6645827173; // 2^19 * pi / 2
 
-const S1: f64 = -1.666_666_666_666_663_243_48e-01;
-const S2: f64 = 8.333_333_333_322_489_461_24e-03;
-const S3: f64 = -1.984_126_982_985_794_931_34e-04;
-const S4: f64 = 2.755_731_370_707_006_767_89e-06;
-const S5: f64 = -2.505_076_025_340_686_341_95e-08;
-const S6: f64 = 1.589_690_995_211_550_102_21e-10;
-const C1: f64 = 4.166_666_666_666_660_190_37e-02;
-const C2: f64 = -1.388_888_888_887_410_957_49e-03;
-const C3: f64 = 2.480_158_728_947_672_941_78e-05;
-const C4: f64 = -2.755_731_435_139_066_330_35e-07;
-const C5: f64 = 2.087_572_321_298_174_827_90e-09;
-const C6: f64 = -1.135_964_755_778_819_482_65e-11;
+const S1: f64 = -0.16666666666666632;
+const S2: f64 = 0.00833333333332249;
+const S3: f64 = -0.0001984126982985795;
+const S4: f64 = 2.7557313707070068e-06;
+const S5: f64 = -2.5050760253406863e-08;
+const S6: f64 = 1.58969099521155e-10;
+const C1: f64 = 0.0416666666666666;
+const C2: f64 = -0.001388888888887411;
+const C3: f64 = 2.480158728947673e-05;
+const C4: f64 = -2.7557314351390663e-07;
+const C5: f64 = 2.087572321298175e-09;
+const C6: f64 = -1.1359647557788195e-11;
 
 /// `(sin x_k, cos x_k)` for every `k`.
 #[inline]
@@ -35,7 +35,7 @@ pub fn sin_cos<const K: usize>(x: [f64; K]) -> [(f64, f64); K] {
         return x.map(f64::sin_cos);
     }
     // Round to nearest by the 1.5 * 2^52 shift: exact below 2^51, and no libm call.
-    const SHIFT: f64 = 6_755_399_441_055_744.0;
+    const SHIFT: f64 = 6755399441055744.0;
     let n = x.map(|v| (v * TWO_OVER_PI + SHIFT) - SHIFT);
     let r: [f64; K] =
         std::array::from_fn(|k| ((x[k] - n[k] * PIO2_1) - n[k] * PIO2_2) - n[k] * PIO2_2T);
