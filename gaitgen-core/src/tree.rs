@@ -33,6 +33,14 @@ pub struct JointModel {
     pub origin: Pose,
     /// Unit axis in the joint frame.
     pub axis: [f64; 3],
+    /// The generalised coordinate driving the joint (its own, or its mimic master's).
+    pub coordinate: usize,
+    /// Position = `multiplier * q[coordinate] + offset` (1 and 0 for an independent joint).
+    pub multiplier: f64,
+    /// See `multiplier`.
+    pub offset: f64,
+    /// Whether the joint follows a URDF `<mimic>` master instead of owning a coordinate.
+    pub mimic: bool,
 }
 
 /// One rigid body (a moving link with the links fixed to it).
@@ -63,8 +71,8 @@ pub struct FrameModel {
     pub offset: Pose,
 }
 
-/// A validated kinematic tree: bodies depth-first from the root; body `i >= 1` is moved by
-/// generalised coordinate `i - 1`.
+/// A validated kinematic tree: bodies depth-first from the root, each non-root body moved by
+/// its joint, whose position is `multiplier * q[coordinate] + offset`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TreeModel {
     /// Robot name.
@@ -78,9 +86,12 @@ pub struct TreeModel {
 }
 
 impl TreeModel {
-    /// Number of movable joints.
+    /// Number of generalised coordinates (movable joints that are not mimics).
     pub fn dof(&self) -> usize {
-        self.bodies.len() - 1
+        self.bodies
+            .iter()
+            .filter(|b| b.joint.is_some_and(|j| !j.mimic))
+            .count()
     }
 
     /// Total mass of the moving bodies (the root excluded).

@@ -1,6 +1,6 @@
 //! Stage 1a: the macro's arguments.
 //!
-//! `gait_model!("path/to/model.urdf", name = Ident, gravity = [gx, gy, gz])`
+//! `gait_model!("path/to/model.urdf", name = Ident, gravity = [gx, gy, gz], mimic = true)`
 
 use proc_macro2::Span;
 use syn::parse::{Parse, ParseStream};
@@ -14,6 +14,8 @@ pub struct Args {
     pub name: Option<Ident>,
     /// Gravity in the root frame, with the span of the option.
     pub gravity: Option<([f64; 3], Span)>,
+    /// Honour URDF `<mimic>` (default: mimic joints are independent coordinates).
+    pub mimic: bool,
 }
 
 fn number(input: ParseStream<'_>) -> syn::Result<f64> {
@@ -36,6 +38,7 @@ impl Parse for Args {
             path,
             name: None,
             gravity: None,
+            mimic: false,
         };
         while !input.is_empty() {
             input.parse::<Token![,]>()?;
@@ -70,10 +73,13 @@ impl Parse for Args {
                     })?;
                     args.gravity = Some((g, key.span()));
                 }
+                "mimic" => {
+                    args.mimic = input.parse::<syn::LitBool>()?.value;
+                }
                 other => {
                     return Err(syn::Error::new(
                         key.span(),
-                        format!("unknown option `{other}` (expected `name` or `gravity`)"),
+                        format!("unknown option `{other}` (expected `name`, `gravity` or `mimic`)"),
                     ))
                 }
             }

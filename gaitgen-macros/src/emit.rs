@@ -577,7 +577,14 @@ fn tree_model(tree: &Tree, krate: &TokenStream) -> TokenStream {
                 };
                 let origin = pose(&j.origin);
                 let axis = v3(&j.axis);
-                quote!(Some(#krate::tree::JointModel { name: #jname, kind: #kind, origin: #origin, axis: #axis }))
+                let coordinate = Literal::usize_unsuffixed(j.coordinate);
+                let multiplier = literal(j.multiplier);
+                let offset = literal(j.offset);
+                let mimic = j.mimic;
+                quote!(Some(#krate::tree::JointModel {
+                    name: #jname, kind: #kind, origin: #origin, axis: #axis,
+                    coordinate: #coordinate, multiplier: #multiplier, offset: #offset, mimic: #mimic,
+                }))
             }
             None => quote!(None),
         };

@@ -241,6 +241,19 @@ pub struct RawJoint {
     pub origin: Pose,
     /// Motion axis in the joint frame (normalised by [`Tree::build`]).
     pub axis: [f64; 3],
+    /// `<mimic joint multiplier offset>`, if the file gives one.
+    pub mimic: Option<RawMimic>,
+}
+
+/// A URDF `<mimic>`: this joint's position is `multiplier * q(joint) + offset`.
+#[derive(Clone, Debug)]
+pub struct RawMimic {
+    /// The joint followed.
+    pub joint: String,
+    /// Multiplier (URDF default 1).
+    pub multiplier: f64,
+    /// Offset (URDF default 0).
+    pub offset: f64,
 }
 
 /// A model as loaded, before validation.
@@ -276,6 +289,14 @@ pub struct Joint {
     pub origin: Pose,
     /// Unit motion axis in the joint (= body) frame.
     pub axis: [f64; 3],
+    /// The generalised coordinate that drives the joint: its own, or its mimic master's.
+    pub coordinate: usize,
+    /// Position = `multiplier * q[coordinate] + offset` (1 and 0 for an independent joint).
+    pub multiplier: f64,
+    /// See `multiplier`.
+    pub offset: f64,
+    /// Whether the joint follows another (`<mimic>` honoured) instead of owning a coordinate.
+    pub mimic: bool,
 }
 
 /// A rigid body of the tree: one moving link with every link fixed to it.
@@ -318,12 +339,15 @@ pub struct Tree {
 impl Tree {
     /// Number of movable joints (generalised coordinates).
     pub fn dof(&self) -> usize {
-        self.bodies.len() - 1
+        self.joints().count()
     }
 
-    /// The joints in generalised-coordinate order.
+    /// The independent joints, in generalised-coordinate order.
     pub fn joints(&self) -> impl Iterator<Item = &Joint> {
-        self.bodies.iter().filter_map(|b| b.joint.as_ref())
+        self.bodies
+            .iter()
+            .filter_map(|b| b.joint.as_ref())
+            .filter(|j| !j.mimic)
     }
 
     /// Total mass of the moving bodies (the root is the support and is excluded).
@@ -331,8 +355,9 @@ impl Tree {
         self.bodies[1..].iter().map(|b| b.inertia.mass).sum()
     }
 
-    /// Validates a raw model and lowers it to bodies and frames.
-    pub fn build(raw: &RawModel, gravity: [f64; 3]) -> Result<Tree> {
+    /// Validates a raw model and lowers it to bodies and frames. With `honour_mimic`, joints
+    /// with `<mimic>` follow their master instead of owning a coordinate.
+    pub fn build(raw: &RawModel, gravity: [f64; 3], honour_mimic: bool) -> Result<Tree> {
         ensure!(!raw.links.is_empty(), "the model has no links");
         ensure!(
             gravity.iter().all(|g| g.is_finite()) && gravity.iter().any(|&g| g != 0.0),
@@ -442,6 +467,7 @@ impl Tree {
             tree: &mut tree,
         };
         lowering.visit(root, 0, Pose::IDENTITY, true);
+        tree.assign_coordinates(raw, honour_mimic)?;
         let orphans: Vec<&str> = (0..raw.links.len())
             .filter(|&l| !visited[l])
             .map(|l| raw.links[l].name.as_str())
@@ -457,6 +483,57 @@ impl Tree {
             raw.links[root].name
         );
         Ok(tree)
+    }
+}
+
+impl Tree {
+    /// Numbers the independent joints in body order and points mimic joints at their masters.
+    fn assign_coordinates(&mut self, raw: &RawModel, honour_mimic: bool) -> Result<()> {
+        let mimic_of = |name: &str| {
+            raw.joints
+                .iter()
+                .find(|j| j.name == name)
+                .and_then(|j| j.mimic.clone())
+        };
+        let mut next = 0;
+        let mut coordinate_of = HashMap::new();
+        for body in self.bodies.iter_mut() {
+            if let Some(j) = body.joint.as_mut() {
+                j.mimic = honour_mimic && mimic_of(&j.name).is_some();
+                if !j.mimic {
+                    j.coordinate = next;
+                    coordinate_of.insert(j.name.clone(), (next, j.kind));
+                    next += 1;
+                }
+            }
+        }
+        for body in self.bodies.iter_mut() {
+            let Some(j) = body.joint.as_mut().filter(|j| j.mimic) else {
+                continue;
+            };
+            let m = mimic_of(&j.name).expect("checked above");
+            let what = format!("joint `{}`: <mimic joint=\"{}\">", j.name, m.joint);
+            ensure!(
+                m.multiplier.is_finite() && m.offset.is_finite(),
+                "{what}: multiplier and offset must be finite"
+            );
+            let &(master, kind) = coordinate_of.get(&m.joint).ok_or_else(|| {
+                Error::new(format!(
+                    "{what}: the mimicked joint is not a movable joint with its own coordinate \
+                     (missing, fixed, or itself a mimic)"
+                ))
+            })?;
+            ensure!(
+                kind == j.kind,
+                "{what}: a {:?} joint cannot mimic a {:?} joint",
+                j.kind,
+                kind
+            );
+            j.coordinate = master;
+            j.multiplier = m.multiplier;
+            j.offset = m.offset;
+        }
+        Ok(())
     }
 }
 
@@ -506,6 +583,10 @@ impl Lowering<'_> {
                     kind,
                     origin,
                     axis: joint.axis.map(|x| clean(x / n)),
+                    coordinate: 0,
+                    multiplier: 1.0,
+                    offset: 0.0,
+                    mimic: false,
                 }),
                 inertia: raw.links[child].inertia,
             });

@@ -64,7 +64,7 @@ fn compile(path: &Path, args: &args::Args, krate: &TokenStream) -> syn::Result<T
         (Some((g, _)), None) | (None, Some(g)) => g,
         (None, None) => [0.0, 0.0, -9.81],
     };
-    let tree = ir::Tree::build(&raw, gravity).map_err(err)?;
+    let tree = ir::Tree::build(&raw, gravity, args.mimic).map_err(err)?;
     let ty = match &args.name {
         Some(name) => name.clone(),
         None => syn::Ident::new(&emit::type_name(&tree.name), proc_macro2::Span::call_site()),

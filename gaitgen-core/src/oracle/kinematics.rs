@@ -46,16 +46,14 @@ pub fn poses<S: Scalar>(tree: &TreeModel, q: &[S]) -> Poses<S> {
         };
         let origin_rot = m_const::<S>(joint.origin.rot);
         let origin_pos = v_const::<S>(joint.origin.pos);
+        let x = S::from_f64(joint.multiplier) * q[joint.coordinate] + S::from_f64(joint.offset);
         let (r, t) = match joint.kind {
-            JointKind::Revolute => (
-                mat_mul(&origin_rot, &rodrigues(joint.axis, q[i - 1])),
-                origin_pos,
-            ),
+            JointKind::Revolute => (mat_mul(&origin_rot, &rodrigues(joint.axis, x)), origin_pos),
             JointKind::Prismatic => (
                 origin_rot,
                 add(
                     origin_pos,
-                    scale(q[i - 1], mat_vec(&origin_rot, v_const(joint.axis))),
+                    scale(x, mat_vec(&origin_rot, v_const(joint.axis))),
                 ),
             ),
         };

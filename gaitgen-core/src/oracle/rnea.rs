@@ -41,18 +41,19 @@ pub fn rnea<S: Scalar>(tree: &TreeModel, q: &[S], qd: &[S], qdd: &[S]) -> Wrench
         let w_in = mat_t_vec(e, w[par]);
         let wd_in = mat_t_vec(e, wd[par]);
         let acc = mat_t_vec(e, acc_parent);
-        let j = i - 1;
+        let k = S::from_f64(joint.multiplier);
+        let (xd, xdd) = (k * qd[joint.coordinate], k * qdd[joint.coordinate]);
         match joint.kind {
             JointKind::Revolute => {
-                w[i] = add(w_in, scale(qd[j], u));
-                wd[i] = add(add(wd_in, cross(w_in, scale(qd[j], u))), scale(qdd[j], u));
+                w[i] = add(w_in, scale(xd, u));
+                wd[i] = add(add(wd_in, cross(w_in, scale(xd, u))), scale(xdd, u));
                 a[i] = acc;
             }
             JointKind::Prismatic => {
                 w[i] = w_in;
                 wd[i] = wd_in;
-                let coriolis = scale(S::from_f64(2.0), cross(w_in, scale(qd[j], u)));
-                a[i] = add(add(acc, coriolis), scale(qdd[j], u));
+                let coriolis = scale(S::from_f64(2.0), cross(w_in, scale(xd, u)));
+                a[i] = add(add(acc, coriolis), scale(xdd, u));
             }
         }
         let c = v_const::<S>(body.com);
@@ -79,15 +80,17 @@ pub fn rnea<S: Scalar>(tree: &TreeModel, q: &[S], qd: &[S], qdd: &[S]) -> Wrench
             m[par] = add(m[par], np);
         }
     }
-    let tau = tree.bodies[1..]
-        .iter()
-        .enumerate()
-        .map(|(k, b)| match b.joint {
-            Some(j) if j.kind == JointKind::Prismatic => dot(v_const(j.axis), f[k + 1]),
-            Some(j) => dot(v_const(j.axis), m[k + 1]),
-            None => S::from_f64(0.0),
-        })
-        .collect();
+    // Generalised forces by virtual work: each joint's axial component, times its multiplier,
+    // goes to the coordinate that drives it.
+    let mut tau = vec![S::from_f64(0.0); tree.dof()];
+    for (i, b) in tree.bodies.iter().enumerate().skip(1) {
+        let Some(j) = b.joint else { continue };
+        let axial = match j.kind {
+            JointKind::Prismatic => dot(v_const(j.axis), f[i]),
+            JointKind::Revolute => dot(v_const(j.axis), m[i]),
+        };
+        tau[j.coordinate] = tau[j.coordinate] + S::from_f64(j.multiplier) * axial;
+    }
     Wrenches {
         tau,
         root_force,

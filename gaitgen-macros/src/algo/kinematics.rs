@@ -1,7 +1,7 @@
 //! Forward kinematics (eqs 1-4): joint transforms, world poses of bodies and frames, and the
 //! centre of mass of the moving bodies.
 
-use crate::ir::{Body, JointKind, Tree};
+use crate::ir::{Body, Joint, JointKind, Tree};
 use crate::sym::{Graph, Id, Var, M3, V3};
 
 /// The symbolic pose of every body.
@@ -49,7 +49,7 @@ impl Kinematics {
             pos: vec![zero; n],
         };
         for (i, body) in tree.bodies.iter().enumerate().skip(1) {
-            let (r, p) = joint_transform(g, body, i - 1);
+            let (r, p) = joint_transform(g, body);
             let parent = body.parent.expect("non-root bodies have a parent");
             let rot = g.mat_mul(&k.rot[parent], &r);
             let moved = g.mat_vec(&k.rot[parent], p);
@@ -85,13 +85,27 @@ impl Kinematics {
     }
 }
 
-/// `parent_R_body` and the body origin in the parent frame for the joint moving `body`,
-/// generalised coordinate `qi`.
-fn joint_transform(g: &mut Graph, body: &Body, qi: usize) -> (M3, V3) {
+/// A joint's position, velocity or acceleration from its coordinate:
+/// `multiplier * x[coordinate] (+ offset for positions)`; just the variable for an
+/// independent joint.
+pub fn joint_input(g: &mut Graph, joint: &Joint, var: fn(u16) -> Var, with_offset: bool) -> Id {
+    let x = g.var(var(joint.coordinate as u16));
+    let k = g.constant(joint.multiplier);
+    let scaled = g.mul(k, x);
+    if with_offset {
+        let o = g.constant(joint.offset);
+        g.add(scaled, o)
+    } else {
+        scaled
+    }
+}
+
+/// `parent_R_body` and the body origin in the parent frame for the joint moving `body`.
+fn joint_transform(g: &mut Graph, body: &Body) -> (M3, V3) {
     let joint = body.joint.as_ref().expect("non-root bodies have a joint");
     let origin_rot = g.m_const(joint.origin.rot);
     let origin_pos = g.v_const(joint.origin.pos);
-    let q = g.var(Var::Q(qi as u16));
+    let q = joint_input(g, joint, Var::Q, true);
     match joint.kind {
         JointKind::Revolute => {
             let s = g.sin(q);

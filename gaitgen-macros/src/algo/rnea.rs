@@ -11,7 +11,7 @@
 //! `n_i = N + c x F + sum (E_k n_k + p_k x E_k f_k)`; the joint torque is the axial component
 //! `tau_i = u . n_i` (revolute, eq 5) or the axial force `u . f_i` (prismatic).
 
-use super::kinematics::Kinematics;
+use super::kinematics::{joint_input, Kinematics};
 use crate::ir::{JointKind, Tree};
 use crate::sym::{Graph, Id, Var, V3};
 
@@ -42,8 +42,8 @@ impl Rnea {
             let p = body.parent.expect("non-root bodies have a parent");
             let e = &kin.rel_rot[i];
             let r = kin.rel_pos[i];
-            let qd = g.var(Var::Qd((i - 1) as u16));
-            let qdd = g.var(Var::Qdd((i - 1) as u16));
+            let qd = joint_input(g, joint, Var::Qd, false);
+            let qdd = joint_input(g, joint, Var::Qdd, false);
             let u = g.v_const(joint.axis);
             let u_qd = g.v_scale(qd, u);
             let u_qdd = g.v_scale(qdd, u);
@@ -118,18 +118,20 @@ impl Rnea {
                 m[p] = g.v_add(m[p], np);
             }
         }
-        let tau = tree.bodies[1..]
-            .iter()
-            .enumerate()
-            .map(|(k, body)| {
-                let joint = body.joint.as_ref().expect("non-root bodies have a joint");
-                let u = g.v_const(joint.axis);
-                match joint.kind {
-                    JointKind::Revolute => g.dot(u, m[k + 1]),
-                    JointKind::Prismatic => g.dot(u, f[k + 1]),
-                }
-            })
-            .collect();
+        // The generalised force of each coordinate: the axial component at its joint, plus
+        // `multiplier` times that of every joint mimicking it (virtual work).
+        let mut tau = vec![crate::sym::ZERO; tree.dof()];
+        for (i, body) in tree.bodies.iter().enumerate().skip(1) {
+            let joint = body.joint.as_ref().expect("non-root bodies have a joint");
+            let u = g.v_const(joint.axis);
+            let axial = match joint.kind {
+                JointKind::Revolute => g.dot(u, m[i]),
+                JointKind::Prismatic => g.dot(u, f[i]),
+            };
+            let k = g.constant(joint.multiplier);
+            let share = g.mul(k, axial);
+            tau[joint.coordinate] = g.add(tau[joint.coordinate], share);
+        }
         Rnea {
             tau,
             root_force,

@@ -134,6 +134,7 @@ pub fn parse(text: &str) -> Result<RawModel> {
                 child: name.clone(),
                 origin,
                 axis: z,
+                mimic: None,
             });
             links.push(RawLink {
                 name: name.clone(),
@@ -153,6 +154,7 @@ pub fn parse(text: &str) -> Result<RawModel> {
                 child: axis_link.clone(),
                 origin,
                 axis: z,
+                mimic: None,
             });
             joints.push(RawJoint {
                 name: format!("{name}_dh"),
@@ -161,6 +163,7 @@ pub fn parse(text: &str) -> Result<RawModel> {
                 child: name.clone(),
                 origin: rest,
                 axis: z,
+                mimic: None,
             });
             links.push(RawLink {
                 name: axis_link,

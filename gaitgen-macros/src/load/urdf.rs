@@ -4,11 +4,11 @@
 //! document is first read with roxmltree: syntax errors get a line and column, and every joint is
 //! checked for a known, supported `type` and for its `<parent>` and `<child>` before urdf-rs
 //! converts the document. A link without `<inertial>` is massless (the URDF meaning); a joint
-//! without `<axis>` moves about `1 0 0` (the URDF default). `<mimic>` is ignored: mimic joints
-//! are independent coordinates, as in Pinocchio's default.
+//! without `<axis>` moves about `1 0 0` (the URDF default). `<mimic>` is read; the macro option
+//! `mimic = true` honours it (otherwise mimic joints are independent, as in Pinocchio's default).
 
 use crate::error::{ensure, Error, Result};
-use crate::ir::{Inertia, Pose, RawJoint, RawJointKind, RawLink, RawModel};
+use crate::ir::{Inertia, Pose, RawJoint, RawJointKind, RawLink, RawMimic, RawModel};
 
 /// Parses a URDF document.
 pub fn parse(text: &str) -> Result<RawModel> {
@@ -62,6 +62,11 @@ pub fn parse(text: &str) -> Result<RawModel> {
                 child: j.child.link.clone(),
                 origin: Pose::from_xyz_rpy(j.origin.xyz.0, j.origin.rpy.0),
                 axis: j.axis.xyz.0,
+                mimic: j.mimic.as_ref().map(|m| RawMimic {
+                    joint: m.joint.clone(),
+                    multiplier: m.multiplier.unwrap_or(1.0),
+                    offset: m.offset.unwrap_or(0.0),
+                }),
             })
         })
         .collect::<Result<Vec<_>>>()?;
