@@ -14,6 +14,17 @@ pub enum Dash {
     Dotted,
 }
 
+impl Dash {
+    /// The SVG stroke attribute of the pattern.
+    fn attribute(self) -> &'static str {
+        match self {
+            Dash::Solid => "",
+            Dash::Dashed => r#" stroke-dasharray="7,4""#,
+            Dash::Dotted => r#" stroke-dasharray="2,3""#,
+        }
+    }
+}
+
 /// One curve.
 #[derive(Clone, Debug)]
 pub struct Series {
@@ -243,11 +254,7 @@ impl Panel {
                 .filter(|(x, y)| x.is_finite() && y.is_finite())
                 .map(|&(x, y)| format!("{:.2},{:.2}", px(x), py(y)))
                 .collect();
-            let dash = match s.dash {
-                Dash::Solid => "",
-                Dash::Dashed => r#" stroke-dasharray="7,4""#,
-                Dash::Dotted => r#" stroke-dasharray="2,3""#,
-            };
+            let dash = s.dash.attribute();
             let _ = writeln!(
                 out,
                 r#"<polyline points="{}" fill="none" stroke="{}" stroke-width="{}"{dash}/>"#,
@@ -262,11 +269,7 @@ impl Panel {
             if s.label.is_empty() {
                 continue;
             }
-            let dash = match s.dash {
-                Dash::Solid => "",
-                Dash::Dashed => r#" stroke-dasharray="7,4""#,
-                Dash::Dotted => r#" stroke-dasharray="2,3""#,
-            };
+            let dash = s.dash.attribute();
             let _ = writeln!(
                 out,
                 r#"<line x1="{lx:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="{}" stroke-width="{}"{dash}/><text x="{:.1}" y="{:.1}" font-size="11">{}</text>"#,
