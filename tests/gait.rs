@@ -4,7 +4,7 @@
 use gaitgen::measures::{self, RmsConvention, PAPER_FEET};
 use gaitgen::paper::{self, GaitParams, PaperOptions};
 use gaitgen::sqp::{self, GaitError, GaitNlp, SqpOptions};
-use gaitgen::{gait_model, Bound, Constraint, Quantity, When};
+use gaitgen::{gait_model, Bound, Constraint, GaitModel, Quantity, When};
 
 gait_model!("models/biped4.urdf");
 
@@ -378,4 +378,40 @@ fn invalid_parameters_are_errors_not_nans() {
         sqp::solve(&Biped4, &problem, &options()),
         Err(GaitError::InvalidProblem(_))
     ));
+}
+
+#[test]
+fn the_zmp_constraint_keeps_the_zmp_in_a_small_foot() {
+    // +-1.5 cm: tighter than where the unconstrained human-like gait puts its ZMP (2.2 cm), so the
+    // constraint of section 6.3.2 is active.
+    let tiny = measures::Foot {
+        name: "tiny",
+        a: 0.015,
+        b: 0.015,
+    };
+    let free =
+        paper::biped4_problem::<Biped4>(&paper::HUMAN_LIKE, &PaperOptions::default()).unwrap();
+    let problem = paper::biped4_problem::<Biped4>(
+        &paper::HUMAN_LIKE,
+        &PaperOptions {
+            zmp_foot: Some(tiny),
+            ..PaperOptions::default()
+        },
+    )
+    .unwrap();
+    let a = sqp::solve(&Biped4, &free, &options()).unwrap();
+    let b = sqp::solve(&Biped4, &problem, &options()).unwrap();
+    assert!(b.converged, "KKT {}", b.kkt_residual);
+    assert!(b.max_violation <= 1e-8, "violation {}", b.max_violation);
+    for t in b.trajectory.grid(11) {
+        let (q, qd, qdd) = b.trajectory.state(t);
+        let x = Biped4.zmp(&q, &qd, &qdd)[0];
+        assert!(x.abs() <= 0.015 + 1e-8, "ZMP_x({t}) = {x}");
+    }
+    assert!(
+        b.cost > a.cost,
+        "an active constraint must cost something: {} vs {}",
+        b.cost,
+        a.cost
+    );
 }

@@ -706,11 +706,14 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
         let mut qp_solves = 0;
         let mut converged = false;
         let mut failures = 0;
+        // The elastic variable of the last QP at this same point, while the penalty is raised.
+        let mut elastic_before: Option<f64> = None;
         while iterations < opts.max_iterations {
             iterations += 1;
             let sol = qp.solve(self, &e, &y, sigma, rho, radius, None)?;
             qp_solves += 1;
             let Some(sol) = sol else {
+                elastic_before = None;
                 failures += 1;
                 if failures > 8 {
                     break;
@@ -735,12 +738,16 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                     break;
                 }
             }
-            if sol.x[ny] > 1e-9 && rho < 1e8 {
-                // The elastic variable is positive: at this penalty the QP prefers violating the
-                // linearised constraints to meeting them. Raise the penalty and re-solve.
+            let t = sol.x[ny];
+            if t > 1e-9 && rho < 1e6 && elastic_before.is_none_or(|prev| t < 0.9 * prev) {
+                // The elastic variable is positive: the QP violates the linearised constraints.
+                // Raise the penalty and re-solve while that still reduces the violation; when it
+                // no longer does, the trust region (not the penalty) limits the step: take it.
+                elastic_before = Some(t);
                 rho *= 10.0;
                 continue;
             }
+            elastic_before = None;
             let phi = sigma * e.cost + rho * e.max_viol;
             // The model's reduction, evaluated exactly at the step (not from the QP objective,
             // which carries the interior-point tolerance).
