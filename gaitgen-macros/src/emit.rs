@@ -55,9 +55,13 @@ fn literal(x: f64) -> TokenStream {
 
 /// Functions with more operations than this keep their intermediates in one scratch array
 /// instead of `let` bindings: rustc nests a scope per `let` and overflows its stack on a few
-/// thousand of them (seen with 3000 on rustc 1.95), while array stores nest nothing. In release
-/// builds LLVM promotes the array's elements back to registers.
+/// thousand of them (seen with 3000 on rustc 1.95), while array stores nest nothing.
 const MAX_LETS: usize = 1500;
+
+/// Statements per helper function in scratch mode: LLVM's time grows faster than linearly with
+/// the size of one function, so large bodies are cut into non-inlined parts that share the
+/// scratch array.
+const PART: usize = 1500;
 
 fn lower(g: &Graph, outputs: &[Id], krate: &TokenStream) -> Lowered {
     let order = g.reachable(outputs);
@@ -72,9 +76,13 @@ fn lower(g: &Graph, outputs: &[Id], krate: &TokenStream) -> Lowered {
         })
         .count();
     let scratch = ops > MAX_LETS;
+    let trig_nodes = order
+        .iter()
+        .filter(|&&n| matches!(g.node(n), Node::Sin(_) | Node::Cos(_)))
+        .count();
+    let len = Literal::usize_unsuffixed(ops + trig_nodes);
     let mut l = Lowered {
         stmts: if scratch {
-            let len = Literal::usize_unsuffixed(ops);
             vec![quote!(let mut t = [0.0f64; #len];)]
         } else {
             Vec::new()
@@ -97,14 +105,24 @@ fn lower(g: &Graph, outputs: &[Id], krate: &TokenStream) -> Lowered {
             }
         }
     }
+    let mut next = 0usize;
+    let mut stores = Vec::new();
     if angles.len() >= 2 {
         let mut pats = Vec::new();
         let mut args = Vec::new();
         for &(i, sin, cos) in &angles {
-            let pat = |id: Option<Id>, name: String, l: &mut Lowered| match id {
+            let mut pat = |id: Option<Id>, name: String, l: &mut Lowered| match id {
                 Some(id) => {
                     let ident = format_ident!("{}", name);
-                    l.exprs.insert(id, quote!(#ident));
+                    if scratch {
+                        // Helper parts see the scratch array only.
+                        let k = Literal::usize_unsuffixed(next);
+                        next += 1;
+                        stores.push(quote!(t[#k] = #ident;));
+                        l.exprs.insert(id, quote!(t[#k]));
+                    } else {
+                        l.exprs.insert(id, quote!(#ident));
+                    }
                     quote!(#ident)
                 }
                 None => quote!(_),
@@ -119,8 +137,9 @@ fn lower(g: &Graph, outputs: &[Id], krate: &TokenStream) -> Lowered {
         l.counts.trig += angles.len();
         l.stmts
             .push(quote!(let [#(#pats),*] = #krate::trig::sin_cos([#(#args),*]);));
+        l.stmts.append(&mut stores);
     }
-    let mut next = 0usize;
+    let prelude = l.stmts.len();
     for &n in &order {
         let e = |l: &Lowered, id: Id| l.exprs[&id].clone();
         let expr = match g.node(n) {
@@ -153,7 +172,20 @@ fn lower(g: &Graph, outputs: &[Id], krate: &TokenStream) -> Lowered {
                 let both = sin_id.is_some_and(|s| reached.contains(&s))
                     && cos_id.is_some_and(|c| reached.contains(&c));
                 l.counts.trig += 1;
-                if both {
+                if scratch {
+                    // Both into the scratch array (a slot each), from one call.
+                    let (ks, kc) = (next, next + 1);
+                    next += 2;
+                    let (ks, kc) = (Literal::usize_unsuffixed(ks), Literal::usize_unsuffixed(kc));
+                    l.stmts
+                        .push(quote!({ let (s, c) = #arg.sin_cos(); t[#ks] = s; t[#kc] = c; }));
+                    if let Some(id) = sin_id {
+                        l.exprs.insert(id, quote!(t[#ks]));
+                    }
+                    if let Some(id) = cos_id {
+                        l.exprs.insert(id, quote!(t[#kc]));
+                    }
+                } else if both {
                     l.stmts
                         .push(quote!(let (#s_name, #c_name) = #arg.sin_cos();));
                     l.exprs.insert(sin_id.unwrap_or(n), quote!(#s_name));
@@ -210,6 +242,28 @@ fn lower(g: &Graph, outputs: &[Id], krate: &TokenStream) -> Lowered {
             }
         };
         l.exprs.insert(n, expr);
+    }
+    if scratch {
+        // Cut the body into non-inlined parts over the shared scratch array.
+        let body = l.stmts.split_off(prelude);
+        // The parts take the inputs the whole function reads (the others may not exist).
+        let inputs: Vec<Ident> = ["q", "qd", "qdd"]
+            .iter()
+            .zip(l.uses)
+            .filter(|(_, used)| *used)
+            .map(|(name, _)| format_ident!("{}", name))
+            .collect();
+        for (i, part) in body.chunks(PART).enumerate() {
+            let name = format_ident!("part{}", i);
+            l.stmts.push(quote! {
+                #[inline(never)]
+                #[allow(unused_variables)]
+                fn #name(t: &mut [f64; #len], #(#inputs: &[f64]),*) {
+                    #(#part)*
+                }
+                #name(&mut t, #(#inputs),*);
+            });
+        }
     }
     l
 }
