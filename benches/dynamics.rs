@@ -1,5 +1,5 @@
 //! Generated code against the interpreted oracle, in one run: rnea, rnea_derivatives, mass
-//! matrix, ZMP and its derivatives, on biped4 and on the 6-joint 3D test tree.
+//! matrix, ZMP and its derivatives, on biped4, the 6-joint 3D test tree and the 36-joint humanoid.
 //!
 //! `cargo bench --bench dynamics`
 
@@ -9,6 +9,7 @@ use std::hint::black_box;
 
 gait_model!("models/biped4.urdf");
 gait_model!("tests/models/tree3d.urdf");
+gait_model!("tests/models/humanoid36.urdf");
 
 fn state<const N: usize>() -> ([f64; N], [f64; N], [f64; N]) {
     (
@@ -79,6 +80,7 @@ fn trig(c: &mut Criterion) {
 fn all(c: &mut Criterion) {
     model(c, Biped4);
     model(c, Tree3d);
+    model(c, Humanoid36);
     trig(c);
 }
 
