@@ -11,6 +11,9 @@ use clarabel::solver::{
 };
 use nalgebra::{DMatrix, DVector};
 
+/// Whether `GAITGEN_TRACE` is set (read once).
+static TRACE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+
 /// A fixed sparsity pattern over a dense matrix.
 #[derive(Clone, Debug)]
 struct Pattern {
@@ -170,7 +173,7 @@ impl Qp {
         let solver = self.solver.as_mut().expect("set up above");
         solver.solve();
         let sol = &solver.solution;
-        if std::env::var_os("GAITGEN_TRACE").is_some() {
+        if *TRACE.get_or_init(|| std::env::var_os("GAITGEN_TRACE").is_some()) {
             eprintln!(
                 "clarabel: {:?} in {} iterations, {:.1} us",
                 sol.status,
