@@ -19,48 +19,54 @@ fn state<const N: usize>() -> ([f64; N], [f64; N], [f64; N]) {
     )
 }
 
+/// One benchmark group: the generated function against its interpreted twin, in one run.
+fn pair<G, I, A, B>(c: &mut Criterion, name: &str, generated: G, interpreted: I)
+where
+    G: Fn() -> A,
+    I: Fn() -> B,
+{
+    let mut g = c.benchmark_group(name);
+    g.bench_function("generated", |b| b.iter(&generated));
+    g.bench_function("interpreted", |b| b.iter(&interpreted));
+    g.finish();
+}
+
 fn model<M: GaitModel<N>, const N: usize>(c: &mut Criterion, m: M) {
     let (q, qd, qdd) = state::<N>();
     let tree = &M::TREE;
     let name = M::NAME;
-    let mut g = c.benchmark_group(format!("{name}/rnea"));
-    g.bench_function("generated", |b| {
-        b.iter(|| m.rnea(black_box(&q), black_box(&qd), black_box(&qdd)))
-    });
-    g.bench_function("interpreted", |b| {
-        b.iter(|| oracle::rnea(tree, black_box(&q), black_box(&qd), black_box(&qdd)))
-    });
-    g.finish();
-    let mut g = c.benchmark_group(format!("{name}/rnea_derivatives"));
-    g.bench_function("generated", |b| {
-        b.iter(|| m.rnea_derivatives(black_box(&q), black_box(&qd), black_box(&qdd)))
-    });
-    g.bench_function("interpreted", |b| {
-        b.iter(|| oracle::rnea_derivatives(tree, black_box(&q), black_box(&qd), black_box(&qdd)))
-    });
-    g.finish();
-    let mut g = c.benchmark_group(format!("{name}/mass_matrix"));
-    g.bench_function("generated", |b| b.iter(|| m.mass_matrix(black_box(&q))));
-    g.bench_function("interpreted", |b| {
-        b.iter(|| oracle::mass_matrix(tree, black_box(&q)))
-    });
-    g.finish();
-    let mut g = c.benchmark_group(format!("{name}/zmp"));
-    g.bench_function("generated", |b| {
-        b.iter(|| m.zmp(black_box(&q), black_box(&qd), black_box(&qdd)))
-    });
-    g.bench_function("interpreted", |b| {
-        b.iter(|| oracle::zmp(tree, black_box(&q), black_box(&qd), black_box(&qdd)))
-    });
-    g.finish();
-    let mut g = c.benchmark_group(format!("{name}/zmp_derivatives"));
-    g.bench_function("generated", |b| {
-        b.iter(|| m.zmp_derivatives(black_box(&q), black_box(&qd), black_box(&qdd)))
-    });
-    g.bench_function("interpreted", |b| {
-        b.iter(|| oracle::zmp_derivatives(tree, black_box(&q), black_box(&qd), black_box(&qdd)))
-    });
-    g.finish();
+    let (q, qd, qdd) = (&q, &qd, &qdd);
+    let bb = |x| black_box(x);
+    pair(
+        c,
+        &format!("{name}/rnea"),
+        || m.rnea(bb(q), bb(qd), bb(qdd)),
+        || oracle::rnea(tree, bb(q), bb(qd), bb(qdd)),
+    );
+    pair(
+        c,
+        &format!("{name}/rnea_derivatives"),
+        || m.rnea_derivatives(bb(q), bb(qd), bb(qdd)),
+        || oracle::rnea_derivatives(tree, bb(q), bb(qd), bb(qdd)),
+    );
+    pair(
+        c,
+        &format!("{name}/mass_matrix"),
+        || m.mass_matrix(bb(q)),
+        || oracle::mass_matrix(tree, bb(q)),
+    );
+    pair(
+        c,
+        &format!("{name}/zmp"),
+        || m.zmp(bb(q), bb(qd), bb(qdd)),
+        || oracle::zmp(tree, bb(q), bb(qd), bb(qdd)),
+    );
+    pair(
+        c,
+        &format!("{name}/zmp_derivatives"),
+        || m.zmp_derivatives(bb(q), bb(qd), bb(qdd)),
+        || oracle::zmp_derivatives(tree, bb(q), bb(qd), bb(qdd)),
+    );
 }
 
 /// What the joint angles' sines and cosines cost on their own (biped4 needs four): one libm
