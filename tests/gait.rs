@@ -32,13 +32,13 @@ fn nlp_gradients_match_finite_differences() {
     let nlp = GaitNlp::new(&Biped4, &problem).unwrap();
     // Away from the initial guess's special structure: a perturbed point.
     let mut c = flatten(&problem.initial);
-    c.resize(nlp.len(), 0.0);
+    c.resize(nlp.variables(), 0.0);
     for (i, v) in c.iter_mut().enumerate() {
         *v += 0.01 * ((i * 7 % 5) as f64 - 2.0);
     }
     let (_, grad) = nlp.cost(&c);
     let rows = nlp.constraints(&c);
-    for j in 0..nlp.len() {
+    for j in 0..nlp.variables() {
         // Step relative to the coefficient's unit (t^k with t ~ 0.16 s).
         let h = 1e-6 * (1.0 + c[j].abs());
         let mut p = c.clone();

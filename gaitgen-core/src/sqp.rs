@@ -570,11 +570,6 @@ struct Elastic {
     tr_start: usize,
 }
 
-/// A usable QP solution.
-struct Step {
-    x: DVector<f64>,
-}
-
 impl Elastic {
     fn new<M: GaitModel<N>, const N: usize>(nlp: &Nlp<'_, M, N>, ny: usize) -> Elastic {
         let mut oriented = Vec::new();
@@ -628,7 +623,8 @@ impl Elastic {
     }
 
     /// Solves the QP at `y`; with `soc = (trial, p)`, the second-order-correction QP whose
-    /// constraint values are `g(y + p) - A p`. `None` when Clarabel gives no usable point.
+    /// constraint values are `g(y + p) - A p`. Returns the primal point `(p, t)`, or `None` when
+    /// Clarabel gives no usable one.
     #[allow(clippy::too_many_arguments)]
     fn solve<M: GaitModel<N>, const N: usize>(
         &mut self,
@@ -639,7 +635,7 @@ impl Elastic {
         rho: f64,
         radius: f64,
         soc: Option<(&Eval, &DVector<f64>)>,
-    ) -> Result<Option<Step>, GaitError> {
+    ) -> Result<Option<DVector<f64>>, GaitError> {
         let ny = y.len();
         let h = e.jr.transpose() * &e.jr * (2.0 * sigma);
         self.p.view_mut((0, 0), (ny, ny)).copy_from(&h);
@@ -672,7 +668,7 @@ impl Elastic {
         if !sol.usable() {
             return Ok(None);
         }
-        Ok(Some(Step { x: sol.x }))
+        Ok(Some(sol.x))
     }
 }
 
@@ -722,7 +718,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                 continue;
             };
             failures = 0;
-            let p = sol.x.rows(0, ny).into_owned();
+            let p = sol.rows(0, ny).into_owned();
             let step = p.amax();
             if trace {
                 eprintln!(
@@ -738,7 +734,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                     break;
                 }
             }
-            let t = sol.x[ny];
+            let t = sol[ny];
             if t > 1e-9 && rho < 1e6 && elastic_before.is_none_or(|prev| t < 0.9 * prev) {
                 // The elastic variable is positive: the QP violates the linearised constraints.
                 // Raise the penalty and re-solve while that still reduces the violation; when it
@@ -779,7 +775,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                     // constraints' curvature seen at the trial point.
                     if let Some(soc) = qp.solve(self, &e, &y, sigma, rho, radius, Some((t, &p)))? {
                         qp_solves += 1;
-                        let y_soc = &y + soc.x.rows(0, ny);
+                        let y_soc = &y + soc.rows(0, ny);
                         let t_soc = self.eval(&y_soc, true);
                         let r_soc = ratio_of(&t_soc);
                         if r_soc >= 0.1 {
@@ -954,22 +950,17 @@ impl<'a, M: GaitModel<N>, const N: usize> GaitNlp<'a, M, N> {
         Nlp::new(model, problem).map(GaitNlp)
     }
 
-    /// Number of variables.
-    pub fn len(&self) -> usize {
+    /// Number of variables, `N * (degree + 1)`.
+    pub fn variables(&self) -> usize {
         N * self.0.d1
     }
 
-    /// Always false: a model has at least one joint.
-    pub fn is_empty(&self) -> bool {
-        false
-    }
-
-    /// Seconds-basis coefficients to the internal normalised-time ones, and the chain factor.
+    /// Seconds-basis coefficients to the internal normalised-time ones.
     fn to_internal(&self, c: &[f64]) -> DVector<f64> {
-        let t = self.0.problem.half_period;
-        DVector::from_fn(self.len(), |r, _| c[r] * t.powi((r % self.0.d1) as i32))
+        DVector::from_fn(self.variables(), |r, _| c[r] * self.chain_factor(r))
     }
 
+    /// `T^k` for variable `r` (coefficient of `t^k`): `d a_k / d c_k` of `a_k = c_k T^k`.
     fn chain_factor(&self, r: usize) -> f64 {
         self.0.problem.half_period.powi((r % self.0.d1) as i32)
     }
@@ -980,7 +971,7 @@ impl<'a, M: GaitModel<N>, const N: usize> GaitNlp<'a, M, N> {
         let g = e.jx.transpose() * &e.r * 2.0;
         (
             e.r.norm_squared(),
-            (0..self.len())
+            (0..self.variables())
                 .map(|r| g[r] * self.chain_factor(r))
                 .collect(),
         )

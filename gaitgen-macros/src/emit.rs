@@ -337,6 +337,8 @@ fn jac_ids(j: &Jacobians) -> Vec<Id> {
 struct Function {
     counts: Counts,
     body: TokenStream,
+    /// Whether q, qd, qdd are read.
+    uses: [bool; 3],
 }
 
 fn function(
@@ -344,16 +346,15 @@ fn function(
     krate: &TokenStream,
     outputs: &[Id],
     ret: impl FnOnce(&Lowered) -> TokenStream,
-) -> (Lowered, Function) {
+) -> Function {
     let l = lower(g, outputs, krate);
     let stmts = &l.stmts;
     let value = ret(&l);
-    let body = quote!({ #(#stmts)* #value });
-    let f = Function {
+    Function {
         counts: l.counts,
-        body,
-    };
-    (l, f)
+        body: quote!({ #(#stmts)* #value }),
+        uses: l.uses,
+    }
 }
 
 /// Emits the model struct, its constants and its `GaitModel` implementation.
@@ -362,56 +363,50 @@ pub fn model(p: &Program, ty: &Ident, krate: &TokenStream) -> syn::Result<TokenS
     let tree = &p.tree;
     let n = Literal::usize_unsuffixed(tree.dof());
 
-    let (_, rnea) = function(g, krate, &p.tau, |l| array(l, &p.tau));
-    let rnea_uses = lower(g, &p.tau, krate).uses;
+    let rnea = function(g, krate, &p.tau, |l| array(l, &p.tau));
     let tau_d_ids = [p.tau.clone(), jac_ids(&p.tau_jac)].concat();
-    let (ld, rnea_d) = function(g, krate, &tau_d_ids, |l| {
+    let rnea_d = function(g, krate, &tau_d_ids, |l| {
         let tau = array(l, &p.tau);
         let dq = matrix(l, &p.tau_jac.dq);
         let dqd = matrix(l, &p.tau_jac.dqd);
         let dqdd = matrix(l, &p.tau_jac.dqdd);
         quote!(#krate::RneaDerivatives { tau: #tau, dtau_dq: #dq, dtau_dqd: #dqd, dtau_dqdd: #dqdd })
     });
-    let rnea_d_uses = ld.uses;
     let mm_ids = flatten(&p.tau_jac.dqdd);
-    let (_, mass_fn) = function(g, krate, &mm_ids, |l| matrix(l, &p.tau_jac.dqdd));
-    let (_, com) = function(g, krate, &p.com, |l| array(l, &p.com));
-    let (_, gcom) = function(g, krate, &p.gcom, |l| array(l, &p.gcom));
-    let (lz, zmp) = function(g, krate, &p.zmp, |l| array(l, &p.zmp));
-    let zmp_uses = lz.uses;
+    let mass_fn = function(g, krate, &mm_ids, |l| matrix(l, &p.tau_jac.dqdd));
+    let com = function(g, krate, &p.com, |l| array(l, &p.com));
+    let gcom = function(g, krate, &p.gcom, |l| array(l, &p.gcom));
+    let zmp = function(g, krate, &p.zmp, |l| array(l, &p.zmp));
     let zmp_d_ids = [p.zmp.to_vec(), jac_ids(&p.zmp_jac)].concat();
-    let (lzd, zmp_d) = function(g, krate, &zmp_d_ids, |l| {
+    let zmp_d = function(g, krate, &zmp_d_ids, |l| {
         let z = array(l, &p.zmp);
         let dq = matrix(l, &p.zmp_jac.dq);
         let dqd = matrix(l, &p.zmp_jac.dqd);
         let dqdd = matrix(l, &p.zmp_jac.dqdd);
         quote!(#krate::ZmpDerivatives { zmp: #z, dzmp_dq: #dq, dzmp_dqd: #dqd, dzmp_dqdd: #dqdd })
     });
-    let zmp_d_uses = lzd.uses;
 
     // Frames: one straight-line arm per frame.
     let mut pos_arms = Vec::new();
     let mut jac_arms = Vec::new();
     let mut frame_counts = Counts::default();
     let mut jac_counts = Counts::default();
+    let (mut frame_pos_uses, mut frame_jac_uses) = (false, false);
     for (k, (pos, jac)) in p.frame_pos.iter().zip(&p.frame_jac).enumerate() {
         let k = Literal::usize_unsuffixed(k);
-        let (_, f) = function(g, krate, pos, |l| array(l, pos));
+        let f = function(g, krate, pos, |l| array(l, pos));
+        frame_pos_uses |= f.uses[0];
+        frame_counts = max_counts(frame_counts, f.counts);
         let body = f.body;
         pos_arms.push(quote!(#k => #body));
-        frame_counts = max_counts(frame_counts, f.counts);
         let ids = flatten(jac);
-        let (_, f) = function(g, krate, &ids, |l| matrix(l, jac));
+        let f = function(g, krate, &ids, |l| matrix(l, jac));
+        frame_jac_uses |= f.uses[0];
+        jac_counts = max_counts(jac_counts, f.counts);
         let body = f.body;
         jac_arms.push(quote!(#k => #body));
-        jac_counts = max_counts(jac_counts, f.counts);
     }
     let n_frames = tree.frames.len();
-    let frame_pos_uses = p.frame_pos.iter().any(|v| lower(g, v, krate).uses[0]);
-    let frame_jac_uses = p
-        .frame_jac
-        .iter()
-        .any(|j| lower(g, &flatten(j), krate).uses[0]);
     let q_pos = if frame_pos_uses {
         quote!(q)
     } else {
@@ -511,14 +506,14 @@ pub fn model(p: &Program, ty: &Ident, krate: &TokenStream) -> syn::Result<TokenS
         zmp.body,
         zmp_d.body,
     );
-    let p_rnea = params(rnea_uses, &n);
-    let p_rnea_d = params(rnea_d_uses, &n);
-    let p_zmp = params(zmp_uses, &n);
-    let p_zmp_d = params(zmp_d_uses, &n);
+    let p_rnea = params(rnea.uses, &n);
+    let p_rnea_d = params(rnea_d.uses, &n);
+    let p_zmp = params(zmp.uses, &n);
+    let p_zmp_d = params(zmp_d.uses, &n);
     let q_of = |uses: bool| if uses { quote!(q) } else { quote!(_q) };
-    let q_mass = q_of(lower(g, &mm_ids, krate).uses[0]);
-    let q_com = q_of(lower(g, &p.com, krate).uses[0]);
-    let q_gcom = q_of(lower(g, &p.gcom, krate).uses[0]);
+    let q_mass = q_of(mass_fn.uses[0]);
+    let q_com = q_of(com.uses[0]);
+    let q_gcom = q_of(gcom.uses[0]);
     let panic_msg = format!("frame index {{}} out of range: `{name}` has {n_frames} frames");
 
     Ok(quote! {

@@ -11,7 +11,7 @@ pub mod rnea;
 pub mod scalar;
 
 use crate::tree::TreeModel;
-use scalar::{Dual, Scalar};
+use scalar::Dual;
 
 /// Joint torques.
 pub fn rnea(tree: &TreeModel, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
@@ -144,9 +144,4 @@ pub fn com(tree: &TreeModel, q: &[f64]) -> [f64; 3] {
 /// Ground projection of the centre of mass.
 pub fn gcom(tree: &TreeModel, q: &[f64]) -> [f64; 3] {
     kinematics::gcom(tree, q)
-}
-
-/// `S::from_f64` for callers that build their own inputs.
-pub fn lift<S: Scalar>(x: &[f64]) -> Vec<S> {
-    x.iter().map(|&v| S::from_f64(v)).collect()
 }
