@@ -23,6 +23,9 @@ use clarabel::solver::SolverStatus;
 use nalgebra::{DMatrix, DVector};
 use std::fmt;
 
+/// Largest penalty on the constraint violation, against the cost scaled to O(1).
+const RHO_MAX: f64 = 1e6;
+
 /// Settings of the SQP.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SqpOptions {
@@ -117,7 +120,9 @@ pub struct GaitSolution<const N: usize> {
     pub qp_solves: usize,
     /// Whether the returned start met the tolerances.
     pub converged: bool,
-    /// Relative KKT residual at the returned point.
+    /// Relative KKT residual at the returned point: the residual of multipliers that certify
+    /// it (the QP's, or the least-squares ones on the active set), an upper bound on the least
+    /// residual over all sign-feasible multipliers.
     pub kkt_residual: f64,
     /// Largest constraint violation at the returned point.
     pub max_violation: f64,
@@ -623,8 +628,8 @@ impl Elastic {
     }
 
     /// Solves the QP at `y`; with `soc = (trial, p)`, the second-order-correction QP whose
-    /// constraint values are `g(y + p) - A p`. Returns the primal point `(p, t)`, or `None` when
-    /// Clarabel gives no usable one.
+    /// constraint values are `g(y + p) - A p`. Returns the primal point `(p, t)` with the
+    /// multipliers, or `None` when Clarabel gives no usable one.
     #[allow(clippy::too_many_arguments)]
     fn solve<M: GaitModel<N>, const N: usize>(
         &mut self,
@@ -635,7 +640,7 @@ impl Elastic {
         rho: f64,
         radius: f64,
         soc: Option<(&Eval, &DVector<f64>)>,
-    ) -> Result<Option<DVector<f64>>, GaitError> {
+    ) -> Result<Option<Step>, GaitError> {
         let ny = y.len();
         let h = e.jr.transpose() * &e.jr * (2.0 * sigma);
         self.p.view_mut((0, 0), (ny, ny)).copy_from(&h);
@@ -668,8 +673,26 @@ impl Elastic {
         if !sol.usable() {
             return Ok(None);
         }
-        Ok(Some(sol.x))
+        // Multipliers per constraint, in the cost's units and signed against the constraint's
+        // gradient: nonlinear rows first (an equality's two oriented rows can both carry large,
+        // nearly cancelling multipliers: their difference counts), then the linear rows. The
+        // trust-region rows are left out.
+        let mut duals = vec![0.0f64; nlp.rows.len() + nlp.lin.len()];
+        for (r, &(k, sign)) in self.oriented.iter().enumerate() {
+            duals[k] += sign * sol.z[r] / sigma;
+        }
+        for l in 0..nlp.lin.len() {
+            duals[nlp.rows.len() + l] = sol.z[self.lin_start + l] / sigma;
+        }
+        Ok(Some(Step { x: sol.x, duals }))
     }
+}
+
+/// The primal point `(p, t)` of an elastic QP, and its multipliers per constraint (in the
+/// cost's units, signed against the constraint's gradient).
+struct Step {
+    x: DVector<f64>,
+    duals: Vec<f64>,
 }
 
 /// The outcome of one start.
@@ -708,7 +731,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
             iterations += 1;
             let sol = qp.solve(self, &e, &y, sigma, rho, radius, None)?;
             qp_solves += 1;
-            let Some(sol) = sol else {
+            let Some(Step { x: sol, duals }) = sol else {
                 elastic_before = None;
                 failures += 1;
                 if failures > 8 {
@@ -727,15 +750,19 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                 );
             }
             // Near a solution, check the first-order conditions themselves.
+            // Near a solution, check the first-order conditions themselves, with the QP's
+            // multipliers telling which constraints are active (a certificate: an upper bound
+            // on the residual, so a pass is a pass; the full search runs only at the end).
             if step <= 1e-2 && e.max_viol <= opts.feasibility_tolerance {
-                kkt = self.kkt_residual(&e, &y, opts.feasibility_tolerance.sqrt())?;
+                let active = opts.feasibility_tolerance.sqrt();
+                kkt = self.kkt_certificate(&e, &y, active, &duals);
                 if kkt <= opts.kkt_tolerance {
                     converged = true;
                     break;
                 }
             }
             let t = sol[ny];
-            if t > 1e-9 && rho < 1e6 && elastic_before.is_none_or(|prev| t < 0.9 * prev) {
+            if t > 1e-9 && rho < RHO_MAX && elastic_before.is_none_or(|prev| t < 0.9 * prev) {
                 // The elastic variable is positive: the QP violates the linearised constraints.
                 // Raise the penalty and re-solve while that still reduces the violation; when it
                 // no longer does, the trust region (not the penalty) limits the step: take it.
@@ -775,7 +802,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                     // constraints' curvature seen at the trial point.
                     if let Some(soc) = qp.solve(self, &e, &y, sigma, rho, radius, Some((t, &p)))? {
                         qp_solves += 1;
-                        let y_soc = &y + soc.rows(0, ny);
+                        let y_soc = &y + soc.x.rows(0, ny);
                         let t_soc = self.eval(&y_soc, true);
                         let r_soc = ratio_of(&t_soc);
                         if r_soc >= 0.1 {
@@ -791,7 +818,12 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                 y = y_new;
                 e = t;
                 if sigma * e.cost < 1e-2 {
-                    sigma = 1.0 / e.cost.max(1e-12);
+                    // Rescale the cost, and the penalty with it: the merit function's balance
+                    // between cost and violation (rho / sigma, in the cost's own units) is
+                    // what the multipliers have been measured against.
+                    let rescaled = 1.0 / e.cost.max(1e-12);
+                    rho = (rho * rescaled / sigma).min(RHO_MAX);
+                    sigma = rescaled;
                 }
                 if ratio >= 0.75 && step >= 0.99 * radius {
                     radius = (2.0 * radius).min(10.0);
@@ -837,39 +869,105 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
             .fold(nl, f64::max)
     }
 
+    /// The constraints active at `y` (within `active` of their bound), each as its gradient
+    /// oriented so that an inequality reads `a . y <= b` and needs a non-negative multiplier,
+    /// whether it is such an inequality, and its index (nonlinear rows, then linear rows).
+    fn active_rows(&self, e: &Eval, y: &DVector<f64>, active: f64) -> Vec<ActiveRow> {
+        let mut rows = Vec::new();
+        for (k, rw) in self.rows.iter().enumerate() {
+            let a = e.ga.row(k).transpose();
+            let row = |orientation: f64, inequality| ActiveRow {
+                a: &a * orientation,
+                inequality,
+                orientation,
+                index: k,
+            };
+            match rw.sense {
+                Sense::Eq => rows.push(row(1.0, false)),
+                Sense::Le if e.g[k] >= rw.target - active => rows.push(row(1.0, true)),
+                Sense::Ge if e.g[k] <= rw.target + active => rows.push(row(-1.0, true)),
+                _ => {}
+            }
+        }
+        for (l, (_, a, b)) in self.lin.iter().enumerate() {
+            if a.dot(y) >= b - active {
+                rows.push(ActiveRow {
+                    a: a.clone(),
+                    inequality: true,
+                    orientation: 1.0,
+                    index: self.rows.len() + l,
+                });
+            }
+        }
+        rows
+    }
+
+    /// `|grad + A_S' lambda|` for the least-squares multipliers on the rows `support`, if the
+    /// inequality ones come out non-negative (then it bounds the KKT residual from above).
+    fn residual_on(grad: &DVector<f64>, rows: &[ActiveRow], support: &[usize]) -> Option<f64> {
+        if support.is_empty() {
+            return Some(grad.amax());
+        }
+        let sub = DMatrix::from_fn(grad.len(), support.len(), |r, c| rows[support[c]].a[r]);
+        sub.clone()
+            .svd(true, true)
+            .solve(&(-grad), 1e-13)
+            .ok()
+            .filter(|l| {
+                support
+                    .iter()
+                    .zip(l.iter())
+                    .all(|(&c, &v)| !rows[c].inequality || v >= 0.0)
+            })
+            .map(|l| (grad + &sub * l).amax())
+    }
+
+    /// A cheap upper bound on [`Self::kkt_residual`] from the QP's multipliers `duals` (see
+    /// [`Step`]): the residual of those multipliers on the active rows (inequality ones clipped
+    /// at zero), or of the least-squares multipliers on the rows they mark as binding when
+    /// that is smaller and sign-feasible. Degenerate active sets (dependent gradients) are
+    /// fine: any sign-feasible multipliers give an upper bound.
+    fn kkt_certificate(&self, e: &Eval, y: &DVector<f64>, active: f64, duals: &[f64]) -> f64 {
+        let grad = e.jr.transpose() * &e.r * 2.0;
+        let rows = self.active_rows(e, y, active);
+        let lambda = |r: &ActiveRow| {
+            let l = r.orientation * duals[r.index];
+            if r.inequality {
+                l.max(0.0)
+            } else {
+                l
+            }
+        };
+        let mut resid = grad.clone();
+        for r in &rows {
+            resid.axpy(lambda(r), &r.a, 1.0);
+        }
+        let largest = rows.iter().fold(0.0f64, |m, r| m.max(lambda(r).abs()));
+        let support: Vec<usize> = (0..rows.len())
+            .filter(|&c| !rows[c].inequality || lambda(&rows[c]) > 1e-9 * largest)
+            .collect();
+        let best =
+            Self::residual_on(&grad, &rows, &support).map_or(resid.amax(), |r| r.min(resid.amax()));
+        best / grad.amax().max(1.0)
+    }
+
     /// The relative first-order (KKT) residual at `y`: `min |grad J + sum lambda_r grad g_r|`
     /// over multipliers of the active constraints (those within `active` of their bound), with
     /// the sign conditions of inequalities, divided by `max(1, |grad J|)` (infinity norms).
     fn kkt_residual(&self, e: &Eval, y: &DVector<f64>, active: f64) -> Result<f64, GaitError> {
         let ny = self.ny();
         let grad = e.jr.transpose() * &e.r * 2.0;
-        // Active rows as (gradient, sign-constrained?) with the gradient oriented so that an
-        // inequality is `a . y <= b` and needs a non-negative multiplier.
-        let mut rows: Vec<(DVector<f64>, bool)> = Vec::new();
-        for (k, rw) in self.rows.iter().enumerate() {
-            let a = e.ga.row(k).transpose();
-            match rw.sense {
-                Sense::Eq => rows.push((a, false)),
-                Sense::Le if e.g[k] >= rw.target - active => rows.push((a, true)),
-                Sense::Ge if e.g[k] <= rw.target + active => rows.push((-a, true)),
-                _ => {}
-            }
-        }
-        for (_, a, b) in &self.lin {
-            if a.dot(y) >= b - active {
-                rows.push((a.clone(), true));
-            }
-        }
+        let rows = self.active_rows(e, y, active);
         let scale = grad.amax().max(1.0);
         if rows.is_empty() {
             return Ok(grad.amax() / scale);
         }
         // min |grad + A' lambda|^2  s.t.  lambda_ineq >= 0.
         let m = rows.len();
-        let at = DMatrix::from_fn(ny, m, |r, c| rows[c].0[r]);
+        let at = DMatrix::from_fn(ny, m, |r, c| rows[c].a[r]);
         let p = at.transpose() * &at * 2.0 + DMatrix::identity(m, m) * 1e-14;
         let q = at.transpose() * &grad * 2.0;
-        let signed: Vec<usize> = (0..m).filter(|&c| rows[c].1).collect();
+        let signed: Vec<usize> = (0..m).filter(|&c| rows[c].inequality).collect();
         let mut cons = DMatrix::zeros(signed.len(), m);
         for (r, &c) in signed.iter().enumerate() {
             cons[(r, c)] = -1.0;
@@ -881,26 +979,14 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
         if !sol.usable() {
             return Ok(f64::INFINITY);
         }
-        let resid = &grad + &at * &sol.x;
+        let resid = (&grad + &at * &sol.x).amax();
         // Polish: the interior point leaves the squared residual accurate to its tolerance only,
         // the residual to its square root. Re-solve the least squares exactly on the sign pattern
         // it found (free multipliers, inequality ones kept only where positive).
         let keep: Vec<usize> = (0..m)
-            .filter(|&c| !rows[c].1 || sol.x[c] > 1e-9 * sol.x.amax().max(1e-300))
+            .filter(|&c| !rows[c].inequality || sol.x[c] > 1e-9 * sol.x.amax().max(1e-300))
             .collect();
-        let sub = DMatrix::from_fn(ny, keep.len(), |r, c| at[(r, keep[c])]);
-        let polished = sub
-            .clone()
-            .svd(true, true)
-            .solve(&(-&grad), 1e-13)
-            .ok()
-            .filter(|l| {
-                keep.iter()
-                    .zip(l.iter())
-                    .all(|(&c, &v)| !rows[c].1 || v >= 0.0)
-            })
-            .map(|l| (&grad + &sub * l).amax());
-        let best = polished.map_or(resid.amax(), |p| p.min(resid.amax()));
+        let best = Self::residual_on(&grad, &rows, &keep).map_or(resid, |p| p.min(resid));
         Ok(best / scale)
     }
 
@@ -924,6 +1010,18 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
             }),
         }
     }
+}
+
+/// A constraint active at a point, for the KKT conditions.
+struct ActiveRow {
+    /// Gradient, oriented so that an inequality reads `a . y <= b`.
+    a: DVector<f64>,
+    /// Whether the multiplier is sign-constrained (an inequality).
+    inequality: bool,
+    /// `a` is the constraint's gradient times this (+1 or -1).
+    orientation: f64,
+    /// Nonlinear row `k`, or linear row `l` as `rows.len() + l`.
+    index: usize,
 }
 
 /// One scalar constraint of the NLP at a point.
