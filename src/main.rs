@@ -392,6 +392,7 @@ fn reproduce(flags: &Flags) -> Result<(), String> {
         ("eps = 0.01 m, quintic", 0.01, 5),
     ];
     let mut sensitivity = Vec::new();
+    let mut stopped_short = false;
     for (label, eps, degree) in variants {
         let mut cells = Vec::new();
         for row in &TABLE_IV {
@@ -402,6 +403,7 @@ fn reproduce(flags: &Flags) -> Result<(), String> {
             let opts = PaperOptions { degree, ..options };
             let cell = match solve(&params, &opts, &sqp) {
                 Ok((sol, _)) => {
+                    stopped_short |= !sol.converged;
                     let m = evaluate(&sol, &opts, integral);
                     sensitivity.push(serde_json::json!({
                         "gait": row.name, "eps": eps, "degree": degree, "cost": m.cost,
@@ -421,7 +423,9 @@ fn reproduce(flags: &Flags) -> Result<(), String> {
         }
         println!("  {:<26} {:>28} {:>28}", label, cells[0], cells[1]);
     }
-    println!("  (*) the SQP stopped before meeting its KKT tolerance");
+    if stopped_short {
+        println!("  (*) the SQP stopped before meeting its KKT tolerance");
+    }
     json.insert("sensitivity".into(), serde_json::Value::Array(sensitivity));
 
     // Files.

@@ -175,9 +175,30 @@ struct Nlp<'a, M, const N: usize> {
     /// Quadrature nodes and weights.
     nodes: Vec<f64>,
     weights: Vec<f64>,
+    /// The basis at each node and at each nonlinear row's time.
+    node_basis: Vec<Vec<[f64; 3]>>,
+    row_basis: Vec<Vec<[f64; 3]>>,
+    /// The same, chained through `Z`: `d (q, qd, qdd) / dy` (3N x ny) at each node and row.
+    node_dy: Vec<DMatrix<f64>>,
+    row_dy: Vec<DMatrix<f64>>,
 }
 
-/// Values and full-space Jacobians at one point.
+/// Which coordinates a Jacobian is taken in: the full coefficients `x`, or the reduced `y`
+/// of `x = xp + Z y`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Space {
+    Full,
+    Reduced,
+}
+
+/// A quadrature node, or the time of a nonlinear row.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum At {
+    Node(usize),
+    Row(usize),
+}
+
+/// Values and Jacobians at one point.
 struct EvalX {
     r: DVector<f64>,
     jx: DMatrix<f64>,
@@ -258,6 +279,17 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
         let rule = problem
             .quadrature
             .rule(-problem.half_period, problem.half_period);
+        let half = problem.half_period;
+        let node_basis: Vec<_> = rule.nodes.iter().map(|&t| basis(t, half, d1)).collect();
+        let row_basis: Vec<_> = rows.iter().map(|rw| basis(rw.t, half, d1)).collect();
+        let dy = |b: &Vec<[f64; 3]>| {
+            DMatrix::from_fn(3 * N, z.ncols(), |r, c| {
+                let (d, j) = (r / N, r % N);
+                (0..d1).map(|k| b[k][d] * z[(j * d1 + k, c)]).sum()
+            })
+        };
+        let node_dy = node_basis.iter().map(dy).collect();
+        let row_dy = row_basis.iter().map(dy).collect();
         Ok(Nlp {
             model,
             problem,
@@ -269,6 +301,10 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
             lin_full,
             nodes: rule.nodes,
             weights: rule.weights,
+            node_basis,
+            row_basis,
+            node_dy,
+            row_dy,
         })
     }
 
@@ -278,11 +314,6 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
 
     fn x_of(&self, y: &DVector<f64>) -> DVector<f64> {
         &self.xp + &self.z * y
-    }
-
-    /// Basis values `[s^k, d/dt, d2/dt2]` at `t`.
-    fn basis(&self, t: f64) -> Vec<[f64; 3]> {
-        basis(t, self.problem.half_period, self.d1)
     }
 
     fn state(&self, x: &DVector<f64>, b: &[[f64; 3]]) -> ([f64; N], [f64; N], [f64; N]) {
@@ -298,18 +329,42 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
         s
     }
 
-    /// Chains `[d/dq, d/dqd, d/dqdd]` rows (per joint) through the basis into x-space.
-    fn chain(&self, b: &[[f64; 3]], d: [&[f64; N]; 3], out: &mut [f64]) {
-        for j in 0..N {
-            for (k, bk) in b.iter().enumerate() {
-                out[j * self.d1 + k] = d[0][j] * bk[0] + d[1][j] * bk[1] + d[2][j] * bk[2];
+    /// Chains `[d/dq, d/dqd, d/dqdd]` rows (per joint) at quadrature node `at` (or nonlinear
+    /// row `at`) through the basis into `space`.
+    fn chain(&self, space: Space, at: At, d: [&[f64; N]; 3], out: &mut [f64]) {
+        match space {
+            Space::Full => {
+                let b = match at {
+                    At::Node(m) => &self.node_basis[m],
+                    At::Row(k) => &self.row_basis[k],
+                };
+                for j in 0..N {
+                    for (k, bk) in b.iter().enumerate() {
+                        out[j * self.d1 + k] = d[0][j] * bk[0] + d[1][j] * bk[1] + d[2][j] * bk[2];
+                    }
+                }
+            }
+            Space::Reduced => {
+                let dy = match at {
+                    At::Node(m) => &self.node_dy[m],
+                    At::Row(k) => &self.row_dy[k],
+                };
+                for (c, col) in dy.column_iter().enumerate() {
+                    let mut acc = 0.0;
+                    for (w, dw) in d.iter().enumerate() {
+                        for j in 0..N {
+                            acc += dw[j] * col[w * N + j];
+                        }
+                    }
+                    out[c] = acc;
+                }
             }
         }
     }
 
     fn eval(&self, y: &DVector<f64>, derivs: bool) -> Option<Eval> {
         let x = self.x_of(y);
-        let EvalX { r, jx, g, gx } = self.eval_x(&x, derivs);
+        let EvalX { r, jx, g, gx } = self.eval_x(&x, derivs, Space::Reduced);
         let (mut max_viol, mut worst) = (0.0, 0);
         for (k, (rw, &v)) in self.rows.iter().zip(&g).enumerate() {
             let vi = rw.violation(v);
@@ -326,42 +381,36 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
         if !(cost.is_finite() && g.iter().all(|v| v.is_finite())) {
             return None;
         }
-        let (jr, ga) = if derivs {
-            (jx * &self.z, gx * &self.z)
-        } else {
-            (DMatrix::zeros(0, 0), DMatrix::zeros(0, 0))
-        };
         Some(Eval {
             cost,
             r,
-            jr,
+            jr: jx,
             g,
-            ga,
+            ga: gx,
             max_viol,
             worst,
         })
     }
 
-    /// Residuals, nonlinear constraint values and their Jacobians in full coefficient space.
-    fn eval_x(&self, x: &DVector<f64>, derivs: bool) -> EvalX {
-        let nx = x.len();
+    /// Residuals, nonlinear constraint values and their Jacobians (in `space`) at `x`.
+    fn eval_x(&self, x: &DVector<f64>, derivs: bool, space: Space) -> EvalX {
+        let cols = match space {
+            Space::Full => x.len(),
+            Space::Reduced => self.ny(),
+        };
         let nres = self.nodes.len() * N;
         let mut r = DVector::zeros(nres);
-        let mut jx = DMatrix::zeros(if derivs { nres } else { 0 }, nx);
-        let mut row = vec![0.0; nx];
-        for (m, (&t, &w)) in self.nodes.iter().zip(&self.weights).enumerate() {
-            let b = self.basis(t);
-            let (q, qd, qdd) = self.state(x, &b);
+        let mut jx = DMatrix::zeros(if derivs { nres } else { 0 }, cols);
+        let mut row = vec![0.0; cols];
+        for (m, &w) in self.weights.iter().enumerate() {
+            let (q, qd, qdd) = self.state(x, &self.node_basis[m]);
             if derivs {
                 let d = self.model.rnea_derivatives(&q, &qd, &qdd);
                 for i in 0..N {
                     let s = (w * self.problem.weights[i]).sqrt();
                     r[m * N + i] = s * d.tau[i];
-                    self.chain(
-                        &b,
-                        [&d.dtau_dq[i], &d.dtau_dqd[i], &d.dtau_dqdd[i]],
-                        &mut row,
-                    );
+                    let di = [&d.dtau_dq[i], &d.dtau_dqd[i], &d.dtau_dqdd[i]];
+                    self.chain(space, At::Node(m), di, &mut row);
                     for (c, v) in row.iter().enumerate() {
                         jx[(m * N + i, c)] = s * v;
                     }
@@ -374,40 +423,37 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
             }
         }
         let mut g = Vec::with_capacity(self.rows.len());
-        let mut gx = DMatrix::zeros(if derivs { self.rows.len() } else { 0 }, nx);
+        let mut gx = DMatrix::zeros(if derivs { self.rows.len() } else { 0 }, cols);
         for (k, rw) in self.rows.iter().enumerate() {
-            let b = self.basis(rw.t);
-            let (q, qd, qdd) = self.state(x, &b);
+            let (q, qd, qdd) = self.state(x, &self.row_basis[k]);
+            let zero = [0.0; N];
             let v = match rw.quantity {
                 Quantity::Frame { frame, axis } => {
                     if derivs {
                         let jac = self.model.frame_jacobian(frame, &q);
-                        let zero = [0.0; N];
-                        self.chain(&b, [&jac[axis], &zero, &zero], &mut row);
-                        for (c, v) in row.iter().enumerate() {
-                            gx[(k, c)] = *v;
-                        }
+                        self.chain(space, At::Row(k), [&jac[axis], &zero, &zero], &mut row);
                     }
                     self.model.frame_position(frame, &q)[axis]
                 }
                 Quantity::Zmp { axis } => {
-                    let d = self.model.zmp_derivatives(&q, &qd, &qdd);
                     if derivs {
-                        self.chain(
-                            &b,
-                            [&d.dzmp_dq[axis], &d.dzmp_dqd[axis], &d.dzmp_dqdd[axis]],
-                            &mut row,
-                        );
-                        for (c, v) in row.iter().enumerate() {
-                            gx[(k, c)] = *v;
-                        }
+                        let d = self.model.zmp_derivatives(&q, &qd, &qdd);
+                        let da = [&d.dzmp_dq[axis], &d.dzmp_dqd[axis], &d.dzmp_dqdd[axis]];
+                        self.chain(space, At::Row(k), da, &mut row);
+                        d.zmp[axis]
+                    } else {
+                        self.model.zmp(&q, &qd, &qdd)[axis]
                     }
-                    d.zmp[axis]
                 }
                 Quantity::Joint(_) | Quantity::JointCombination(_) => {
                     unreachable!("linear rows are eliminated")
                 }
             };
+            if derivs {
+                for (c, v) in row.iter().enumerate() {
+                    gx[(k, c)] = *v;
+                }
+            }
             g.push(v);
         }
         EvalX { r, jx, g, gx }
@@ -639,10 +685,14 @@ impl Elastic {
         sigma: f64,
         rho: f64,
         radius: f64,
+        curvature: Option<&DMatrix<f64>>,
         soc: Option<(&Eval, &DVector<f64>)>,
     ) -> Result<Option<Step>, GaitError> {
         let ny = y.len();
-        let h = e.jr.transpose() * &e.jr * (2.0 * sigma);
+        let mut h = e.jr.transpose() * &e.jr * (2.0 * sigma);
+        if let Some(c) = curvature {
+            h += c * sigma;
+        }
         self.p.view_mut((0, 0), (ny, ny)).copy_from(&h);
         for j in 0..ny {
             self.p[(j, j)] += 1e-12;
@@ -727,9 +777,12 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
         let mut failures = 0;
         // The elastic variable of the last QP at this same point, while the penalty is raised.
         let mut elastic_before: Option<f64> = None;
+        // The Lagrangian's curvature beyond Gauss-Newton, computed once close to a solution
+        // and kept while steps succeed.
+        let mut curvature: Option<DMatrix<f64>> = None;
         while iterations < opts.max_iterations {
             iterations += 1;
-            let sol = qp.solve(self, &e, &y, sigma, rho, radius, None)?;
+            let sol = qp.solve(self, &e, &y, sigma, rho, radius, curvature.as_ref(), None)?;
             qp_solves += 1;
             let Some(Step { x: sol, duals }) = sol else {
                 elastic_before = None;
@@ -774,8 +827,9 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
             let phi = sigma * e.cost + rho * e.max_viol;
             // The model's reduction, evaluated exactly at the step (not from the QP objective,
             // which carries the interior-point tolerance).
+            let curved = curvature.as_ref().map_or(0.0, |c| 0.5 * p.dot(&(c * &p)));
             let pred = rho * (e.max_viol - self.linearised_violation(&e, &y, &p))
-                - (sigma * (2.0 * e.r.dot(&(&e.jr * &p)) + (&e.jr * &p).norm_squared()));
+                - (sigma * (2.0 * e.r.dot(&(&e.jr * &p)) + (&e.jr * &p).norm_squared() + curved));
             if pred <= 1e-15 * phi {
                 if step <= 1e-10 {
                     break; // the model predicts no progress: stationary up to round-off
@@ -800,7 +854,16 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                 if let Some(t) = &trial {
                     // Second-order correction (against the Maratos effect): re-solve with the
                     // constraints' curvature seen at the trial point.
-                    if let Some(soc) = qp.solve(self, &e, &y, sigma, rho, radius, Some((t, &p)))? {
+                    if let Some(soc) = qp.solve(
+                        self,
+                        &e,
+                        &y,
+                        sigma,
+                        rho,
+                        radius,
+                        curvature.as_ref(),
+                        Some((t, &p)),
+                    )? {
                         qp_solves += 1;
                         let y_soc = &y + soc.x.rows(0, ny);
                         let t_soc = self.eval(&y_soc, true);
@@ -817,6 +880,9 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                 let t = trial.expect("a finite trial point");
                 y = y_new;
                 e = t;
+                if curvature.is_none() && step <= 1e-2 && e.max_viol <= opts.feasibility_tolerance {
+                    curvature = self.curvature(&e, &y, &duals);
+                }
                 if sigma * e.cost < 1e-2 {
                     // Rescale the cost, and the penalty with it: the merit function's balance
                     // between cost and violation (rho / sigma, in the cost's own units) is
@@ -829,6 +895,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                     radius = (2.0 * radius).min(10.0);
                 }
             } else {
+                curvature = None;
                 radius = 0.25 * step.min(radius);
                 if radius < 1e-12 {
                     break;
@@ -851,6 +918,59 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
             report,
             kkt,
             qp_solves,
+        })
+    }
+
+    /// The curvature that the Gauss-Newton Hessian `2 Jr' Jr` leaves out at `y`, for the QPs
+    /// of the last iterations: the Hessian of the Lagrangian `J + sum lambda_k g_k`
+    /// (multipliers `duals` from the last QP) by forward differences of its exact gradient,
+    /// convexified along the binding constraints' gradients, minus Gauss-Newton. With it the
+    /// SQP converges quadratically instead of linearly. `None` when the Hessian is not
+    /// positive definite on the binding constraints' null space (Gauss-Newton alone is used).
+    fn curvature(&self, e: &Eval, y: &DVector<f64>, duals: &[f64]) -> Option<DMatrix<f64>> {
+        let ny = y.len();
+        let gauss_newton = e.jr.transpose() * &e.jr * 2.0;
+        let gradient = |e: &Eval| {
+            let mut g = e.jr.transpose() * &e.r * 2.0;
+            for (k, &l) in duals.iter().enumerate().take(self.rows.len()) {
+                g.axpy(l, &e.ga.row(k).transpose(), 1.0);
+            }
+            g
+        };
+        let g0 = gradient(e);
+        let mut h = DMatrix::zeros(ny, ny);
+        for j in 0..ny {
+            let dy = 1e-7 * y[j].abs().max(1.0);
+            let mut yj = y.clone();
+            yj[j] += dy;
+            let ej = self.eval(&yj, true)?;
+            h.set_column(j, &((gradient(&ej) - &g0) / dy));
+        }
+        let h = (&h + h.transpose()) * 0.5;
+        // Convexify where the QP does not move: along the gradients `A` of the binding
+        // constraints (those with multipliers), `H + c A' A` is positive definite for large
+        // enough c exactly when H is on their null space (Finsler), and equals H there.
+        let largest = duals.iter().fold(0.0f64, |m, d| m.max(d.abs()));
+        let binding: Vec<DVector<f64>> = duals
+            .iter()
+            .enumerate()
+            .filter(|(_, d)| d.abs() > 1e-9 * largest)
+            .map(|(k, _)| {
+                if k < self.rows.len() {
+                    e.ga.row(k).transpose()
+                } else {
+                    self.lin[k - self.rows.len()].1.clone()
+                }
+            })
+            .collect();
+        let mut ata = DMatrix::zeros(ny, ny);
+        for a in &binding {
+            ata += a * a.transpose();
+        }
+        let scale = h.amax() / ata.amax().max(1e-300);
+        [1e-4, 1e-2, 1.0, 1e2].iter().find_map(|&c| {
+            let hc = &h + &ata * (c * scale);
+            hc.clone().cholesky().map(|_| hc - &gauss_newton)
         })
     }
 
@@ -1065,7 +1185,7 @@ impl<'a, M: GaitModel<N>, const N: usize> GaitNlp<'a, M, N> {
 
     /// The cost J (eq 20) and its gradient.
     pub fn cost(&self, c: &[f64]) -> (f64, Vec<f64>) {
-        let e = self.0.eval_x(&self.to_internal(c), true);
+        let e = self.0.eval_x(&self.to_internal(c), true, Space::Full);
         let g = e.jx.transpose() * &e.r * 2.0;
         (
             e.r.norm_squared(),
@@ -1079,7 +1199,7 @@ impl<'a, M: GaitModel<N>, const N: usize> GaitNlp<'a, M, N> {
     /// frame and ZMP rows.
     pub fn constraints(&self, c: &[f64]) -> Vec<ConstraintRow> {
         let x = self.to_internal(c);
-        let e = self.0.eval_x(&x, true);
+        let e = self.0.eval_x(&x, true, Space::Full);
         let bound = |sense: Sense, t: f64| match sense {
             Sense::Eq => Bound::Eq(t),
             Sense::Le => Bound::Le(t),
