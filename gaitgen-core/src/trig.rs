@@ -3,7 +3,7 @@
 //! A 4-joint chain spends more time in `sin_cos` than in all its arithmetic. This computes the
 //! sines and cosines of `K` angles together, in straight-line code over arrays that the compiler
 //! vectorises: Cody-Waite reduction by `pi/2` in three parts, then the fdlibm minimax kernels on
-//! `[-pi/4, pi/4]` (errors below 1 ulp there). Arguments beyond `2^19 pi/2` in magnitude, or not
+//! `[-pi/4, pi/4]` (errors below 1 ulp there), evaluated by Estrin's scheme for latency. Arguments beyond `2^19 pi/2` in magnitude, or not
 //! finite, take `f64::sin_cos` (one predictable branch for the whole array).
 
 /// `pi/2` in three parts (fdlibm's `pio2_1`, `pio2_2`, `pio2_2t`); the first two have 33 bits
@@ -34,32 +34,42 @@ pub fn sin_cos<const K: usize>(x: [f64; K]) -> [(f64, f64); K] {
     if !x.iter().all(|v| v.abs() <= LIMIT) {
         return x.map(f64::sin_cos);
     }
-    // Round to nearest by the 1.5 * 2^52 shift: exact below 2^51, and no libm call.
+    // Round to nearest by the 1.5 * 2^52 shift: exact below 2^51, and no libm call. The
+    // shifted value's low mantissa bits are then `n mod 4` (two's complement for n < 0).
     const SHIFT: f64 = 6755399441055744.0;
-    let n = x.map(|v| (v * TWO_OVER_PI + SHIFT) - SHIFT);
+    let shifted = x.map(|v| v * TWO_OVER_PI + SHIFT);
+    let n = shifted.map(|s| s - SHIFT);
     let r: [f64; K] =
         std::array::from_fn(|k| ((x[k] - n[k] * PIO2_1) - n[k] * PIO2_2) - n[k] * PIO2_2T);
     let z = r.map(|r| r * r);
+    // The kernels' tails by Estrin's scheme (a shorter dependency chain than Horner's; the
+    // leading terms, which carry the accuracy, are added last as in fdlibm).
     let s: [f64; K] = std::array::from_fn(|k| {
         let (r, z) = (r[k], z[k]);
-        let p = S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)));
+        let z2 = z * z;
+        let p = (S2 + z * S3) + z2 * ((S4 + z * S5) + z2 * S6);
         r + r * z * (S1 + z * p)
     });
     let c: [f64; K] = std::array::from_fn(|k| {
         let z = z[k];
-        let p = z * z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6)))));
+        let z2 = z * z;
+        let p = z2 * ((C1 + z * C2) + z2 * ((C3 + z * C4) + z2 * (C5 + z * C6)));
         let hz = 0.5 * z;
         let w = 1.0 - hz;
         w + (((1.0 - w) - hz) + p)
     });
-    // Quadrant q = n mod 4: (sin, cos) = (s, c), (c, -s), (-s, -c), (-c, s).
+    // Quadrant q = n mod 4: (sin, cos) = (s, c), (c, -s), (-s, -c), (-c, s); by bit masks, so
+    // that it vectorises.
     std::array::from_fn(|k| {
-        let q = n[k] as i64;
-        let odd = q & 1 == 1;
-        let (sv, cv) = if odd { (c[k], s[k]) } else { (s[k], c[k]) };
-        let sin = if q & 2 == 2 { -sv } else { sv };
-        let cos = if (q + 1) & 2 == 2 { -cv } else { cv };
-        (sin, cos)
+        let q = shifted[k].to_bits();
+        let odd = (q & 1).wrapping_neg();
+        let (sb, cb) = (s[k].to_bits(), c[k].to_bits());
+        let sin = (cb & odd) | (sb & !odd);
+        let cos = (sb & odd) | (cb & !odd);
+        (
+            f64::from_bits(sin ^ ((q & 2) << 62)),
+            f64::from_bits(cos ^ ((q.wrapping_add(1) & 2) << 62)),
+        )
     })
 }
 
