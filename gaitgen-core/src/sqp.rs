@@ -802,13 +802,17 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                     e.cost, e.max_viol, radius, rho, step
                 );
             }
-            // Near a solution, check the first-order conditions themselves.
             // Near a solution, check the first-order conditions themselves, with the QP's
-            // multipliers telling which constraints are active (a certificate: an upper bound
-            // on the residual, so a pass is a pass; the full search runs only at the end).
+            // multipliers as the certificate (an upper bound on the residual, so a pass is a
+            // pass); the full search runs only when stalled, and at the end.
             if step <= 1e-2 && e.max_viol <= opts.feasibility_tolerance {
                 let active = opts.feasibility_tolerance.sqrt();
                 kkt = self.kkt_certificate(&e, &y, active, &duals);
+                if kkt > opts.kkt_tolerance && step <= 1e-6 {
+                    // Stalled without a certificate: on a degenerate active set the QP's
+                    // multipliers can be a poor one. Search all sign-feasible multipliers.
+                    kkt = kkt.min(self.kkt_residual(&e, &y, active)?);
+                }
                 if kkt <= opts.kkt_tolerance {
                     converged = true;
                     break;
