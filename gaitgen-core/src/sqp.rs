@@ -23,6 +23,9 @@ use clarabel::solver::SolverStatus;
 use nalgebra::{DMatrix, DVector};
 use std::fmt;
 
+/// A multiplier counts as binding above this fraction of the largest one.
+const BINDING: f64 = 1e-9;
+
 /// Largest penalty on the constraint violation, against the cost scaled to O(1).
 const RHO_MAX: f64 = 1e6;
 
@@ -172,8 +175,7 @@ struct Nlp<'a, M, const N: usize> {
     rows: Vec<Row>,
     /// Every linear row in full coefficient space: name, gradient, sense, target.
     lin_full: Vec<(String, DVector<f64>, Sense, f64)>,
-    /// Quadrature nodes and weights.
-    nodes: Vec<f64>,
+    /// Quadrature weights.
     weights: Vec<f64>,
     /// The basis at each node and at each nonlinear row's time.
     node_basis: Vec<Vec<[f64; 3]>>,
@@ -219,6 +221,18 @@ struct Eval {
     /// Largest violation, and the worst row.
     max_viol: f64,
     worst: usize,
+}
+
+impl Eval {
+    /// The cost's gradient `2 Jr' r`.
+    fn cost_gradient(&self) -> DVector<f64> {
+        self.jr.transpose() * &self.r * 2.0
+    }
+
+    /// The cost's Gauss-Newton Hessian `2 Jr' Jr`.
+    fn gauss_newton(&self) -> DMatrix<f64> {
+        self.jr.transpose() * &self.jr * 2.0
+    }
 }
 
 impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
@@ -299,7 +313,6 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
             lin,
             rows,
             lin_full,
-            nodes: rule.nodes,
             weights: rule.weights,
             node_basis,
             row_basis,
@@ -398,7 +411,7 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
             Space::Full => x.len(),
             Space::Reduced => self.ny(),
         };
-        let nres = self.nodes.len() * N;
+        let nres = self.weights.len() * N;
         let mut r = DVector::zeros(nres);
         let mut jx = DMatrix::zeros(if derivs { nres } else { 0 }, cols);
         let mut row = vec![0.0; cols];
@@ -689,7 +702,7 @@ impl Elastic {
         soc: Option<(&Eval, &DVector<f64>)>,
     ) -> Result<Option<Step>, GaitError> {
         let ny = y.len();
-        let mut h = e.jr.transpose() * &e.jr * (2.0 * sigma);
+        let mut h = e.gauss_newton() * sigma;
         if let Some(c) = curvature {
             h += c * sigma;
         }
@@ -697,7 +710,7 @@ impl Elastic {
         for j in 0..ny {
             self.p[(j, j)] += 1e-12;
         }
-        let grad = e.jr.transpose() * &e.r * (2.0 * sigma);
+        let grad = e.cost_gradient() * sigma;
         self.q.rows_mut(0, ny).copy_from(&grad);
         self.q[ny] = rho;
         for (r, &(k, sign)) in self.oriented.iter().enumerate() {
@@ -780,6 +793,8 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
         // The Lagrangian's curvature beyond Gauss-Newton, computed once close to a solution
         // and kept while steps succeed.
         let mut curvature: Option<DMatrix<f64>> = None;
+        // Close to a solution: a short step from a feasible point.
+        let near = |step: f64, e: &Eval| step <= 1e-2 && e.max_viol <= opts.feasibility_tolerance;
         while iterations < opts.max_iterations {
             iterations += 1;
             let sol = qp.solve(self, &e, &y, sigma, rho, radius, curvature.as_ref(), None)?;
@@ -805,7 +820,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
             // Near a solution, check the first-order conditions themselves, with the QP's
             // multipliers as the certificate (an upper bound on the residual, so a pass is a
             // pass); the full search runs only when stalled, and at the end.
-            if step <= 1e-2 && e.max_viol <= opts.feasibility_tolerance {
+            if near(step, &e) {
                 let active = opts.feasibility_tolerance.sqrt();
                 kkt = self.kkt_certificate(&e, &y, active, &duals);
                 if kkt > opts.kkt_tolerance && step <= 1e-6 {
@@ -884,7 +899,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                 let t = trial.expect("a finite trial point");
                 y = y_new;
                 e = t;
-                if curvature.is_none() && step <= 1e-2 && e.max_viol <= opts.feasibility_tolerance {
+                if curvature.is_none() && near(step, &e) {
                     curvature = self.curvature(&e, &y, &duals);
                 }
                 if sigma * e.cost < 1e-2 {
@@ -933,9 +948,8 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
     /// positive definite on the binding constraints' null space (Gauss-Newton alone is used).
     fn curvature(&self, e: &Eval, y: &DVector<f64>, duals: &[f64]) -> Option<DMatrix<f64>> {
         let ny = y.len();
-        let gauss_newton = e.jr.transpose() * &e.jr * 2.0;
         let gradient = |e: &Eval| {
-            let mut g = e.jr.transpose() * &e.r * 2.0;
+            let mut g = e.cost_gradient();
             for (k, &l) in duals.iter().enumerate().take(self.rows.len()) {
                 g.axpy(l, &e.ga.row(k).transpose(), 1.0);
             }
@@ -958,7 +972,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
         let binding: Vec<DVector<f64>> = duals
             .iter()
             .enumerate()
-            .filter(|(_, d)| d.abs() > 1e-9 * largest)
+            .filter(|(_, d)| d.abs() > BINDING * largest)
             .map(|(k, _)| {
                 if k < self.rows.len() {
                     e.ga.row(k).transpose()
@@ -972,10 +986,11 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
             ata += a * a.transpose();
         }
         let scale = h.amax() / ata.amax().max(1e-300);
-        [1e-4, 1e-2, 1.0, 1e2].iter().find_map(|&c| {
+        let hc = [1e-4, 1e-2, 1.0, 1e2].iter().find_map(|&c| {
             let hc = &h + &ata * (c * scale);
-            hc.clone().cholesky().map(|_| hc - &gauss_newton)
-        })
+            hc.clone().cholesky().map(|_| hc)
+        })?;
+        Some(hc - e.gauss_newton())
     }
 
     /// The largest violation of the linearised constraints after the step `p` from `y`.
@@ -1052,7 +1067,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
     /// that is smaller and sign-feasible. Degenerate active sets (dependent gradients) are
     /// fine: any sign-feasible multipliers give an upper bound.
     fn kkt_certificate(&self, e: &Eval, y: &DVector<f64>, active: f64, duals: &[f64]) -> f64 {
-        let grad = e.jr.transpose() * &e.r * 2.0;
+        let grad = e.cost_gradient();
         let rows = self.active_rows(e, y, active);
         let lambda = |r: &ActiveRow| {
             let l = r.orientation * duals[r.index];
@@ -1068,7 +1083,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
         }
         let largest = rows.iter().fold(0.0f64, |m, r| m.max(lambda(r).abs()));
         let support: Vec<usize> = (0..rows.len())
-            .filter(|&c| !rows[c].inequality || lambda(&rows[c]) > 1e-9 * largest)
+            .filter(|&c| !rows[c].inequality || lambda(&rows[c]) > BINDING * largest)
             .collect();
         let best =
             Self::residual_on(&grad, &rows, &support).map_or(resid.amax(), |r| r.min(resid.amax()));
@@ -1080,7 +1095,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
     /// the sign conditions of inequalities, divided by `max(1, |grad J|)` (infinity norms).
     fn kkt_residual(&self, e: &Eval, y: &DVector<f64>, active: f64) -> Result<f64, GaitError> {
         let ny = self.ny();
-        let grad = e.jr.transpose() * &e.r * 2.0;
+        let grad = e.cost_gradient();
         let rows = self.active_rows(e, y, active);
         let scale = grad.amax().max(1.0);
         if rows.is_empty() {
@@ -1108,7 +1123,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
         // the residual to its square root. Re-solve the least squares exactly on the sign pattern
         // it found (free multipliers, inequality ones kept only where positive).
         let keep: Vec<usize> = (0..m)
-            .filter(|&c| !rows[c].inequality || sol.x[c] > 1e-9 * sol.x.amax().max(1e-300))
+            .filter(|&c| !rows[c].inequality || sol.x[c] > BINDING * sol.x.amax().max(1e-300))
             .collect();
         let best = Self::residual_on(&grad, &rows, &keep).map_or(resid, |p| p.min(resid));
         Ok(best / scale)
