@@ -489,6 +489,9 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
         if self.lin.iter().all(|(_, a, b)| a.dot(y) <= *b) {
             return Ok(y.clone());
         }
+        if let Some(x) = project_on_violated(&self.lin, y) {
+            return Ok(x);
+        }
         let ny = self.ny();
         let m = self.lin.len();
         let a = DMatrix::from_fn(m, ny, |r, c| self.lin[r].1[c]);
@@ -539,6 +542,50 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
             constraint: self.lin[worst].0.clone(),
             violation: v,
         })
+    }
+}
+
+/// The projection of `y` onto the linear inequalities `a' x <= b` in closed form, for the usual case
+/// of a few violated rows: rows are added to a working set `W`, most violated first, and
+/// `x = y - A_W' lambda` solves `A_W x = b_W`. Accepted only when `lambda >= 0` and `x`
+/// satisfies every row (the projection QP's KKT conditions, so `x` is exactly its
+/// solution); `None` otherwise, and the QP decides.
+fn project_on_violated(
+    lin: &[(String, DVector<f64>, f64)],
+    y: &DVector<f64>,
+) -> Option<DVector<f64>> {
+    let slack = 1e-12 * (1.0 + y.amax());
+    let mut working: Vec<usize> = Vec::new();
+    let mut x = y.clone();
+    loop {
+        let worst = lin
+            .iter()
+            .enumerate()
+            .map(|(k, (_, a, b))| (k, a.dot(&x) - b))
+            .filter(|(k, v)| *v > slack && !working.contains(k))
+            .max_by(|p, q| p.1.total_cmp(&q.1));
+        let Some((k, _)) = worst else {
+            return Some(x);
+        };
+        if working.len() == y.len() {
+            return None;
+        }
+        working.push(k);
+        let a = DMatrix::from_fn(working.len(), y.len(), |r, c| lin[working[r]].1[c]);
+        let excess = DVector::from_fn(working.len(), |r, _| {
+            let (_, ar, br) = &lin[working[r]];
+            ar.dot(y) - br
+        });
+        let lambda = (&a * a.transpose()).cholesky()?.solve(&excess);
+        // Negative or NaN multipliers: not this active set.
+        if !lambda.iter().all(|l| *l >= 0.0) {
+            return None;
+        }
+        x = y - a.transpose() * lambda;
+        // Dependent working rows would give a meaningless lambda: insist that they hold.
+        if (&a * &x - DVector::from_fn(working.len(), |r, _| lin[working[r]].2)).amax() > slack {
+            return None;
+        }
     }
 }
 
@@ -793,6 +840,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
         // The Lagrangian's curvature beyond Gauss-Newton, computed once close to a solution
         // and kept while steps succeed.
         let mut curvature: Option<DMatrix<f64>> = None;
+        let mut last_step = f64::INFINITY;
         // Close to a solution: a short step from a feasible point.
         let near = |step: f64, e: &Eval| step <= 1e-2 && e.max_viol <= opts.feasibility_tolerance;
         while iterations < opts.max_iterations {
@@ -823,9 +871,10 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
             if near(step, &e) {
                 let active = opts.feasibility_tolerance.sqrt();
                 kkt = self.kkt_certificate(&e, &y, active, &duals);
-                if kkt > opts.kkt_tolerance && step <= 1e-6 {
-                    // Stalled without a certificate: on a degenerate active set the QP's
-                    // multipliers can be a poor one. Search all sign-feasible multipliers.
+                if kkt > opts.kkt_tolerance && step <= 1e-6 && step > 0.1 * last_step {
+                    // Stalled without a certificate (steps small and no longer contracting):
+                    // on a degenerate active set the QP's multipliers can be a poor one.
+                    // Search all sign-feasible multipliers.
                     kkt = kkt.min(self.kkt_residual(&e, &y, active)?);
                 }
                 if kkt <= opts.kkt_tolerance {
@@ -833,6 +882,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                     break;
                 }
             }
+            last_step = step;
             let t = sol[ny];
             if t > 1e-9 && rho < RHO_MAX && elastic_before.is_none_or(|prev| t < 0.9 * prev) {
                 // The elastic variable is positive: the QP violates the linearised constraints.
@@ -899,8 +949,19 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                 let t = trial.expect("a finite trial point");
                 y = y_new;
                 e = t;
-                if curvature.is_none() && near(step, &e) {
-                    curvature = self.curvature(&e, &y, &duals);
+                if near(step, &e) {
+                    // The QP's multipliers estimate those at the point it steps to (with the
+                    // curvature, to second order in the step): certify the new point with them
+                    // before paying for another QP there.
+                    let active = opts.feasibility_tolerance.sqrt();
+                    kkt = self.kkt_certificate(&e, &y, active, &duals);
+                    if kkt <= opts.kkt_tolerance {
+                        converged = true;
+                        break;
+                    }
+                    if curvature.is_none() {
+                        curvature = self.curvature(&e, &y, &duals);
+                    }
                 }
                 if sigma * e.cost < 1e-2 {
                     // Rescale the cost, and the penalty with it: the merit function's balance
@@ -1320,5 +1381,47 @@ pub fn solve<M: GaitModel<N>, const N: usize>(
                 violation: run.eval.max_viol,
             })
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(a: &[f64], b: f64) -> (String, DVector<f64>, f64) {
+        ("row".into(), DVector::from_column_slice(a), b)
+    }
+
+    #[test]
+    fn closed_form_projection_is_the_nearest_feasible_point() {
+        // Two violated bounds: the corner.
+        let lin = [row(&[1.0, 0.0], 1.0), row(&[0.0, 1.0], 1.0)];
+        let x = project_on_violated(&lin, &DVector::from_column_slice(&[2.0, 3.0])).unwrap();
+        assert_eq!(x.as_slice(), &[1.0, 1.0]);
+        // One violated half-plane x + y <= 1 from (1, 1): the foot of the perpendicular.
+        let lin = [row(&[1.0, 1.0], 1.0), row(&[-1.0, 0.0], 0.0)];
+        let x = project_on_violated(&lin, &DVector::from_column_slice(&[1.0, 1.0])).unwrap();
+        assert!((x - DVector::from_column_slice(&[0.5, 0.5])).amax() < 1e-15);
+        // A feasible point is its own projection.
+        let y = DVector::from_column_slice(&[0.25, 0.5]);
+        assert_eq!(project_on_violated(&lin, &y), Some(y));
+    }
+
+    #[test]
+    fn closed_form_projection_finds_a_corner_and_declines_a_wrong_active_set() {
+        let lin = [row(&[1.0, 0.0], 1.0), row(&[1.0, 1.0], -1.0)];
+        // From (5, 0.5) both rows are violated. The most violated, x + y <= -1, projects to
+        // (1.75, -2.75), beyond x <= 1; on both rows the point is (1, -2), with multipliers
+        // (A A')^-1 (A y - b) = (2.5, 1.5), both positive: the corner is the projection.
+        let x = project_on_violated(&lin, &DVector::from_column_slice(&[5.0, 0.5])).unwrap();
+        assert!((x - DVector::from_column_slice(&[1.0, -2.0])).amax() < 1e-14);
+        // {x <= 0, 2x - y <= 0} from (1, 0.5): the second row is the more violated (1.5 against
+        // 1) and projects to (0.4, 0.8), beyond x <= 0; on both rows its multiplier is -0.5.
+        // The true projection, (0, 0.5), lies on the first row alone: declined, the QP decides.
+        let lin = [row(&[1.0, 0.0], 0.0), row(&[2.0, -1.0], 0.0)];
+        assert_eq!(
+            project_on_violated(&lin, &DVector::from_column_slice(&[1.0, 0.5])),
+            None
+        );
     }
 }
