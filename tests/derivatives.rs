@@ -101,9 +101,17 @@ fn mass_matrix_structure<M: GaitModel<N>, const N: usize>(model: M, seed: u64) {
         let qdd: [f64; N] = rng.array(-10.0, 10.0);
         let m = model.mass_matrix(&q);
         let d = model.rnea_derivatives(&q, &qd, &qdd);
+        // The same graph nodes; equal to round-off only, because a function too large for
+        // the generic (fused) arithmetic is written in the portable one.
+        let scale = m.iter().flatten().fold(1.0f64, |s, x| s.max(x.abs()));
         for i in 0..N {
             for j in 0..N {
-                assert_eq!(m[i][j], d.dtau_dqdd[i][j], "M == dtau/dqdd at [{i}][{j}]");
+                assert!(
+                    (m[i][j] - d.dtau_dqdd[i][j]).abs() <= 1e-14 * scale,
+                    "M == dtau/dqdd at [{i}][{j}]: {} vs {}",
+                    m[i][j],
+                    d.dtau_dqdd[i][j]
+                );
                 assert!(
                     (m[i][j] - m[j][i]).abs() <= 1e-12 * m[i][i].abs().max(1.0),
                     "M symmetric at [{i}][{j}]"

@@ -12,6 +12,7 @@
 //! - [`report`] and [`plot`]: JSON, CSV and SVG output.
 #![deny(missing_docs)]
 
+pub mod arith;
 pub mod measures;
 pub mod model;
 pub mod oracle;

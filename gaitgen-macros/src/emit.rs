@@ -8,7 +8,7 @@ use crate::algo::{Jacobians, Program};
 use crate::ir::{JointKind, Tree};
 use crate::sym::{Graph, Id, Node, Var};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
-use quote::{format_ident, quote};
+use quote::{format_ident, quote, ToTokens};
 use std::collections::HashMap;
 
 /// Operation counts of one generated function.
@@ -24,12 +24,23 @@ pub struct Counts {
     pub negs: usize,
     /// `sin_cos` calls (a lone `sin` or `cos` counts as one).
     pub trig: usize,
+    /// Multiplications whose product feeds a single sum, emitted as one multiply-add
+    /// (fused where the CPU has FMA; counted in `muls` and `adds` too).
+    pub fmas: usize,
 }
 
 impl Counts {
     fn doc(&self) -> String {
+        let fused = if self.fmas > 0 {
+            format!(
+                " ({} of them multiply-adds, fused on CPUs with FMA)",
+                self.fmas
+            )
+        } else {
+            String::new()
+        };
         format!(
-            "Operation count: {} add/sub, {} mul, {} div, {} neg, {} sin/cos evaluations.",
+            "Operation count: {} add/sub, {} mul{fused}, {} div, {} neg, {} sin/cos evaluations.",
             self.adds, self.muls, self.divs, self.negs, self.trig
         )
     }
@@ -42,6 +53,9 @@ struct Lowered {
     counts: Counts,
     /// Whether q, qd, qdd are read.
     uses: [bool; 3],
+    /// Whether the body is written in a generic arithmetic `A: Arith` (small bodies; the
+    /// scratch-array form of large ones is plain).
+    generic: bool,
 }
 
 fn literal(x: f64) -> TokenStream {
@@ -63,7 +77,67 @@ const MAX_LETS: usize = 1500;
 /// scratch array.
 const PART: usize = 1500;
 
-fn lower(g: &Graph, outputs: &[Id], krate: &TokenStream) -> Lowered {
+/// What every function of one model shares: the facade's path, and the products that are
+/// written fused into the sum that uses them.
+struct Context {
+    krate: TokenStream,
+    /// Products with a single use (over all the model's functions), by a sum. Deciding this
+    /// once for the whole graph gives a node the same rounding in every function, so that
+    /// `mass_matrix` stays bit-identical to `rnea_derivatives`' d tau / d qdd.
+    fused: std::collections::HashSet<Id>,
+}
+
+impl Context {
+    fn new(g: &Graph, outputs: &[Id], krate: &TokenStream) -> Context {
+        let order = g.reachable(outputs);
+        let mut uses: HashMap<Id, u32> = HashMap::new();
+        let mut count = |id: Id| *uses.entry(id).or_default() += 1;
+        for &n in &order {
+            match g.operands(n) {
+                crate::sym::graph::Operands::None => {}
+                crate::sym::graph::Operands::One(a) => count(a),
+                crate::sym::graph::Operands::Two(a, b) => {
+                    count(a);
+                    count(b);
+                }
+            }
+        }
+        for &o in outputs {
+            count(o);
+        }
+        let single_product = |id: Id| matches!(g.node(id), Node::Mul(..)) && uses[&id] == 1;
+        let mut fused = std::collections::HashSet::new();
+        for &n in &order {
+            if let Node::Add(a, b) | Node::Sub(a, b) = g.node(n) {
+                if single_product(a) {
+                    fused.insert(a);
+                } else if single_product(b) {
+                    fused.insert(b);
+                }
+            }
+        }
+        Context {
+            krate: krate.clone(),
+            fused,
+        }
+    }
+}
+
+/// The number of operations a body of `outputs` would bind.
+fn op_count(g: &Graph, outputs: &[Id]) -> usize {
+    g.reachable(outputs)
+        .iter()
+        .filter(|&&n| {
+            !matches!(
+                g.node(n),
+                Node::Const(_) | Node::Var(_) | Node::Sin(_) | Node::Cos(_)
+            )
+        })
+        .count()
+}
+
+fn lower(g: &Graph, outputs: &[Id], ctx: &Context, allow_generic: bool) -> Lowered {
+    let krate = &ctx.krate;
     let order = g.reachable(outputs);
     let reached: std::collections::HashSet<Id> = order.iter().copied().collect();
     let ops = order
@@ -76,6 +150,9 @@ fn lower(g: &Graph, outputs: &[Id], krate: &TokenStream) -> Lowered {
         })
         .count();
     let scratch = ops > MAX_LETS;
+    // The generic form (small bodies only) writes products fused into sums as multiply-adds.
+    let generic = allow_generic && !scratch;
+    let fused = |id: Id| generic && ctx.fused.contains(&id);
     let trig_nodes = order
         .iter()
         .filter(|&&n| matches!(g.node(n), Node::Sin(_) | Node::Cos(_)))
@@ -90,6 +167,7 @@ fn lower(g: &Graph, outputs: &[Id], krate: &TokenStream) -> Lowered {
         exprs: HashMap::new(),
         counts: Counts::default(),
         uses: [false; 3],
+        generic,
     };
     // The sines and cosines of the joint angles, all from one vectorised call when there are
     // several (they can cost more than the rest of a small model's arithmetic).
@@ -135,8 +213,13 @@ fn lower(g: &Graph, outputs: &[Id], krate: &TokenStream) -> Lowered {
         }
         l.uses[0] = true;
         l.counts.trig += angles.len();
+        let call = if !generic {
+            quote!(#krate::trig::sin_cos)
+        } else {
+            quote!(A::sin_cos)
+        };
         l.stmts
-            .push(quote!(let [#(#pats),*] = #krate::trig::sin_cos([#(#args),*]);));
+            .push(quote!(let [#(#pats),*] = #call([#(#args),*]);));
         l.stmts.append(&mut stores);
     }
     let prelude = l.stmts.len();
@@ -206,6 +289,21 @@ fn lower(g: &Graph, outputs: &[Id], krate: &TokenStream) -> Lowered {
                         let a = e(&l, a);
                         quote!(-#a)
                     }
+                    Node::Add(a, b) | Node::Sub(a, b) if fused(a) || fused(b) => {
+                        l.counts.adds += 1;
+                        l.counts.fmas += 1;
+                        let sub = matches!(node, Node::Sub(..));
+                        let (product, other) = if fused(a) { (a, b) } else { (b, a) };
+                        let Node::Mul(m1, m2) = g.node(product) else {
+                            unreachable!("only products are fused")
+                        };
+                        let (m1, m2, c) = (e(&l, m1), e(&l, m2), e(&l, other));
+                        match (sub, product == a) {
+                            (false, _) => quote!(A::mul_add(#m1, #m2, #c)),
+                            (true, true) => quote!(A::mul_sub(#m1, #m2, #c)),
+                            (true, false) => quote!(A::neg_mul_add(#m1, #m2, #c)),
+                        }
+                    }
                     Node::Add(a, b) => {
                         l.counts.adds += 1;
                         let (a, b) = (e(&l, a), e(&l, b));
@@ -215,6 +313,10 @@ fn lower(g: &Graph, outputs: &[Id], krate: &TokenStream) -> Lowered {
                         l.counts.adds += 1;
                         let (a, b) = (e(&l, a), e(&l, b));
                         quote!(#a - #b)
+                    }
+                    Node::Mul(..) if fused(n) => {
+                        l.counts.muls += 1;
+                        continue; // emitted inside the multiply-add that uses it
                     }
                     Node::Mul(a, b) => {
                         l.counts.muls += 1;
@@ -339,22 +441,68 @@ struct Function {
     body: TokenStream,
     /// Whether q, qd, qdd are read.
     uses: [bool; 3],
+    /// Whether the body is generic over `A: Arith`.
+    generic: bool,
 }
 
 fn function(
     g: &Graph,
-    krate: &TokenStream,
+    ctx: &Context,
     outputs: &[Id],
+    allow_generic: bool,
     ret: impl FnOnce(&Lowered) -> TokenStream,
 ) -> Function {
-    let l = lower(g, outputs, krate);
+    let l = lower(g, outputs, ctx, allow_generic);
     let stmts = &l.stmts;
     let value = ret(&l);
     Function {
         counts: l.counts,
         body: quote!({ #(#stmts)* #value }),
         uses: l.uses,
+        generic: l.generic,
     }
+}
+
+/// One method of the `GaitModel` impl. A generic body goes into `impl Ty` as `NAME_with<A>`
+/// and the method runs it through `arith::dispatch` (fused arithmetic where the CPU has it);
+/// otherwise the body is the method's own. Returns the inherent item and the method.
+fn method(
+    krate: &TokenStream,
+    name: &str,
+    params: TokenStream,
+    ret: TokenStream,
+    body: TokenStream,
+    generic: bool,
+) -> (TokenStream, TokenStream) {
+    let ident = format_ident!("{}", name);
+    if !generic {
+        return (quote!(), quote!(fn #ident(&self, #params) -> #ret #body));
+    }
+    let with = format_ident!("{}_with", name);
+    // The argument names, from `name: type, ...`.
+    let parsed: syn::punctuated::Punctuated<syn::PatType, syn::Token![,]> =
+        syn::parse::Parser::parse2(
+            syn::punctuated::Punctuated::parse_terminated,
+            params.clone(),
+        )
+        .expect("generated parameter lists parse");
+    let args: Vec<TokenStream> = parsed.iter().map(|p| p.pat.to_token_stream()).collect();
+    let doc = format!("`{name}` in the arithmetic `A` (see `gaitgen::arith`).");
+    (
+        quote! {
+            #[doc = #doc]
+            #[inline(always)]
+            fn #with<A: #krate::arith::Arith>(#params) -> #ret #body
+        },
+        quote! {
+            fn #ident(&self, #params) -> #ret {
+                #krate::arith::dispatch(
+                    || Self::#with::<#krate::arith::Fused>(#(#args),*),
+                    || Self::#with::<#krate::arith::Portable>(#(#args),*),
+                )
+            }
+        },
+    )
 }
 
 /// Emits the model struct, its constants and its `GaitModel` implementation.
@@ -363,9 +511,21 @@ pub fn model(p: &Program, ty: &Ident, krate: &TokenStream) -> syn::Result<TokenS
     let tree = &p.tree;
     let n = Literal::usize_unsuffixed(tree.dof());
 
-    let rnea = function(g, krate, &p.tau, |l| array(l, &p.tau));
+    let all_outputs: Vec<Id> = [
+        p.tau.clone(),
+        jac_ids(&p.tau_jac),
+        p.com.to_vec(),
+        p.gcom.to_vec(),
+        p.zmp.to_vec(),
+        jac_ids(&p.zmp_jac),
+        p.frame_pos.iter().flatten().copied().collect(),
+        p.frame_jac.iter().flat_map(|j| flatten(j)).collect(),
+    ]
+    .concat();
+    let ctx = Context::new(g, &all_outputs, krate);
+    let rnea = function(g, &ctx, &p.tau, true, |l| array(l, &p.tau));
     let tau_d_ids = [p.tau.clone(), jac_ids(&p.tau_jac)].concat();
-    let rnea_d = function(g, krate, &tau_d_ids, |l| {
+    let rnea_d = function(g, &ctx, &tau_d_ids, true, |l| {
         let tau = array(l, &p.tau);
         let dq = matrix(l, &p.tau_jac.dq);
         let dqd = matrix(l, &p.tau_jac.dqd);
@@ -373,12 +533,12 @@ pub fn model(p: &Program, ty: &Ident, krate: &TokenStream) -> syn::Result<TokenS
         quote!(#krate::RneaDerivatives { tau: #tau, dtau_dq: #dq, dtau_dqd: #dqd, dtau_dqdd: #dqdd })
     });
     let mm_ids = flatten(&p.tau_jac.dqdd);
-    let mass_fn = function(g, krate, &mm_ids, |l| matrix(l, &p.tau_jac.dqdd));
-    let com = function(g, krate, &p.com, |l| array(l, &p.com));
-    let gcom = function(g, krate, &p.gcom, |l| array(l, &p.gcom));
-    let zmp = function(g, krate, &p.zmp, |l| array(l, &p.zmp));
+    let mass_fn = function(g, &ctx, &mm_ids, true, |l| matrix(l, &p.tau_jac.dqdd));
+    let com = function(g, &ctx, &p.com, true, |l| array(l, &p.com));
+    let gcom = function(g, &ctx, &p.gcom, true, |l| array(l, &p.gcom));
+    let zmp = function(g, &ctx, &p.zmp, true, |l| array(l, &p.zmp));
     let zmp_d_ids = [p.zmp.to_vec(), jac_ids(&p.zmp_jac)].concat();
-    let zmp_d = function(g, krate, &zmp_d_ids, |l| {
+    let zmp_d = function(g, &ctx, &zmp_d_ids, true, |l| {
         let z = array(l, &p.zmp);
         let dq = matrix(l, &p.zmp_jac.dq);
         let dqd = matrix(l, &p.zmp_jac.dqd);
@@ -392,16 +552,24 @@ pub fn model(p: &Program, ty: &Ident, krate: &TokenStream) -> syn::Result<TokenS
     let mut frame_counts = Counts::default();
     let mut jac_counts = Counts::default();
     let (mut frame_pos_uses, mut frame_jac_uses) = (false, false);
+    // The frame methods match on the frame: generic only if every arm can be.
+    let frames_generic =
+        p.frame_pos.iter().zip(&p.frame_jac).all(|(pos, jac)| {
+            op_count(g, pos) <= MAX_LETS && op_count(g, &flatten(jac)) <= MAX_LETS
+        });
+    let (mut frame_pos_generic, mut frame_jac_generic) = (true, true);
     for (k, (pos, jac)) in p.frame_pos.iter().zip(&p.frame_jac).enumerate() {
         let k = Literal::usize_unsuffixed(k);
-        let f = function(g, krate, pos, |l| array(l, pos));
+        let f = function(g, &ctx, pos, frames_generic, |l| array(l, pos));
         frame_pos_uses |= f.uses[0];
+        frame_pos_generic &= f.generic;
         frame_counts = max_counts(frame_counts, f.counts);
         let body = f.body;
         pos_arms.push(quote!(#k => #body));
         let ids = flatten(jac);
-        let f = function(g, krate, &ids, |l| matrix(l, jac));
+        let f = function(g, &ctx, &ids, frames_generic, |l| matrix(l, jac));
         frame_jac_uses |= f.uses[0];
+        frame_jac_generic &= f.generic;
         jac_counts = max_counts(jac_counts, f.counts);
         let body = f.body;
         jac_arms.push(quote!(#k => #body));
@@ -497,15 +665,6 @@ pub fn model(p: &Program, ty: &Ident, krate: &TokenStream) -> syn::Result<TokenS
         "Jacobian d position / d q of a frame (largest arm's count below).",
         jac_counts,
     );
-    let (rnea_b, rnea_d_b, mass_b, com_b, gcom_b, zmp_b, zmp_d_b) = (
-        rnea.body,
-        rnea_d.body,
-        mass_fn.body,
-        com.body,
-        gcom.body,
-        zmp.body,
-        zmp_d.body,
-    );
     let p_rnea = params(rnea.uses, &n);
     let p_rnea_d = params(rnea_d.uses, &n);
     let p_zmp = params(zmp.uses, &n);
@@ -515,14 +674,101 @@ pub fn model(p: &Program, ty: &Ident, krate: &TokenStream) -> syn::Result<TokenS
     let q_com = q_of(com.uses[0]);
     let q_gcom = q_of(gcom.uses[0]);
     let panic_msg = format!("frame index {{}} out of range: `{name}` has {n_frames} frames");
+    let frame_pos_body = quote!({
+        match frame {
+            #(#pos_arms,)*
+            _ => panic!(#panic_msg, frame),
+        }
+    });
+    let frame_jac_body = quote!({
+        match frame {
+            #(#jac_arms,)*
+            _ => panic!(#panic_msg, frame),
+        }
+    });
+    let (inherent, methods): (Vec<TokenStream>, Vec<TokenStream>) = [
+        (
+            d_rnea,
+            "rnea",
+            p_rnea,
+            quote!([f64; #n]),
+            rnea.body,
+            rnea.generic,
+        ),
+        (
+            d_rnea_d,
+            "rnea_derivatives",
+            p_rnea_d,
+            quote!(#krate::RneaDerivatives<#n>),
+            rnea_d.body,
+            rnea_d.generic,
+        ),
+        (
+            d_mass,
+            "mass_matrix",
+            quote!(#q_mass: &[f64; #n]),
+            quote!([[f64; #n]; #n]),
+            mass_fn.body,
+            mass_fn.generic,
+        ),
+        (
+            d_fp,
+            "frame_position",
+            quote!(frame: usize, #q_pos: &[f64; #n]),
+            quote!([f64; 3]),
+            frame_pos_body,
+            frame_pos_generic,
+        ),
+        (
+            d_fj,
+            "frame_jacobian",
+            quote!(frame: usize, #q_jac: &[f64; #n]),
+            quote!([[f64; #n]; 3]),
+            frame_jac_body,
+            frame_jac_generic,
+        ),
+        (
+            d_com,
+            "com",
+            quote!(#q_com: &[f64; #n]),
+            quote!([f64; 3]),
+            com.body,
+            com.generic,
+        ),
+        (
+            d_gcom,
+            "gcom",
+            quote!(#q_gcom: &[f64; #n]),
+            quote!([f64; 3]),
+            gcom.body,
+            gcom.generic,
+        ),
+        (d_zmp, "zmp", p_zmp, quote!([f64; 3]), zmp.body, zmp.generic),
+        (
+            d_zmp_d,
+            "zmp_derivatives",
+            p_zmp_d,
+            quote!(#krate::ZmpDerivatives<#n>),
+            zmp_d.body,
+            zmp_d.generic,
+        ),
+    ]
+    .into_iter()
+    .map(|(doc, name, params, ret, body, generic)| {
+        let (item, m) = method(krate, name, params, ret, body, generic);
+        (item, quote!(#[doc = #doc] #[inline] #m))
+    })
+    .unzip();
 
     Ok(quote! {
         #[doc = #doc_struct]
         #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
         pub struct #ty;
 
+        #[allow(clippy::approx_constant, clippy::excessive_precision, clippy::unreadable_literal)]
         impl #ty {
             #(#consts)*
+            #(#inherent)*
         }
 
         #[allow(clippy::approx_constant, clippy::excessive_precision, clippy::unreadable_literal)]
@@ -534,51 +780,7 @@ pub fn model(p: &Program, ty: &Ident, krate: &TokenStream) -> syn::Result<TokenS
             const GRAVITY: [f64; 3] = [#(#gravity),*];
             const TREE: #krate::TreeModel = #tree_tokens;
 
-            #[doc = #d_rnea]
-            #[inline]
-            fn rnea(&self, #p_rnea) -> [f64; #n] #rnea_b
-
-            #[doc = #d_rnea_d]
-            #[inline]
-            fn rnea_derivatives(&self, #p_rnea_d) -> #krate::RneaDerivatives<#n> #rnea_d_b
-
-            #[doc = #d_mass]
-            #[inline]
-            fn mass_matrix(&self, #q_mass: &[f64; #n]) -> [[f64; #n]; #n] #mass_b
-
-            #[doc = #d_fp]
-            #[inline]
-            fn frame_position(&self, frame: usize, #q_pos: &[f64; #n]) -> [f64; 3] {
-                match frame {
-                    #(#pos_arms,)*
-                    _ => panic!(#panic_msg, frame),
-                }
-            }
-
-            #[doc = #d_fj]
-            #[inline]
-            fn frame_jacobian(&self, frame: usize, #q_jac: &[f64; #n]) -> [[f64; #n]; 3] {
-                match frame {
-                    #(#jac_arms,)*
-                    _ => panic!(#panic_msg, frame),
-                }
-            }
-
-            #[doc = #d_com]
-            #[inline]
-            fn com(&self, #q_com: &[f64; #n]) -> [f64; 3] #com_b
-
-            #[doc = #d_gcom]
-            #[inline]
-            fn gcom(&self, #q_gcom: &[f64; #n]) -> [f64; 3] #gcom_b
-
-            #[doc = #d_zmp]
-            #[inline]
-            fn zmp(&self, #p_zmp) -> [f64; 3] #zmp_b
-
-            #[doc = #d_zmp_d]
-            #[inline]
-            fn zmp_derivatives(&self, #p_zmp_d) -> #krate::ZmpDerivatives<#n> #zmp_d_b
+            #(#methods)*
         }
     })
 }

@@ -50,3 +50,77 @@ pub fn flat<const R: usize, const C: usize>(m: &[[f64; C]; R]) -> Vec<f64> {
 pub fn flat_vec(m: &[Vec<f64>]) -> Vec<f64> {
     m.iter().flatten().copied().collect()
 }
+
+use gaitgen::{oracle, GaitModel};
+
+/// Relative tolerance of the cross-checks.
+pub const TOL: f64 = 1e-10;
+
+/// Every generated function of `model` against the interpreted oracle on 50 random states.
+pub fn check_against_oracle<M: GaitModel<N>, const N: usize>(model: M, seed: u64) {
+    let tree = &M::TREE;
+    let mut rng = Rng::new(seed);
+    for case in 0..50 {
+        let q: [f64; N] = rng.array(-3.0, 3.0);
+        let qd: [f64; N] = rng.array(-4.0, 4.0);
+        let qdd: [f64; N] = rng.array(-20.0, 20.0);
+        let what = |s: &str| format!("{} case {case}: {s}", M::NAME);
+
+        let tau = model.rnea(&q, &qd, &qdd);
+        assert_close(&tau, &oracle::rnea(tree, &q, &qd, &qdd), TOL, &what("rnea"));
+
+        let d = model.rnea_derivatives(&q, &qd, &qdd);
+        let (tau_o, [dq, dqd, dqdd]) = oracle::rnea_derivatives(tree, &q, &qd, &qdd);
+        assert_close(&d.tau, &tau_o, TOL, &what("rnea_derivatives.tau"));
+        assert_close(&flat(&d.dtau_dq), &flat_vec(&dq), TOL, &what("dtau/dq"));
+        assert_close(&flat(&d.dtau_dqd), &flat_vec(&dqd), TOL, &what("dtau/dqd"));
+        assert_close(
+            &flat(&d.dtau_dqdd),
+            &flat_vec(&dqdd),
+            TOL,
+            &what("dtau/dqdd"),
+        );
+
+        let m = model.mass_matrix(&q);
+        assert_close(
+            &flat(&m),
+            &flat_vec(&oracle::mass_matrix(tree, &q)),
+            TOL,
+            &what("M"),
+        );
+
+        assert_close(&model.com(&q), &oracle::com(tree, &q), TOL, &what("com"));
+        assert_close(&model.gcom(&q), &oracle::gcom(tree, &q), TOL, &what("gcom"));
+        for f in 0..M::FRAME_NAMES.len() {
+            let name = format!("frame {}", M::FRAME_NAMES[f]);
+            assert_close(
+                &model.frame_position(f, &q),
+                &oracle::frame_position(tree, f, &q),
+                TOL,
+                &what(&name),
+            );
+            assert_close(
+                &flat(&model.frame_jacobian(f, &q)),
+                &flat_vec(&oracle::frame_jacobian(tree, f, &q)),
+                TOL,
+                &what(&format!("{name} jacobian")),
+            );
+        }
+
+        let z = model.zmp(&q, &qd, &qdd);
+        assert_close(&z, &oracle::zmp(tree, &q, &qd, &qdd), TOL, &what("zmp"));
+        let zd = model.zmp_derivatives(&q, &qd, &qdd);
+        let (z_o, [zq, zqd, zqdd]) = oracle::zmp_derivatives(tree, &q, &qd, &qdd);
+        assert_close(&zd.zmp, &z_o, TOL, &what("zmp_derivatives.zmp"));
+        // The ZMP divides by the vertical ground reaction: compare its derivatives relative to
+        // their own scale, which the division amplifies.
+        assert_close(&flat(&zd.dzmp_dq), &flat_vec(&zq), TOL, &what("dzmp/dq"));
+        assert_close(&flat(&zd.dzmp_dqd), &flat_vec(&zqd), TOL, &what("dzmp/dqd"));
+        assert_close(
+            &flat(&zd.dzmp_dqdd),
+            &flat_vec(&zqdd),
+            TOL,
+            &what("dzmp/dqdd"),
+        );
+    }
+}

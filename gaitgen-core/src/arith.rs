@@ -1,0 +1,148 @@
+//! The arithmetic that generated code is written in, and the choice of it at run time.
+//!
+//! `gait_model!` emits each function body once, generic over [`Arith`], and instantiates it
+//! twice: with [`Portable`] (plain IEEE multiplications and additions, the same on every CPU)
+//! and, on x86-64, with [`Fused`] inside a function compiled for AVX2 and FMA, where each
+//! product that feeds a single sum becomes one fused multiply-add and the sines and cosines run
+//! four to a register ([`crate::trig::x86::sin_cos`]). [`dispatch`] picks the fused version
+//! when [`fused_available`] says the CPU has the features.
+//!
+//! The two give the same values to round-off (a fused multiply-add rounds once instead of
+//! twice). [`force_portable`] selects the portable code everywhere, for results that are
+//! bit-identical across machines.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Operations of generated code whose rounding may differ between CPUs.
+pub trait Arith {
+    /// `a * b + c`.
+    fn mul_add(a: f64, b: f64, c: f64) -> f64;
+    /// `a * b - c`.
+    fn mul_sub(a: f64, b: f64, c: f64) -> f64;
+    /// `c - a * b`.
+    fn neg_mul_add(a: f64, b: f64, c: f64) -> f64;
+    /// The sines and cosines of several angles ([`crate::trig::sin_cos`]).
+    fn sin_cos<const K: usize>(x: [f64; K]) -> [(f64, f64); K];
+}
+
+/// Plain IEEE arithmetic: every product and sum rounded on its own.
+#[derive(Clone, Copy, Debug)]
+pub enum Portable {}
+
+/// Fused multiply-adds and the AVX2 sines and cosines. Correct on any CPU (`f64::mul_add` and
+/// the sine kernel fall back to software), fast only when compiled for FMA: use it through
+/// [`dispatch`].
+#[derive(Clone, Copy, Debug)]
+pub enum Fused {}
+
+impl Arith for Portable {
+    #[inline(always)]
+    fn mul_add(a: f64, b: f64, c: f64) -> f64 {
+        a * b + c
+    }
+    #[inline(always)]
+    fn mul_sub(a: f64, b: f64, c: f64) -> f64 {
+        a * b - c
+    }
+    #[inline(always)]
+    fn neg_mul_add(a: f64, b: f64, c: f64) -> f64 {
+        c - a * b
+    }
+    #[inline(always)]
+    fn sin_cos<const K: usize>(x: [f64; K]) -> [(f64, f64); K] {
+        crate::trig::sin_cos(x)
+    }
+}
+
+impl Arith for Fused {
+    #[inline(always)]
+    fn mul_add(a: f64, b: f64, c: f64) -> f64 {
+        a.mul_add(b, c)
+    }
+    #[inline(always)]
+    fn mul_sub(a: f64, b: f64, c: f64) -> f64 {
+        a.mul_add(b, -c)
+    }
+    #[inline(always)]
+    fn neg_mul_add(a: f64, b: f64, c: f64) -> f64 {
+        (-a).mul_add(b, c)
+    }
+    #[inline(always)]
+    fn sin_cos<const K: usize>(x: [f64; K]) -> [(f64, f64); K] {
+        #[cfg(target_arch = "x86_64")]
+        if fused_available() {
+            // SAFETY: the CPU has AVX2 and FMA (checked just above).
+            return unsafe { crate::trig::x86::sin_cos(x) };
+        }
+        crate::trig::sin_cos(x)
+    }
+}
+
+static FORCE_PORTABLE: AtomicBool = AtomicBool::new(false);
+
+/// Whether the [`Fused`] code runs: an x86-64 CPU with AVX2 and FMA, and [`force_portable`]
+/// not set. (The feature tests are cached by the standard library.)
+#[inline]
+pub fn fused_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        !FORCE_PORTABLE.load(Ordering::Relaxed)
+            && std::is_x86_feature_detected!("avx2")
+            && std::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Runs the [`Portable`] code from now on (`true`) or lets the CPU decide again (`false`),
+/// process-wide: for results bit-identical across machines, and for testing both versions.
+pub fn force_portable(on: bool) {
+    FORCE_PORTABLE.store(on, Ordering::Relaxed);
+}
+
+/// Runs `fused` compiled for AVX2 and FMA when [`fused_available`], else `portable`. Generated
+/// methods pass the two instantiations of their body:
+/// `dispatch(|| Self::rnea_with::<Fused>(q, qd, qdd), || Self::rnea_with::<Portable>(q, qd, qdd))`.
+#[inline(always)]
+pub fn dispatch<R>(fused: impl FnOnce() -> R, portable: impl FnOnce() -> R) -> R {
+    #[cfg(target_arch = "x86_64")]
+    if fused_available() {
+        // SAFETY: the CPU has AVX2 and FMA (checked just above).
+        return unsafe { with_avx2_fma(fused) };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = fused;
+    portable()
+}
+
+/// `f()`, with `f` inlined into code compiled for AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn with_avx2_fma<R>(f: impl FnOnce() -> R) -> R {
+    f()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn portable_and_fused_agree_to_round_off() {
+        let (a, b, c) = (0.1, 3.0, -0.3);
+        assert_eq!(Portable::mul_add(a, b, c), a * b + c);
+        assert_eq!(Portable::mul_sub(a, b, c), a * b - c);
+        assert_eq!(Portable::neg_mul_add(a, b, c), c - a * b);
+        assert_eq!(Fused::mul_add(a, b, c), a.mul_add(b, c));
+        // 0.1 * 3 - 0.3 is 5.55e-17 rounded twice, 1.67e-17 (the exact residue) fused.
+        assert!((Fused::mul_add(a, b, c) - Portable::mul_add(a, b, c)).abs() < 1e-16);
+        assert_eq!(Fused::mul_sub(a, b, -c), Fused::mul_add(a, b, c));
+        assert_eq!(Fused::neg_mul_add(-a, b, c), Fused::mul_add(a, b, c));
+        let x = [0.3, -2.0, 7.5];
+        for (f, p) in Fused::sin_cos(x).iter().zip(Portable::sin_cos(x)) {
+            assert!((f.0 - p.0).abs() <= 4.0 * f64::EPSILON);
+            assert!((f.1 - p.1).abs() <= 4.0 * f64::EPSILON);
+        }
+    }
+}
