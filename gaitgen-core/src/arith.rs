@@ -4,8 +4,8 @@
 //! twice: with [`Portable`] (plain IEEE multiplications and additions, the same on every CPU)
 //! and, on x86-64, with [`Fused`] inside a function compiled for AVX2 and FMA, where each
 //! product that feeds a single sum becomes one fused multiply-add and the sines and cosines run
-//! four to a register ([`crate::trig::x86::sin_cos`]). [`dispatch`] picks the fused version
-//! when [`fused_available`] says the CPU has the features.
+//! four to a register ([`crate::trig::x86::sin_cos`]). The generated method calls the fused
+//! version when [`fused_available`] says the CPU has the features.
 //!
 //! The two give the same values to round-off (a fused multiply-add rounds once instead of
 //! twice). [`force_portable`] selects the portable code everywhere, for results that are
@@ -30,8 +30,7 @@ pub trait Arith {
 pub enum Portable {}
 
 /// Fused multiply-adds and the AVX2 sines and cosines. Correct on any CPU (`f64::mul_add` and
-/// the sine kernel fall back to software), fast only when compiled for FMA: use it through
-/// [`dispatch`].
+/// the sine kernel fall back to software), fast only in code compiled for FMA.
 #[derive(Clone, Copy, Debug)]
 pub enum Fused {}
 
@@ -100,28 +99,6 @@ pub fn fused_available() -> bool {
 /// process-wide: for results bit-identical across machines, and for testing both versions.
 pub fn force_portable(on: bool) {
     FORCE_PORTABLE.store(on, Ordering::Relaxed);
-}
-
-/// Runs `fused` compiled for AVX2 and FMA when [`fused_available`], else `portable`. Generated
-/// methods pass the two instantiations of their body:
-/// `dispatch(|| Self::rnea_with::<Fused>(q, qd, qdd), || Self::rnea_with::<Portable>(q, qd, qdd))`.
-#[inline(always)]
-pub fn dispatch<R>(fused: impl FnOnce() -> R, portable: impl FnOnce() -> R) -> R {
-    #[cfg(target_arch = "x86_64")]
-    if fused_available() {
-        // SAFETY: the CPU has AVX2 and FMA (checked just above).
-        return unsafe { with_avx2_fma(fused) };
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = fused;
-    portable()
-}
-
-/// `f()`, with `f` inlined into code compiled for AVX2 and FMA.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn with_avx2_fma<R>(f: impl FnOnce() -> R) -> R {
-    f()
 }
 
 #[cfg(test)]

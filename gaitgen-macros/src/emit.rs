@@ -463,9 +463,10 @@ fn function(
     }
 }
 
-/// One method of the `GaitModel` impl. A generic body goes into `impl Ty` as `NAME_with<A>`
-/// and the method runs it through `arith::dispatch` (fused arithmetic where the CPU has it);
-/// otherwise the body is the method's own. Returns the inherent item and the method.
+/// One method of the `GaitModel` impl. A generic body goes into `impl Ty` as `NAME_with<A>`,
+/// with `NAME_fused`, its fused instantiation compiled for AVX2 and FMA; the method calls that
+/// one when `arith::fused_available()`, else the portable instantiation. A body that is not
+/// generic is the method's own. Returns the inherent items and the method.
 fn method(
     krate: &TokenStream,
     name: &str,
@@ -479,6 +480,7 @@ fn method(
         return (quote!(), quote!(fn #ident(&self, #params) -> #ret #body));
     }
     let with = format_ident!("{}_with", name);
+    let fused = format_ident!("{}_fused", name);
     // The argument names, from `name: type, ...`.
     let parsed: syn::punctuated::Punctuated<syn::PatType, syn::Token![,]> =
         syn::parse::Parser::parse2(
@@ -487,19 +489,29 @@ fn method(
         )
         .expect("generated parameter lists parse");
     let args: Vec<TokenStream> = parsed.iter().map(|p| p.pat.to_token_stream()).collect();
-    let doc = format!("`{name}` in the arithmetic `A` (see `gaitgen::arith`).");
+    let doc_with = format!("`{name}` in the arithmetic `A` (see `gaitgen::arith`).");
+    let doc_fused = format!(
+        "`{name}` in fused arithmetic, compiled for AVX2 and FMA (on x86-64). \
+         Safety: the CPU must have them, as `arith::fused_available()` checks."
+    );
     (
         quote! {
-            #[doc = #doc]
+            #[doc = #doc_with]
             #[inline(always)]
             fn #with<A: #krate::arith::Arith>(#params) -> #ret #body
+
+            #[doc = #doc_fused]
+            #[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
+            unsafe fn #fused(#params) -> #ret {
+                Self::#with::<#krate::arith::Fused>(#(#args),*)
+            }
         },
         quote! {
             fn #ident(&self, #params) -> #ret {
-                #krate::arith::dispatch(
-                    || Self::#with::<#krate::arith::Fused>(#(#args),*),
-                    || Self::#with::<#krate::arith::Portable>(#(#args),*),
-                )
+                if #krate::arith::fused_available() {
+                    return unsafe { Self::#fused(#(#args),*) };
+                }
+                Self::#with::<#krate::arith::Portable>(#(#args),*)
             }
         },
     )
