@@ -11,7 +11,7 @@
 //! twice). [`force_portable`] selects the portable code everywhere, for results that are
 //! bit-identical across machines.
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicU8, Ordering};
 
 /// Operations of generated code whose rounding may differ between CPUs.
 pub trait Arith {
@@ -77,28 +77,35 @@ impl Arith for Fused {
     }
 }
 
-static FORCE_PORTABLE: AtomicBool = AtomicBool::new(false);
+/// The choice, made once: 0 undecided, 1 portable, 2 fused.
+static CHOICE: AtomicU8 = AtomicU8::new(0);
 
 /// Whether the [`Fused`] code runs: an x86-64 CPU with AVX2 and FMA, and [`force_portable`]
-/// not set. (The feature tests are cached by the standard library.)
+/// not set. One relaxed load after the first call, which asks the CPU.
 #[inline]
 pub fn fused_available() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        !FORCE_PORTABLE.load(Ordering::Relaxed)
-            && std::is_x86_feature_detected!("avx2")
-            && std::is_x86_feature_detected!("fma")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
+    match CHOICE.load(Ordering::Relaxed) {
+        2 => true,
+        1 => false,
+        _ => decide(),
     }
 }
 
+#[cold]
+fn decide() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    let fused = std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma");
+    #[cfg(not(target_arch = "x86_64"))]
+    let fused = false;
+    CHOICE.store(if fused { 2 } else { 1 }, Ordering::Relaxed);
+    fused
+}
+
 /// Runs the [`Portable`] code from now on (`true`) or lets the CPU decide again (`false`),
-/// process-wide: for results bit-identical across machines, and for testing both versions.
+/// process-wide (set it before starting threads that evaluate models): for results
+/// bit-identical across machines, and for testing both versions.
 pub fn force_portable(on: bool) {
-    FORCE_PORTABLE.store(on, Ordering::Relaxed);
+    CHOICE.store(if on { 1 } else { 0 }, Ordering::Relaxed);
 }
 
 #[cfg(test)]

@@ -123,6 +123,49 @@ impl Context {
     }
 }
 
+/// An angle written out as an expression of `q` (a joint coordinate, or sums, differences,
+/// negations and constant multiples of them, as joint offsets, mimic multipliers and partial
+/// angle sums make), for the argument list of the fused `sin_cos` call; `None` otherwise.
+fn angle_expr(g: &Graph, a: Id) -> Option<TokenStream> {
+    angle_prec(g, a).map(|(t, _)| t)
+}
+
+/// [`angle_expr`] with its precedence (0 sum, 1 product, 2 negation, 3 atom), to parenthesise
+/// exactly where the graph's grouping needs it (no `unused_parens` in the user's crate).
+fn angle_prec(g: &Graph, a: Id) -> Option<(TokenStream, u8)> {
+    let wrap = |(t, p): (TokenStream, u8), min: u8| if p >= min { t } else { quote!((#t)) };
+    Some(match g.node(a) {
+        Node::Var(Var::Q(i)) => {
+            let i = Literal::usize_unsuffixed(i as usize);
+            (quote!(q[#i]), 3)
+        }
+        Node::Const(bits) => {
+            let x = f64::from_bits(bits);
+            (literal(x), if x < 0.0 { 2 } else { 3 })
+        }
+        Node::Add(x, y) => {
+            let (x, y) = (angle_prec(g, x)?, angle_prec(g, y)?);
+            let (x, y) = (wrap(x, 0), wrap(y, 1));
+            (quote!(#x + #y), 0)
+        }
+        Node::Sub(x, y) => {
+            let (x, y) = (angle_prec(g, x)?, angle_prec(g, y)?);
+            let (x, y) = (wrap(x, 0), wrap(y, 1));
+            (quote!(#x - #y), 0)
+        }
+        Node::Neg(x) => {
+            let x = wrap(angle_prec(g, x)?, 2);
+            (quote!(-#x), 2)
+        }
+        Node::Mul(x, y) if g.as_const(x).is_some() || g.as_const(y).is_some() => {
+            let (x, y) = (angle_prec(g, x)?, angle_prec(g, y)?);
+            let (x, y) = (wrap(x, 1), wrap(y, 2));
+            (quote!(#x * #y), 1)
+        }
+        _ => return None,
+    })
+}
+
 /// The number of operations a body of `outputs` would bind.
 fn op_count(g: &Graph, outputs: &[Id]) -> usize {
     g.reachable(outputs)
@@ -171,24 +214,32 @@ fn lower(g: &Graph, outputs: &[Id], ctx: &Context, allow_generic: bool) -> Lower
     };
     // The sines and cosines of the joint angles, all from one vectorised call when there are
     // several (they can cost more than the rest of a small model's arithmetic).
-    let mut angles: Vec<(u16, Option<Id>, Option<Id>)> = Vec::new();
+    // Angles are joint coordinates (named after them: `s0`, `c0`) or sums of them and
+    // offsets (numbered: `s_0`, `c_0`), written out in the call's argument list.
+    let mut angles: Vec<(String, TokenStream, Option<Id>, Option<Id>)> = Vec::new();
+    let mut seen_angles = std::collections::HashSet::new();
     for &n in &order {
         if let Node::Sin(a) | Node::Cos(a) = g.node(n) {
-            if let Node::Var(Var::Q(i)) = g.node(a) {
-                if !angles.iter().any(|e| e.0 == i) {
+            if let Some(arg) = angle_expr(g, a) {
+                if seen_angles.insert(a) {
+                    let name = match g.node(a) {
+                        Node::Var(Var::Q(i)) => format!("{i}"),
+                        _ => format!("_{}", angles.len()),
+                    };
                     let sin = g.lookup(Node::Sin(a)).filter(|s| reached.contains(s));
                     let cos = g.lookup(Node::Cos(a)).filter(|c| reached.contains(c));
-                    angles.push((i, sin, cos));
+                    angles.push((name, arg, sin, cos));
                 }
             }
         }
     }
     let mut next = 0usize;
     let mut stores = Vec::new();
-    if angles.len() >= 2 {
+    let n_angles = angles.len();
+    if n_angles >= 1 {
         let mut pats = Vec::new();
         let mut args = Vec::new();
-        for &(i, sin, cos) in &angles {
+        for (i, arg, sin, cos) in angles {
             let mut pat = |id: Option<Id>, name: String, l: &mut Lowered| match id {
                 Some(id) => {
                     let ident = format_ident!("{}", name);
@@ -208,11 +259,10 @@ fn lower(g: &Graph, outputs: &[Id], ctx: &Context, allow_generic: bool) -> Lower
             let ps = pat(sin, format!("s{i}"), &mut l);
             let pc = pat(cos, format!("c{i}"), &mut l);
             pats.push(quote!((#ps, #pc)));
-            let i = Literal::usize_unsuffixed(i as usize);
-            args.push(quote!(q[#i]));
+            args.push(arg);
         }
         l.uses[0] = true;
-        l.counts.trig += angles.len();
+        l.counts.trig += n_angles;
         let call = if !generic {
             quote!(#krate::trig::sin_cos)
         } else {
@@ -223,7 +273,21 @@ fn lower(g: &Graph, outputs: &[Id], ctx: &Context, allow_generic: bool) -> Lower
         l.stmts.append(&mut stores);
     }
     let prelude = l.stmts.len();
-    for &n in &order {
+    // The nodes the body still computes: the angles of the `sin_cos` call are written in its
+    // arguments, so nothing below a bound sine or cosine is needed for them.
+    let mut needed = vec![false; g.len()];
+    let mut stack: Vec<Id> = outputs.to_vec();
+    while let Some(id) = stack.pop() {
+        if std::mem::replace(&mut needed[id as usize], true) || l.exprs.contains_key(&id) {
+            continue;
+        }
+        match g.operands(id) {
+            crate::sym::graph::Operands::None => {}
+            crate::sym::graph::Operands::One(a) => stack.push(a),
+            crate::sym::graph::Operands::Two(a, b) => stack.extend([a, b]),
+        }
+    }
+    for &n in order.iter().filter(|&&n| needed[n as usize]) {
         let e = |l: &Lowered, id: Id| l.exprs[&id].clone();
         let expr = match g.node(n) {
             Node::Const(bits) => literal(f64::from_bits(bits)),

@@ -4,6 +4,109 @@
 use crate::ir::{Body, Joint, JointKind, Tree};
 use crate::sym::{Graph, Id, Var, M3, V3};
 
+/// `root_R_body = C Rot(u, theta)`: a constant rotation `C` and one rotation about a constant
+/// unit axis `u` (body frame) by a symbolic angle `theta`. Joints about parallel axes compose
+/// into one such rotation by the sum of their angles (`Rot(u, a) Rot(u, b) = Rot(u, a + b)`),
+/// so a planar chain needs the sine and cosine of the partial angle sums instead of a product
+/// of rotation matrices per joint.
+#[derive(Clone, Copy, Debug)]
+pub struct AxisAngle {
+    /// The constant factor `C`.
+    pub c: [[f64; 3]; 3],
+    /// The axis; `None` while no joint has turned (the angle is zero).
+    pub u: Option<[f64; 3]>,
+    /// The angle (`ZERO` while `u` is `None`).
+    pub theta: Id,
+}
+
+/// Axes within this (unit vectors) count as parallel.
+const PARALLEL: f64 = 1e-12;
+
+fn mat_mul_const(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    std::array::from_fn(|i| std::array::from_fn(|j| (0..3).map(|k| a[i][k] * b[k][j]).sum()))
+}
+
+fn mat_t_vec_const(m: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
+    std::array::from_fn(|j| (0..3).map(|k| m[k][j] * v[k]).sum())
+}
+
+impl AxisAngle {
+    /// The root: no rotation.
+    fn identity() -> AxisAngle {
+        AxisAngle {
+            c: crate::ir::Pose::IDENTITY.rot,
+            u: None,
+            theta: crate::sym::ZERO,
+        }
+    }
+
+    /// The form of `self * O * Rot(a, q)` (`q = None` for a joint that does not rotate), if
+    /// it has one: when `O^T u` is parallel to `a`, `Rot(u, theta) O = O Rot(O^T u, theta)`.
+    fn then(&self, g: &mut Graph, o: &[[f64; 3]; 3], turn: Option<([f64; 3], Id)>) -> Option<Self> {
+        let c = mat_mul_const(&self.c, o);
+        let u = self.u.map(|u| mat_t_vec_const(o, u));
+        match (u, turn) {
+            (u, None) => Some(AxisAngle {
+                c,
+                u,
+                theta: self.theta,
+            }),
+            (None, Some((a, q))) => Some(AxisAngle {
+                c,
+                u: Some(a),
+                theta: q,
+            }),
+            (Some(v), Some((a, q))) => {
+                let along = |sign: f64| (0..3).all(|k| (v[k] - sign * a[k]).abs() <= PARALLEL);
+                let theta = if along(1.0) {
+                    g.add(self.theta, q)
+                } else if along(-1.0) {
+                    g.sub(q, self.theta)
+                } else {
+                    return None;
+                };
+                Some(AxisAngle {
+                    c,
+                    u: Some(a),
+                    theta,
+                })
+            }
+        }
+    }
+
+    /// The rotation matrix `C (cos(theta) (E - u u^T) + sin(theta) [u]x + u u^T)`, each entry
+    /// `cos * A + sin * B + K` with constant `A`, `B`, `K`.
+    fn matrix(&self, g: &mut Graph) -> M3 {
+        let Some(u) = self.u else {
+            return g.m_const(self.c);
+        };
+        let s = g.sin(self.theta);
+        let co = g.cos(self.theta);
+        let cross = [[0.0, -u[2], u[1]], [u[2], 0.0, -u[0]], [-u[1], u[0], 0.0]];
+        let uu: [[f64; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|j| u[i] * u[j]));
+        let e = crate::ir::Pose::IDENTITY.rot;
+        let a = mat_mul_const(
+            &self.c,
+            &std::array::from_fn(|i| std::array::from_fn(|j| e[i][j] - uu[i][j])),
+        );
+        let b = mat_mul_const(&self.c, &cross);
+        let k = mat_mul_const(&self.c, &uu);
+        std::array::from_fn(|i| {
+            std::array::from_fn(|j| {
+                let (ai, bi, ki) = (
+                    g.constant(a[i][j]),
+                    g.constant(b[i][j]),
+                    g.constant(k[i][j]),
+                );
+                let ca = g.mul(co, ai);
+                let sb = g.mul(s, bi);
+                let t = g.add(ca, sb);
+                g.add(t, ki)
+            })
+        })
+    }
+}
+
 /// The symbolic pose of every body.
 #[derive(Debug)]
 pub struct Kinematics {
@@ -15,6 +118,8 @@ pub struct Kinematics {
     pub rot: Vec<M3>,
     /// Body origin in the root frame.
     pub pos: Vec<V3>,
+    /// `root_R_body` as one rotation by an angle sum, where the joints up to the body allow.
+    pub axis_angle: Vec<Option<AxisAngle>>,
 }
 
 /// The joint-motion rotation about unit axis `u` by the angle whose sine and cosine are `s`,
@@ -47,11 +152,21 @@ impl Kinematics {
             rel_pos: vec![zero; n],
             rot: vec![identity; n],
             pos: vec![zero; n],
+            axis_angle: vec![Some(AxisAngle::identity()); n],
         };
         for (i, body) in tree.bodies.iter().enumerate().skip(1) {
             let (r, p) = joint_transform(g, body);
             let parent = body.parent.expect("non-root bodies have a parent");
-            let rot = g.mat_mul(&k.rot[parent], &r);
+            let joint = body.joint.as_ref().expect("non-root bodies have a joint");
+            let turn = match joint.kind {
+                JointKind::Revolute => Some((joint.axis, joint_input(g, joint, Var::Q, true))),
+                JointKind::Prismatic => None,
+            };
+            k.axis_angle[i] = k.axis_angle[parent].and_then(|f| f.then(g, &joint.origin.rot, turn));
+            let rot = match &k.axis_angle[i] {
+                Some(f) => f.matrix(g),
+                None => g.mat_mul(&k.rot[parent], &r),
+            };
             let moved = g.mat_vec(&k.rot[parent], p);
             k.pos[i] = g.v_add(k.pos[parent], moved);
             k.rot[i] = rot;

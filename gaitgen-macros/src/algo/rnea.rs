@@ -29,6 +29,10 @@ pub struct Rnea {
 
 impl Rnea {
     /// Builds the forward and backward recursions.
+    ///
+    /// (Root coordinates with the rotations by angle sums of [`super::kinematics::AxisAngle`]
+    /// were tried for planar chains: shorter dependency chains, but 131 operations instead of
+    /// 105 on biped4, and slower: 70 ns against 47 ns. Body coordinates it is.)
     pub fn build(g: &mut Graph, tree: &Tree, kin: &Kinematics) -> Rnea {
         let n = tree.bodies.len();
         let zero = g.v_const([0.0; 3]);
