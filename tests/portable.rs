@@ -10,6 +10,7 @@ use common::{check_against_oracle, Rng};
 use gaitgen::{arith, gait_model, GaitModel};
 
 gait_model!("models/biped4.urdf");
+gait_model!("models/biped4.urdf", name = Biped4Portable, fused = false);
 gait_model!("tests/models/tree3d.urdf");
 
 #[test]
@@ -25,28 +26,33 @@ fn portable_and_fused_code_both_match_the_oracle() {
             ]
         })
         .collect();
-    let run = || -> Vec<f64> {
+    fn run<M: GaitModel<4>>(m: M, states: &[[[f64; 4]; 3]]) -> Vec<f64> {
         states
             .iter()
             .flat_map(|[q, qd, qdd]| {
-                let d = Biped4.rnea_derivatives(q, qd, qdd);
+                let d = m.rnea_derivatives(q, qd, qdd);
                 let mut v = d.tau.to_vec();
                 v.extend(d.dtau_dq.iter().flatten());
-                v.extend(Biped4.zmp(q, qd, qdd));
+                v.extend(m.zmp(q, qd, qdd));
                 v
             })
             .collect()
-    };
+    }
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     arith::force_portable(true);
     assert!(!arith::fused_available());
     check_against_oracle(Biped4, 31);
     check_against_oracle(Tree3d, 32);
-    let portable = run();
+    let portable = run(Biped4, &states);
+    // `fused = false` emits exactly the portable instantiation, whatever the switch says.
+    assert_eq!(bits(&run(Biped4Portable, &states)), bits(&portable));
     arith::force_portable(false);
     assert_eq!(arith::fused_available(), fused_cpu);
     check_against_oracle(Biped4, 33);
     check_against_oracle(Tree3d, 34);
-    let fused = run();
+    check_against_oracle(Biped4Portable, 35);
+    let fused = run(Biped4, &states);
+    assert_eq!(bits(&run(Biped4Portable, &states)), bits(&portable));
     let differ = portable
         .iter()
         .zip(&fused)

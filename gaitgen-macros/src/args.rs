@@ -1,6 +1,7 @@
 //! Stage 1a: the macro's arguments.
 //!
-//! `gait_model!("path/to/model.urdf", name = Ident, gravity = [gx, gy, gz], mimic = true)`
+//! `gait_model!("path/to/model.urdf", name = Ident, gravity = [gx, gy, gz], mimic = true,
+//! fused = false)`
 
 use proc_macro2::Span;
 use syn::parse::{Parse, ParseStream};
@@ -16,6 +17,10 @@ pub struct Args {
     pub gravity: Option<([f64; 3], Span)>,
     /// Honour URDF `<mimic>` (default: mimic joints are independent coordinates).
     pub mimic: bool,
+    /// Also emit the fused (FMA, AVX2) instantiation and its run-time dispatch (default). With
+    /// `fused = false` only the portable arithmetic is emitted: half the code to compile, no
+    /// `unsafe` or target-feature code in the expansion, the same results on every machine.
+    pub fused: bool,
 }
 
 fn number(input: ParseStream<'_>) -> syn::Result<f64> {
@@ -39,6 +44,7 @@ impl Parse for Args {
             name: None,
             gravity: None,
             mimic: false,
+            fused: true,
         };
         while !input.is_empty() {
             input.parse::<Token![,]>()?;
@@ -76,12 +82,15 @@ impl Parse for Args {
                 "mimic" => {
                     args.mimic = input.parse::<syn::LitBool>()?.value;
                 }
-                other => {
-                    return Err(syn::Error::new(
-                        key.span(),
-                        format!("unknown option `{other}` (expected `name`, `gravity` or `mimic`)"),
-                    ))
+                "fused" => {
+                    args.fused = input.parse::<syn::LitBool>()?.value;
                 }
+                other => return Err(syn::Error::new(
+                    key.span(),
+                    format!(
+                        "unknown option `{other}` (expected `name`, `gravity`, `mimic` or `fused`)"
+                    ),
+                )),
             }
         }
         Ok(args)

@@ -538,13 +538,14 @@ fn method(
     ret: TokenStream,
     body: TokenStream,
     generic: bool,
+    fused: bool,
 ) -> (TokenStream, TokenStream) {
     let ident = format_ident!("{}", name);
     if !generic {
         return (quote!(), quote!(fn #ident(&self, #params) -> #ret #body));
     }
     let with = format_ident!("{}_with", name);
-    let fused = format_ident!("{}_fused", name);
+    let fused_fn = format_ident!("{}_fused", name);
     // The argument names, from `name: type, ...`.
     let parsed: syn::punctuated::Punctuated<syn::PatType, syn::Token![,]> =
         syn::parse::Parser::parse2(
@@ -554,6 +555,21 @@ fn method(
         .expect("generated parameter lists parse");
     let args: Vec<TokenStream> = parsed.iter().map(|p| p.pat.to_token_stream()).collect();
     let doc_with = format!("`{name}` in the arithmetic `A` (see `gaitgen::arith`).");
+    if !fused {
+        // `fused = false`: the portable instantiation only, and no `unsafe`.
+        return (
+            quote! {
+                #[doc = #doc_with]
+                #[inline(always)]
+                fn #with<A: #krate::arith::Arith>(#params) -> #ret #body
+            },
+            quote! {
+                fn #ident(&self, #params) -> #ret {
+                    Self::#with::<#krate::arith::Portable>(#(#args),*)
+                }
+            },
+        );
+    }
     let doc_fused = format!(
         "`{name}` in fused arithmetic, compiled for AVX2 and FMA (on x86-64). \
          Safety: the CPU must have them, as `arith::fused_available()` checks."
@@ -566,14 +582,14 @@ fn method(
 
             #[doc = #doc_fused]
             #[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
-            unsafe fn #fused(#params) -> #ret {
+            unsafe fn #fused_fn(#params) -> #ret {
                 Self::#with::<#krate::arith::Fused>(#(#args),*)
             }
         },
         quote! {
             fn #ident(&self, #params) -> #ret {
                 if #krate::arith::fused_available() {
-                    return unsafe { Self::#fused(#(#args),*) };
+                    return unsafe { Self::#fused_fn(#(#args),*) };
                 }
                 Self::#with::<#krate::arith::Portable>(#(#args),*)
             }
@@ -582,7 +598,12 @@ fn method(
 }
 
 /// Emits the model struct, its constants and its `GaitModel` implementation.
-pub fn model(p: &Program, ty: &Ident, krate: &TokenStream) -> syn::Result<TokenStream> {
+pub fn model(
+    p: &Program,
+    ty: &Ident,
+    krate: &TokenStream,
+    fused: bool,
+) -> syn::Result<TokenStream> {
     let g = &p.graph;
     let tree = &p.tree;
     let n = Literal::usize_unsuffixed(tree.dof());
@@ -831,7 +852,7 @@ pub fn model(p: &Program, ty: &Ident, krate: &TokenStream) -> syn::Result<TokenS
     ]
     .into_iter()
     .map(|(doc, name, params, ret, body, generic)| {
-        let (item, m) = method(krate, name, params, ret, body, generic);
+        let (item, m) = method(krate, name, params, ret, body, generic, fused);
         (item, quote!(#[doc = #doc] #[inline] #m))
     })
     .unzip();

@@ -70,7 +70,7 @@ fn compile(path: &Path, args: &args::Args, krate: &TokenStream) -> syn::Result<T
         None => syn::Ident::new(&emit::type_name(&tree.name), proc_macro2::Span::call_site()),
     };
     let program = algo::Program::build(tree).map_err(err)?;
-    emit::model(&program, &ty, krate)
+    emit::model(&program, &ty, krate, args.fused)
         .map_err(|e| syn::Error::new(span, format!("gait_model!: {file}: {e}")))
 }
 
@@ -82,8 +82,14 @@ mod snapshots {
 
     /// Expands a model from the workspace, pretty-printed, without the file-tracking item.
     pub(crate) fn expand_model(rel: &str) -> String {
+        expand_with(rel, "")
+    }
+
+    /// [`expand_model`] with extra macro options (`", fused = false"`).
+    fn expand_with(rel: &str, options: &str) -> String {
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-        let args: args::Args = syn::parse_str(&format!("{rel:?}")).expect("valid arguments");
+        let args: args::Args =
+            syn::parse_str(&format!("{rel:?}{options}")).expect("valid arguments");
         let tokens = compile(&root.join(rel), &args, &quote!(::gaitgen)).expect("model compiles");
         let file: syn::File = syn::parse2(tokens).expect("generated code parses");
         prettyplease::unparse(&file)
@@ -97,6 +103,23 @@ mod snapshots {
     #[test]
     fn tree3d_urdf() {
         insta::assert_snapshot!(expand_model("tests/models/tree3d.urdf"));
+    }
+
+    #[test]
+    fn fused_false_emits_the_portable_arithmetic_only() {
+        let both = expand_model("models/biped4.urdf");
+        let portable = expand_with("models/biped4.urdf", ", fused = false");
+        for absent in ["unsafe", "target_feature", "Fused", "fused_available"] {
+            assert!(
+                both.contains(absent),
+                "the default expansion has `{absent}`"
+            );
+            assert!(
+                !portable.contains(absent),
+                "`fused = false` still has `{absent}`"
+            );
+        }
+        assert!(portable.contains("Self::rnea_with::<::gaitgen::arith::Portable>(q, qd, qdd)"));
     }
 }
 
