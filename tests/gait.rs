@@ -187,6 +187,17 @@ fn robotic_optimum_is_a_kkt_point() {
     check_optimum(&paper::ROBOTIC);
 }
 
+/// A regression case for the SQP's stall rule: with eps = 0.05 m the best of four robotic starts
+/// ends on steps that keep being rejected while they shrink (round-off in the merit), without
+/// a multiplier certificate; the full multiplier search must still run there and certify it.
+#[test]
+fn robotic_optimum_with_a_loose_step_height_is_a_kkt_point() {
+    check_optimum(&GaitParams {
+        step_height_tol: 0.05,
+        ..paper::ROBOTIC
+    });
+}
+
 #[test]
 fn higher_degree_never_costs_more() {
     // Cubics are quartics with a zero leading coefficient: the quartic optimum is no worse.

@@ -840,7 +840,10 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
         // The Lagrangian's curvature beyond Gauss-Newton, computed once close to a solution
         // and kept while steps succeed.
         let mut curvature: Option<DMatrix<f64>> = None;
+        // The last QP's step, and whether it was taken: accepted steps that shrink tenfold at
+        // a time are converging, not stalled.
         let mut last_step = f64::INFINITY;
+        let mut last_taken = false;
         // Close to a solution: a short step from a feasible point.
         let near = |step: f64, e: &Eval| step <= 1e-2 && e.max_viol <= opts.feasibility_tolerance;
         while iterations < opts.max_iterations {
@@ -871,10 +874,11 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
             if near(step, &e) {
                 let active = opts.feasibility_tolerance.sqrt();
                 kkt = self.kkt_certificate(&e, &y, active, &duals);
-                if kkt > opts.kkt_tolerance && step <= 1e-6 && step > 0.1 * last_step {
-                    // Stalled without a certificate (steps small and no longer contracting):
-                    // on a degenerate active set the QP's multipliers can be a poor one.
-                    // Search all sign-feasible multipliers.
+                let converging = last_taken && step <= 0.1 * last_step;
+                if kkt > opts.kkt_tolerance && step <= 1e-6 && !converging {
+                    // Stalled without a certificate (small steps, rejected or no longer
+                    // contracting): on a degenerate active set the QP's multipliers can be a
+                    // poor one. Search all sign-feasible multipliers.
                     kkt = kkt.min(self.kkt_residual(&e, &y, active)?);
                 }
                 if kkt <= opts.kkt_tolerance {
@@ -883,6 +887,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                 }
             }
             last_step = step;
+            last_taken = false;
             let t = sol[ny];
             if t > 1e-9 && rho < RHO_MAX && elastic_before.is_none_or(|prev| t < 0.9 * prev) {
                 // The elastic variable is positive: the QP violates the linearised constraints.
@@ -949,6 +954,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                 let t = trial.expect("a finite trial point");
                 y = y_new;
                 e = t;
+                last_taken = true;
                 if near(step, &e) {
                     // The QP's multipliers estimate those at the point it steps to (with the
                     // curvature, to second order in the step): certify the new point with them

@@ -85,12 +85,14 @@ impl Parse for Args {
                 "fused" => {
                     args.fused = input.parse::<syn::LitBool>()?.value;
                 }
-                other => return Err(syn::Error::new(
-                    key.span(),
-                    format!(
+                other => {
+                    return Err(syn::Error::new(
+                        key.span(),
+                        format!(
                         "unknown option `{other}` (expected `name`, `gravity`, `mimic` or `fused`)"
                     ),
-                )),
+                    ))
+                }
             }
         }
         Ok(args)
