@@ -166,9 +166,9 @@ fn angle_prec(g: &Graph, a: Id) -> Option<(TokenStream, u8)> {
     })
 }
 
-/// The number of operations a body of `outputs` would bind.
-fn op_count(g: &Graph, outputs: &[Id]) -> usize {
-    g.reachable(outputs)
+/// The number of operations (bindings) among `nodes`.
+fn ops_in(g: &Graph, nodes: &[Id]) -> usize {
+    nodes
         .iter()
         .filter(|&&n| {
             !matches!(
@@ -179,19 +179,16 @@ fn op_count(g: &Graph, outputs: &[Id]) -> usize {
         .count()
 }
 
+/// The number of operations a body of `outputs` would bind.
+fn op_count(g: &Graph, outputs: &[Id]) -> usize {
+    ops_in(g, &g.reachable(outputs))
+}
+
 fn lower(g: &Graph, outputs: &[Id], ctx: &Context, allow_generic: bool) -> Lowered {
     let krate = &ctx.krate;
     let order = g.reachable(outputs);
     let reached: std::collections::HashSet<Id> = order.iter().copied().collect();
-    let ops = order
-        .iter()
-        .filter(|&&n| {
-            !matches!(
-                g.node(n),
-                Node::Const(_) | Node::Var(_) | Node::Sin(_) | Node::Cos(_)
-            )
-        })
-        .count();
+    let ops = ops_in(g, &order);
     let scratch = ops > MAX_LETS;
     // The generic form (small bodies only) writes products fused into sums as multiply-adds.
     let generic = allow_generic && !scratch;
@@ -212,9 +209,8 @@ fn lower(g: &Graph, outputs: &[Id], ctx: &Context, allow_generic: bool) -> Lower
         uses: [false; 3],
         generic,
     };
-    // The sines and cosines of the joint angles, all from one vectorised call when there are
-    // several (they can cost more than the rest of a small model's arithmetic).
-    // Angles are joint coordinates (named after them: `s0`, `c0`) or sums of them and
+    // The sines and cosines of all the angles come from one vectorised call (they can cost
+    // more than the rest of a small model's arithmetic). Angles are joint coordinates (named after them: `s0`, `c0`) or sums of them and
     // offsets (numbered: `s_0`, `c_0`), written out in the call's argument list.
     let mut angles: Vec<(String, TokenStream, Option<Id>, Option<Id>)> = Vec::new();
     let mut seen_angles = std::collections::HashSet::new();
