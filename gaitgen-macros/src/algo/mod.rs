@@ -75,7 +75,17 @@ impl Program {
         let gcom = zmp::ground_projection(&mut g, &tree, com);
         let dynamics = rnea::Rnea::build(&mut g, &tree, &kin);
         let zmp = zmp::zmp(&mut g, &tree, &dynamics);
-        let tau_jac = derivatives::jacobians(&mut g, &dynamics.tau, tree.dof());
+        let mut tau_jac = derivatives::jacobians(&mut g, &dynamics.tau, tree.dof());
+        // The mass matrix d tau / d qdd is symmetric (M = sum J' I J, also with mimic joints,
+        // J' M J): the lower triangle is computed and mirrored, which makes it exactly
+        // symmetric and saves the upper one. (The lower one, d tau_i / d qdd_j for j <= i,
+        // measured as the cheaper half: on biped4 `mass_matrix` goes from 149 to 106
+        // operations, `rnea_derivatives` from 599 to 555; the upper one would save 1.)
+        for i in 0..tree.dof() {
+            for j in 0..i {
+                tau_jac.dqdd[j][i] = tau_jac.dqdd[i][j];
+            }
+        }
         let zmp_jac = derivatives::jacobians(&mut g, &zmp, tree.dof());
         Ok(Program {
             tau: dynamics.tau,
