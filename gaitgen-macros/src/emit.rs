@@ -93,14 +93,7 @@ impl Context {
         let mut uses: HashMap<Id, u32> = HashMap::new();
         let mut count = |id: Id| *uses.entry(id).or_default() += 1;
         for &n in &order {
-            match g.operands(n) {
-                crate::sym::graph::Operands::None => {}
-                crate::sym::graph::Operands::One(a) => count(a),
-                crate::sym::graph::Operands::Two(a, b) => {
-                    count(a);
-                    count(b);
-                }
-            }
+            g.operands(n).ids().for_each(&mut count);
         }
         for &o in outputs {
             count(o);
@@ -277,11 +270,7 @@ fn lower(g: &Graph, outputs: &[Id], ctx: &Context, allow_generic: bool) -> Lower
         if std::mem::replace(&mut needed[id as usize], true) || l.exprs.contains_key(&id) {
             continue;
         }
-        match g.operands(id) {
-            crate::sym::graph::Operands::None => {}
-            crate::sym::graph::Operands::One(a) => stack.push(a),
-            crate::sym::graph::Operands::Two(a, b) => stack.extend([a, b]),
-        }
+        stack.extend(g.operands(id).ids());
     }
     for &n in order.iter().filter(|&&n| needed[n as usize]) {
         let e = |l: &Lowered, id: Id| l.exprs[&id].clone();

@@ -282,14 +282,7 @@ impl Graph {
             if std::mem::replace(&mut seen[id as usize], true) {
                 continue;
             }
-            match self.operands(id) {
-                Operands::None => {}
-                Operands::One(a) => stack.push(a),
-                Operands::Two(a, b) => {
-                    stack.push(a);
-                    stack.push(b);
-                }
-            }
+            stack.extend(self.operands(id).ids());
         }
         (0..self.nodes.len() as Id)
             .filter(|&i| seen[i as usize])
@@ -329,4 +322,16 @@ pub enum Operands {
     One(Id),
     /// A binary operation.
     Two(Id, Id),
+}
+
+impl Operands {
+    /// The operand ids, in order.
+    pub fn ids(self) -> impl Iterator<Item = Id> {
+        let (ids, n) = match self {
+            Operands::None => ([0, 0], 0),
+            Operands::One(a) => ([a, 0], 1),
+            Operands::Two(a, b) => ([a, b], 2),
+        };
+        ids.into_iter().take(n)
+    }
 }
