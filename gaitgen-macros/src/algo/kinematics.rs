@@ -74,36 +74,14 @@ impl AxisAngle {
         }
     }
 
-    /// The rotation matrix `C (cos(theta) (E - u u^T) + sin(theta) [u]x + u u^T)`, each entry
-    /// `cos * A + sin * B + K` with constant `A`, `B`, `K`.
+    /// The rotation matrix `C Rot(u, theta)`.
     fn matrix(&self, g: &mut Graph) -> M3 {
         let Some(u) = self.u else {
             return g.m_const(self.c);
         };
         let s = g.sin(self.theta);
         let co = g.cos(self.theta);
-        let cross = [[0.0, -u[2], u[1]], [u[2], 0.0, -u[0]], [-u[1], u[0], 0.0]];
-        let uu: [[f64; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|j| u[i] * u[j]));
-        let e = crate::ir::Pose::IDENTITY.rot;
-        let a = mat_mul_const(
-            &self.c,
-            &std::array::from_fn(|i| std::array::from_fn(|j| e[i][j] - uu[i][j])),
-        );
-        let b = mat_mul_const(&self.c, &cross);
-        let k = mat_mul_const(&self.c, &uu);
-        std::array::from_fn(|i| {
-            std::array::from_fn(|j| {
-                let (ai, bi, ki) = (
-                    g.constant(a[i][j]),
-                    g.constant(b[i][j]),
-                    g.constant(k[i][j]),
-                );
-                let ca = g.mul(co, ai);
-                let sb = g.mul(s, bi);
-                let t = g.add(ca, sb);
-                g.add(t, ki)
-            })
-        })
+        rotation(g, &self.c, u, s, co)
     }
 }
 
@@ -122,21 +100,31 @@ pub struct Kinematics {
     pub axis_angle: Vec<Option<AxisAngle>>,
 }
 
-/// The joint-motion rotation about unit axis `u` by the angle whose sine and cosine are `s`,
-/// `c` (Rodrigues): `R = c (E - u u^T) + s [u]x + u u^T`, with each entry's constants folded so
-/// that the zeros of a coordinate axis vanish from the graph.
-fn axis_rotation(g: &mut Graph, u: [f64; 3], s: Id, c: Id) -> M3 {
+/// `left` times the rotation about unit axis `u` by the angle whose sine and cosine are `s`,
+/// `c` (Rodrigues): `left (c (E - u u^T) + s [u]x + u u^T)`, each entry `c A + s B + K` with the
+/// constant matrices `A`, `B`, `K` folded, so that the zeros of a coordinate axis vanish from the
+/// graph. (`left` is exact to multiply by when it is the identity.)
+fn rotation(g: &mut Graph, left: &[[f64; 3]; 3], u: [f64; 3], s: Id, c: Id) -> M3 {
     let cross = [[0.0, -u[2], u[1]], [u[2], 0.0, -u[0]], [-u[1], u[0], 0.0]];
+    let uu: [[f64; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|j| u[i] * u[j]));
+    let e = crate::ir::Pose::IDENTITY.rot;
+    let a = mat_mul_const(
+        left,
+        &std::array::from_fn(|i| std::array::from_fn(|j| e[i][j] - uu[i][j])),
+    );
+    let b = mat_mul_const(left, &cross);
+    let k = mat_mul_const(left, &uu);
     std::array::from_fn(|i| {
         std::array::from_fn(|j| {
-            let uu = u[i] * u[j];
-            let a = g.constant(if i == j { 1.0 - uu } else { -uu });
-            let b = g.constant(cross[i][j]);
-            let k = g.constant(uu);
-            let ca = g.mul(c, a);
-            let sb = g.mul(s, b);
+            let (ai, bi, ki) = (
+                g.constant(a[i][j]),
+                g.constant(b[i][j]),
+                g.constant(k[i][j]),
+            );
+            let ca = g.mul(c, ai);
+            let sb = g.mul(s, bi);
             let t = g.add(ca, sb);
-            g.add(t, k)
+            g.add(t, ki)
         })
     })
 }
@@ -225,7 +213,7 @@ fn joint_transform(g: &mut Graph, body: &Body) -> (M3, V3) {
         JointKind::Revolute => {
             let s = g.sin(q);
             let c = g.cos(q);
-            let rj = axis_rotation(g, joint.axis, s, c);
+            let rj = rotation(g, &crate::ir::Pose::IDENTITY.rot, joint.axis, s, c);
             (g.mat_mul(&origin_rot, &rj), origin_pos)
         }
         JointKind::Prismatic => {
