@@ -23,6 +23,42 @@ pub trait Arith {
     fn neg_mul_add(a: f64, b: f64, c: f64) -> f64;
     /// The sines and cosines of several angles ([`crate::trig::sin_cos`]).
     fn sin_cos<const K: usize>(x: [f64; K]) -> [(f64, f64); K];
+
+    /// Proof that the lane operations may run on this CPU: a zero-sized token, obtained once per
+    /// function body. ([`Fused`] checks for AVX2 and FMA and panics without them; the generated
+    /// code only reaches it after [`fused_available`] said yes.)
+    type Simd: Copy;
+    /// Four `f64` lanes: a Jacobian row of generated code, the derivatives of one quantity
+    /// along four inputs, carried together (one register with AVX2).
+    type Lanes: Copy;
+    /// The token of [`Arith::Simd`].
+    fn simd() -> Self::Simd;
+    /// The lanes `x` (constant seeds of the derivative sweeps).
+    fn lanes(simd: Self::Simd, x: [f64; 4]) -> Self::Lanes;
+    /// The lanes as an array.
+    fn to_array(a: Self::Lanes) -> [f64; 4];
+    /// `a + b`, lane by lane.
+    fn l_add(a: Self::Lanes, b: Self::Lanes) -> Self::Lanes;
+    /// `a - b`, lane by lane.
+    fn l_sub(a: Self::Lanes, b: Self::Lanes) -> Self::Lanes;
+    /// `-a`, lane by lane.
+    fn l_neg(a: Self::Lanes) -> Self::Lanes;
+    /// `a * s`, every lane times the scalar `s`.
+    fn l_mul(a: Self::Lanes, s: f64) -> Self::Lanes;
+    /// `a / s`, every lane over the scalar `s`.
+    fn l_div(a: Self::Lanes, s: f64) -> Self::Lanes;
+    /// `a * s + c`.
+    fn l_mul_add(a: Self::Lanes, s: f64, c: Self::Lanes) -> Self::Lanes;
+    /// `a * s - c`.
+    fn l_mul_sub(a: Self::Lanes, s: f64, c: Self::Lanes) -> Self::Lanes;
+    /// `c - a * s`.
+    fn l_neg_mul_add(a: Self::Lanes, s: f64, c: Self::Lanes) -> Self::Lanes;
+}
+
+/// Lane by lane on arrays: `f` on each lane of `a` (and `b`).
+#[inline(always)]
+fn zip4(a: [f64; 4], b: [f64; 4], f: impl Fn(f64, f64) -> f64) -> [f64; 4] {
+    [f(a[0], b[0]), f(a[1], b[1]), f(a[2], b[2]), f(a[3], b[3])]
 }
 
 /// Plain IEEE arithmetic: every product and sum rounded on its own.
@@ -51,6 +87,51 @@ impl Arith for Portable {
     fn sin_cos<const K: usize>(x: [f64; K]) -> [(f64, f64); K] {
         crate::trig::sin_cos(x)
     }
+
+    type Simd = ();
+    type Lanes = [f64; 4];
+    #[inline(always)]
+    fn simd() {}
+    #[inline(always)]
+    fn lanes(_: (), x: [f64; 4]) -> [f64; 4] {
+        x
+    }
+    #[inline(always)]
+    fn to_array(a: [f64; 4]) -> [f64; 4] {
+        a
+    }
+    #[inline(always)]
+    fn l_add(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
+        zip4(a, b, |x, y| x + y)
+    }
+    #[inline(always)]
+    fn l_sub(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
+        zip4(a, b, |x, y| x - y)
+    }
+    #[inline(always)]
+    fn l_neg(a: [f64; 4]) -> [f64; 4] {
+        a.map(|x| -x)
+    }
+    #[inline(always)]
+    fn l_mul(a: [f64; 4], s: f64) -> [f64; 4] {
+        a.map(|x| x * s)
+    }
+    #[inline(always)]
+    fn l_div(a: [f64; 4], s: f64) -> [f64; 4] {
+        a.map(|x| x / s)
+    }
+    #[inline(always)]
+    fn l_mul_add(a: [f64; 4], s: f64, c: [f64; 4]) -> [f64; 4] {
+        zip4(a, c, |x, z| x * s + z)
+    }
+    #[inline(always)]
+    fn l_mul_sub(a: [f64; 4], s: f64, c: [f64; 4]) -> [f64; 4] {
+        zip4(a, c, |x, z| x * s - z)
+    }
+    #[inline(always)]
+    fn l_neg_mul_add(a: [f64; 4], s: f64, c: [f64; 4]) -> [f64; 4] {
+        zip4(a, c, |x, z| z - x * s)
+    }
 }
 
 impl Arith for Fused {
@@ -74,6 +155,215 @@ impl Arith for Fused {
             return unsafe { crate::trig::x86::sin_cos(x) };
         }
         crate::trig::sin_cos(x)
+    }
+
+    type Simd = simd::Token;
+    type Lanes = simd::F64x4;
+    #[inline(always)]
+    fn simd() -> simd::Token {
+        simd::Token::new()
+    }
+    #[inline(always)]
+    fn lanes(t: simd::Token, x: [f64; 4]) -> simd::F64x4 {
+        simd::F64x4::new(t, x)
+    }
+    #[inline(always)]
+    fn to_array(a: simd::F64x4) -> [f64; 4] {
+        a.to_array()
+    }
+    #[inline(always)]
+    fn l_add(a: simd::F64x4, b: simd::F64x4) -> simd::F64x4 {
+        a.add(b)
+    }
+    #[inline(always)]
+    fn l_sub(a: simd::F64x4, b: simd::F64x4) -> simd::F64x4 {
+        a.sub(b)
+    }
+    #[inline(always)]
+    fn l_neg(a: simd::F64x4) -> simd::F64x4 {
+        a.neg()
+    }
+    #[inline(always)]
+    fn l_mul(a: simd::F64x4, s: f64) -> simd::F64x4 {
+        a.mul(s)
+    }
+    #[inline(always)]
+    fn l_div(a: simd::F64x4, s: f64) -> simd::F64x4 {
+        a.div(s)
+    }
+    #[inline(always)]
+    fn l_mul_add(a: simd::F64x4, s: f64, c: simd::F64x4) -> simd::F64x4 {
+        a.mul_add(s, c)
+    }
+    #[inline(always)]
+    fn l_mul_sub(a: simd::F64x4, s: f64, c: simd::F64x4) -> simd::F64x4 {
+        a.mul_sub(s, c)
+    }
+    #[inline(always)]
+    fn l_neg_mul_add(a: simd::F64x4, s: f64, c: simd::F64x4) -> simd::F64x4 {
+        a.neg_mul_add(s, c)
+    }
+}
+
+/// The lanes of [`Fused`] on x86-64: AVX2 registers.
+#[cfg(target_arch = "x86_64")]
+pub mod simd {
+    use core::arch::x86_64::*;
+
+    /// Proof that this CPU has AVX2 and FMA: only [`Token::new`] makes one, after checking.
+    #[derive(Clone, Copy, Debug)]
+    pub struct Token(());
+
+    impl Token {
+        /// Checks the CPU (two cached loads).
+        ///
+        /// # Panics
+        /// Without AVX2 and FMA. Generated code only gets here after
+        /// [`super::fused_available`] said yes.
+        #[inline(always)]
+        pub fn new() -> Token {
+            assert!(
+                std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma"),
+                "gaitgen::arith::Fused lanes need a CPU with AVX2 and FMA"
+            );
+            Token(())
+        }
+    }
+
+    /// Four `f64` in one AVX register. Made only from a [`Token`], so holding one proves the
+    /// CPU can run the instructions of its operations. They are written to be inlined into
+    /// functions compiled with `target_feature(enable = "avx2,fma")`, as generated code is.
+    #[derive(Clone, Copy, Debug)]
+    pub struct F64x4(__m256d);
+
+    // SAFETY (every `unsafe` below): an `F64x4` exists only if a `Token` was made, which
+    // checked that the CPU has AVX2 and FMA; the intrinsics need nothing else.
+    impl F64x4 {
+        /// The lanes `x`.
+        #[inline(always)]
+        pub fn new(_: Token, x: [f64; 4]) -> F64x4 {
+            F64x4(unsafe { _mm256_loadu_pd(x.as_ptr()) })
+        }
+        /// The lanes as an array.
+        #[inline(always)]
+        pub fn to_array(self) -> [f64; 4] {
+            let mut out = [0.0; 4];
+            unsafe { _mm256_storeu_pd(out.as_mut_ptr(), self.0) };
+            out
+        }
+        /// `self + b`.
+        #[inline(always)]
+        pub fn add(self, b: F64x4) -> F64x4 {
+            F64x4(unsafe { _mm256_add_pd(self.0, b.0) })
+        }
+        /// `self - b`.
+        #[inline(always)]
+        pub fn sub(self, b: F64x4) -> F64x4 {
+            F64x4(unsafe { _mm256_sub_pd(self.0, b.0) })
+        }
+        /// `-self`.
+        #[inline(always)]
+        pub fn neg(self) -> F64x4 {
+            F64x4(unsafe { _mm256_xor_pd(self.0, _mm256_set1_pd(-0.0)) })
+        }
+        /// `self * s`.
+        #[inline(always)]
+        pub fn mul(self, s: f64) -> F64x4 {
+            F64x4(unsafe { _mm256_mul_pd(self.0, _mm256_set1_pd(s)) })
+        }
+        /// `self / s`.
+        #[inline(always)]
+        pub fn div(self, s: f64) -> F64x4 {
+            F64x4(unsafe { _mm256_div_pd(self.0, _mm256_set1_pd(s)) })
+        }
+        /// `self * s + c`, rounded once.
+        #[inline(always)]
+        pub fn mul_add(self, s: f64, c: F64x4) -> F64x4 {
+            F64x4(unsafe { _mm256_fmadd_pd(self.0, _mm256_set1_pd(s), c.0) })
+        }
+        /// `self * s - c`, rounded once.
+        #[inline(always)]
+        pub fn mul_sub(self, s: f64, c: F64x4) -> F64x4 {
+            F64x4(unsafe { _mm256_fmsub_pd(self.0, _mm256_set1_pd(s), c.0) })
+        }
+        /// `c - self * s`, rounded once.
+        #[inline(always)]
+        pub fn neg_mul_add(self, s: f64, c: F64x4) -> F64x4 {
+            F64x4(unsafe { _mm256_fnmadd_pd(self.0, _mm256_set1_pd(s), c.0) })
+        }
+    }
+}
+
+/// The lanes of [`Fused`] off x86-64: arrays, with fused multiply-adds lane by lane.
+#[cfg(not(target_arch = "x86_64"))]
+pub mod simd {
+    /// The lane token; every CPU can run the portable lanes.
+    #[derive(Clone, Copy, Debug)]
+    pub struct Token(());
+
+    impl Token {
+        /// The token.
+        #[inline(always)]
+        pub fn new() -> Token {
+            Token(())
+        }
+    }
+
+    /// Four `f64` lanes.
+    #[derive(Clone, Copy, Debug)]
+    pub struct F64x4([f64; 4]);
+
+    impl F64x4 {
+        /// The lanes `x`.
+        #[inline(always)]
+        pub fn new(_: Token, x: [f64; 4]) -> F64x4 {
+            F64x4(x)
+        }
+        /// The lanes as an array.
+        #[inline(always)]
+        pub fn to_array(self) -> [f64; 4] {
+            self.0
+        }
+        /// `self + b`.
+        #[inline(always)]
+        pub fn add(self, b: F64x4) -> F64x4 {
+            F64x4(super::zip4(self.0, b.0, |x, y| x + y))
+        }
+        /// `self - b`.
+        #[inline(always)]
+        pub fn sub(self, b: F64x4) -> F64x4 {
+            F64x4(super::zip4(self.0, b.0, |x, y| x - y))
+        }
+        /// `-self`.
+        #[inline(always)]
+        pub fn neg(self) -> F64x4 {
+            F64x4(self.0.map(|x| -x))
+        }
+        /// `self * s`.
+        #[inline(always)]
+        pub fn mul(self, s: f64) -> F64x4 {
+            F64x4(self.0.map(|x| x * s))
+        }
+        /// `self / s`.
+        #[inline(always)]
+        pub fn div(self, s: f64) -> F64x4 {
+            F64x4(self.0.map(|x| x / s))
+        }
+        /// `self * s + c`, rounded once.
+        #[inline(always)]
+        pub fn mul_add(self, s: f64, c: F64x4) -> F64x4 {
+            F64x4(super::zip4(self.0, c.0, |x, z| x.mul_add(s, z)))
+        }
+        /// `self * s - c`, rounded once.
+        #[inline(always)]
+        pub fn mul_sub(self, s: f64, c: F64x4) -> F64x4 {
+            F64x4(super::zip4(self.0, c.0, |x, z| x.mul_add(s, -z)))
+        }
+        /// `c - self * s`, rounded once.
+        #[inline(always)]
+        pub fn neg_mul_add(self, s: f64, c: F64x4) -> F64x4 {
+            F64x4(super::zip4(self.0, c.0, |x, z| (-x).mul_add(s, z)))
+        }
     }
 }
 

@@ -4,9 +4,9 @@
 //! `let` binding per operation; the sine and cosine of a joint angle come from one `sin_cos` call.
 //! Nothing else is emitted: no loops, no branches on model data, no allocation.
 
-use crate::algo::{Jacobians, Program};
+use crate::algo::{Jacobians, LaneJacobians, Program};
 use crate::ir::{JointKind, Tree};
-use crate::sym::{Graph, Id, Node, Var};
+use crate::sym::{Graph, Id, LId, LNode, LaneGraph, Node, Var};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote, ToTokens};
 use std::collections::HashMap;
@@ -27,6 +27,15 @@ pub struct Counts {
     /// Multiplications whose product feeds a single sum, emitted as one multiply-add
     /// (fused where the CPU has FMA; counted in `muls` and `adds` too).
     pub fmas: usize,
+    /// Four-lane additions and subtractions (one AVX2 instruction each).
+    pub lane_adds: usize,
+    /// Four-lane multiplications by a scalar (and divisions by one).
+    pub lane_muls: usize,
+    /// Four-lane negations.
+    pub lane_negs: usize,
+    /// Four-lane multiplications emitted as multiply-adds (counted in `lane_muls` and
+    /// `lane_adds` too).
+    pub lane_fmas: usize,
 }
 
 impl Counts {
@@ -39,8 +48,17 @@ impl Counts {
         } else {
             String::new()
         };
+        let lanes = if self.lane_adds + self.lane_muls + self.lane_negs > 0 {
+            format!(
+                " Derivatives four inputs at a time, on four-lane vectors: {} add/sub, {} mul \
+                 ({} of them multiply-adds), {} neg.",
+                self.lane_adds, self.lane_muls, self.lane_fmas, self.lane_negs
+            )
+        } else {
+            String::new()
+        };
         format!(
-            "Operation count: {} add/sub, {} mul{fused}, {} div, {} neg, {} sin/cos evaluations.",
+            "Operation count: {} add/sub, {} mul{fused}, {} div, {} neg, {} sin/cos evaluations.{lanes}",
             self.adds, self.muls, self.divs, self.negs, self.trig
         )
     }
@@ -50,6 +68,8 @@ impl Counts {
 struct Lowered {
     stmts: Vec<TokenStream>,
     exprs: HashMap<Id, TokenStream>,
+    /// The bindings of lane nodes.
+    lane_exprs: HashMap<LId, TokenStream>,
     counts: Counts,
     /// Whether q, qd, qdd are read.
     uses: [bool; 3],
@@ -85,17 +105,27 @@ struct Context {
     /// once for the whole graph gives a node the same rounding in every function, so that
     /// `mass_matrix` stays bit-identical to `rnea_derivatives`' d tau / d qdd.
     fused: std::collections::HashSet<Id>,
+    /// The same for lane products (`a * s` with a single use, by a lane sum).
+    lane_fused: std::collections::HashSet<LId>,
 }
 
 impl Context {
-    fn new(g: &Graph, outputs: &[Id], krate: &TokenStream) -> Context {
-        let order = g.reachable(outputs);
+    fn new(
+        g: &Graph,
+        lg: &LaneGraph,
+        outputs: &[Id],
+        lane_outputs: &[LId],
+        krate: &TokenStream,
+    ) -> Context {
+        let lane_order = lg.reachable(lane_outputs);
+        let scalar_roots = [outputs.to_vec(), lg.scalars(&lane_order)].concat();
+        let order = g.reachable(&scalar_roots);
         let mut uses: HashMap<Id, u32> = HashMap::new();
         let mut count = |id: Id| *uses.entry(id).or_default() += 1;
         for &n in &order {
             g.operands(n).ids().for_each(&mut count);
         }
-        for &o in outputs {
+        for &o in &scalar_roots {
             count(o);
         }
         let single_product = |id: Id| matches!(g.node(id), Node::Mul(..)) && uses[&id] == 1;
@@ -109,9 +139,31 @@ impl Context {
                 }
             }
         }
+        let mut lane_uses: HashMap<LId, u32> = HashMap::new();
+        for &n in &lane_order {
+            for a in lg.operands(n).0.ids() {
+                *lane_uses.entry(a).or_default() += 1;
+            }
+        }
+        for &o in lane_outputs {
+            *lane_uses.entry(o).or_default() += 1;
+        }
+        let single_scale =
+            |id: LId| matches!(lg.node(id), LNode::Scale(..)) && lane_uses[&id] == 1;
+        let mut lane_fused = std::collections::HashSet::new();
+        for &n in &lane_order {
+            if let LNode::Add(a, b) | LNode::Sub(a, b) = lg.node(n) {
+                if single_scale(a) {
+                    lane_fused.insert(a);
+                } else if single_scale(b) {
+                    lane_fused.insert(b);
+                }
+            }
+        }
         Context {
             krate: krate.clone(),
             fused,
+            lane_fused,
         }
     }
 }
@@ -177,12 +229,22 @@ fn op_count(g: &Graph, outputs: &[Id]) -> usize {
     ops_in(g, &g.reachable(outputs))
 }
 
-fn lower(g: &Graph, outputs: &[Id], ctx: &Context, allow_generic: bool) -> Lowered {
+fn lower(
+    g: &Graph,
+    lg: &LaneGraph,
+    outputs: &[Id],
+    lane_outputs: &[LId],
+    ctx: &Context,
+    allow_generic: bool,
+) -> Lowered {
     let krate = &ctx.krate;
+    let lane_order = lg.reachable(lane_outputs);
+    let outputs = &[outputs.to_vec(), lg.scalars(&lane_order)].concat();
     let order = g.reachable(outputs);
     let reached: std::collections::HashSet<Id> = order.iter().copied().collect();
     let ops = ops_in(g, &order);
-    let scratch = ops > MAX_LETS;
+    // (Lane bodies are chosen only for Jacobians whose scalar form fits in `let`s.)
+    let scratch = ops > MAX_LETS && lane_order.is_empty();
     // The generic form (small bodies only) writes products fused into sums as multiply-adds.
     let generic = allow_generic && !scratch;
     let fused = |id: Id| generic && ctx.fused.contains(&id);
@@ -198,10 +260,15 @@ fn lower(g: &Graph, outputs: &[Id], ctx: &Context, allow_generic: bool) -> Lower
             Vec::new()
         },
         exprs: HashMap::new(),
+        lane_exprs: HashMap::new(),
         counts: Counts::default(),
         uses: [false; 3],
         generic,
     };
+    assert!(
+        lane_order.is_empty() || generic,
+        "lane outputs need the generic form"
+    );
     // The sines and cosines of all the angles come from one vectorised call (they can cost
     // more than the rest of a small model's arithmetic). Angles are joint coordinates (named after them: `s0`, `c0`) or sums of them and
     // offsets (numbered: `s_0`, `c_0`), written out in the call's argument list.
@@ -394,6 +461,68 @@ fn lower(g: &Graph, outputs: &[Id], ctx: &Context, allow_generic: bool) -> Lower
         };
         l.exprs.insert(n, expr);
     }
+    if !lane_order.is_empty() {
+        l.stmts.push(quote!(let simd = A::simd();));
+    }
+    for (k, &n) in lane_order.iter().enumerate() {
+        let e = |l: &Lowered, id: LId| l.lane_exprs[&id].clone();
+        let s = |l: &Lowered, id: Id| l.exprs[&id].clone();
+        let fused = |id: LId| ctx.lane_fused.contains(&id);
+        let node = lg.node(n);
+        let value = match node {
+            LNode::Const(bits) => {
+                let x = bits.map(|b| literal(f64::from_bits(b)));
+                quote!(A::lanes(simd, [#(#x),*]))
+            }
+            LNode::Add(a, b) | LNode::Sub(a, b) if fused(a) || fused(b) => {
+                l.counts.lane_adds += 1;
+                l.counts.lane_fmas += 1;
+                let sub = matches!(node, LNode::Sub(..));
+                let (product, other) = if fused(a) { (a, b) } else { (b, a) };
+                let LNode::Scale(v, f) = lg.node(product) else {
+                    unreachable!("only lane products are fused")
+                };
+                let (v, f, c) = (e(&l, v), s(&l, f), e(&l, other));
+                match (sub, product == a) {
+                    (false, _) => quote!(A::l_mul_add(#v, #f, #c)),
+                    (true, true) => quote!(A::l_mul_sub(#v, #f, #c)),
+                    (true, false) => quote!(A::l_neg_mul_add(#v, #f, #c)),
+                }
+            }
+            LNode::Add(a, b) => {
+                l.counts.lane_adds += 1;
+                let (a, b) = (e(&l, a), e(&l, b));
+                quote!(A::l_add(#a, #b))
+            }
+            LNode::Sub(a, b) => {
+                l.counts.lane_adds += 1;
+                let (a, b) = (e(&l, a), e(&l, b));
+                quote!(A::l_sub(#a, #b))
+            }
+            LNode::Neg(a) => {
+                l.counts.lane_negs += 1;
+                let a = e(&l, a);
+                quote!(A::l_neg(#a))
+            }
+            LNode::Scale(..) if fused(n) => {
+                l.counts.lane_muls += 1;
+                continue; // emitted inside the multiply-add that uses it
+            }
+            LNode::Scale(a, f) => {
+                l.counts.lane_muls += 1;
+                let (a, f) = (e(&l, a), s(&l, f));
+                quote!(A::l_mul(#a, #f))
+            }
+            LNode::Quot(a, f) => {
+                l.counts.lane_muls += 1;
+                let (a, f) = (e(&l, a), s(&l, f));
+                quote!(A::l_div(#a, #f))
+            }
+        };
+        let name = format_ident!("v{}", k);
+        l.stmts.push(quote!(let #name = #value;));
+        l.lane_exprs.insert(n, quote!(#name));
+    }
     if scratch {
         // Cut the body into non-inlined parts over the shared scratch array.
         let body = l.stmts.split_off(prelude);
@@ -484,6 +613,55 @@ fn jac_ids(j: &Jacobians) -> Vec<Id> {
     [flatten(&j.dq), flatten(&j.dqd), flatten(&j.dqdd)].concat()
 }
 
+fn lane_ids(j: &LaneJacobians) -> Vec<LId> {
+    [flatten(&j.dq), flatten(&j.dqd), flatten(&j.dqdd)].concat()
+}
+
+/// A Jacobian `[[f64; n]; rows]` from its lane rows (`[row][chunk]`), as a block expression.
+/// `symmetric`: the lower triangle is mirrored into the upper one (exactly symmetric).
+fn lane_matrix(l: &Lowered, rows: &[Vec<LId>], n: usize, symmetric: bool, prefix: &str) -> TokenStream {
+    if n == 4 && !symmetric {
+        let rows = rows.iter().map(|r| {
+            let v = &l.lane_exprs[&r[0]];
+            quote!(A::to_array(#v))
+        });
+        return quote!([#(#rows),*]);
+    }
+    let name = |i: usize, k: usize| format_ident!("{}{}_{}", prefix, i, k);
+    let mut stmts = Vec::new();
+    for (i, r) in rows.iter().enumerate() {
+        for (k, v) in r.iter().enumerate() {
+            let (name, v) = (name(i, k), &l.lane_exprs[v]);
+            stmts.push(quote!(let #name = A::to_array(#v);));
+        }
+    }
+    let out = (0..rows.len()).map(|i| {
+        let row = (0..n).map(|j| {
+            let (r, c) = if symmetric && j > i { (j, i) } else { (i, j) };
+            let (name, lane) = (name(r, c / 4), Literal::usize_unsuffixed(c % 4));
+            quote!(#name[#lane])
+        });
+        quote!([#(#row),*])
+    });
+    quote!({ #(#stmts)* [#(#out),*] })
+}
+
+/// What a function body computes: scalar outputs, and lane outputs (Jacobian rows).
+#[derive(Default)]
+struct Body {
+    scalars: Vec<Id>,
+    lanes: Vec<LId>,
+}
+
+impl Body {
+    fn scalar(ids: Vec<Id>) -> Body {
+        Body {
+            scalars: ids,
+            lanes: Vec::new(),
+        }
+    }
+}
+
 /// A generated function: doc comment with counts, signature, straight-line body.
 struct Function {
     counts: Counts,
@@ -496,12 +674,13 @@ struct Function {
 
 fn function(
     g: &Graph,
+    lg: &LaneGraph,
     ctx: &Context,
-    outputs: &[Id],
+    body: &Body,
     allow_generic: bool,
     ret: impl FnOnce(&Lowered) -> TokenStream,
 ) -> Function {
-    let l = lower(g, outputs, ctx, allow_generic);
+    let l = lower(g, lg, &body.scalars, &body.lanes, ctx, allow_generic);
     let stmts = &l.stmts;
     let value = ret(&l);
     Function {
@@ -593,38 +772,93 @@ pub fn model(
     let tree = &p.tree;
     let n = Literal::usize_unsuffixed(tree.dof());
 
-    let all_outputs: Vec<Id> = [
-        p.tau.clone(),
-        jac_ids(&p.tau_jac),
-        p.com.to_vec(),
-        p.gcom.to_vec(),
-        p.zmp.to_vec(),
-        jac_ids(&p.zmp_jac),
-        p.frame_pos.iter().flatten().copied().collect(),
-        p.frame_jac.iter().flat_map(|j| flatten(j)).collect(),
-    ]
-    .concat();
-    let ctx = Context::new(g, &all_outputs, krate);
-    let rnea = function(g, &ctx, &p.tau, true, |l| array(l, &p.tau));
-    let tau_d_ids = [p.tau.clone(), jac_ids(&p.tau_jac)].concat();
-    let rnea_d = function(g, &ctx, &tau_d_ids, true, |l| {
+    let lg = &p.lanes;
+    let dof = tree.dof();
+    // A Jacobian body is written in lanes (four derivatives to a vector) when its scalar form
+    // is small enough for the generic form; larger ones stay scalar, in scratch arrays.
+    let jacobian_body = |values: &[Id], scalar: &Jacobians, lanes: &LaneJacobians| {
+        let scalar_ids = [values.to_vec(), jac_ids(scalar)].concat();
+        if op_count(g, &scalar_ids) <= MAX_LETS {
+            Body {
+                scalars: values.to_vec(),
+                lanes: lane_ids(lanes),
+            }
+        } else {
+            Body::scalar(scalar_ids)
+        }
+    };
+    let rnea_b = Body::scalar(p.tau.clone());
+    let rnea_d_b = jacobian_body(&p.tau, &p.tau_jac, &p.tau_lanes);
+    let mass_b = if op_count(g, &flatten(&p.tau_jac.dqdd)) <= MAX_LETS {
+        Body {
+            scalars: Vec::new(),
+            lanes: flatten(&p.tau_lanes.dqdd),
+        }
+    } else {
+        Body::scalar(flatten(&p.tau_jac.dqdd))
+    };
+    let com_b = Body::scalar(p.com.to_vec());
+    let gcom_b = Body::scalar(p.gcom.to_vec());
+    let zmp_b = Body::scalar(p.zmp.to_vec());
+    let zmp_d_b = jacobian_body(&p.zmp, &p.zmp_jac, &p.zmp_lanes);
+    // The frame methods match on the frame: generic (and in lanes) only if every arm can be.
+    let frames_generic =
+        p.frame_pos.iter().zip(&p.frame_jac).all(|(pos, jac)| {
+            op_count(g, pos) <= MAX_LETS && op_count(g, &flatten(jac)) <= MAX_LETS
+        });
+    let frame_pos_b: Vec<Body> = p.frame_pos.iter().map(|pos| Body::scalar(pos.to_vec())).collect();
+    let frame_jac_b: Vec<Body> = p
+        .frame_jac
+        .iter()
+        .zip(&p.frame_lanes)
+        .map(|(jac, lanes)| {
+            if frames_generic {
+                Body {
+                    scalars: Vec::new(),
+                    lanes: flatten(lanes),
+                }
+            } else {
+                Body::scalar(flatten(jac))
+            }
+        })
+        .collect();
+    let bodies = [&rnea_b, &rnea_d_b, &mass_b, &com_b, &gcom_b, &zmp_b, &zmp_d_b]
+        .into_iter()
+        .chain(&frame_pos_b)
+        .chain(&frame_jac_b);
+    let (mut all_scalars, mut all_lanes) = (Vec::new(), Vec::new());
+    for b in bodies {
+        all_scalars.extend(&b.scalars);
+        all_lanes.extend(&b.lanes);
+    }
+    let ctx = Context::new(g, lg, &all_scalars, &all_lanes, krate);
+    // A Jacobian from its scalar or its lane form, whichever the body computed.
+    let jac = |l: &Lowered, scalar: &[Vec<Id>], lanes: &[Vec<LId>], symmetric: bool, prefix: &str| {
+        if l.lane_exprs.is_empty() {
+            matrix(l, scalar)
+        } else {
+            lane_matrix(l, lanes, dof, symmetric, prefix)
+        }
+    };
+    let rnea = function(g, lg, &ctx, &rnea_b, true, |l| array(l, &p.tau));
+    let rnea_d = function(g, lg, &ctx, &rnea_d_b, true, |l| {
         let tau = array(l, &p.tau);
-        let dq = matrix(l, &p.tau_jac.dq);
-        let dqd = matrix(l, &p.tau_jac.dqd);
-        let dqdd = matrix(l, &p.tau_jac.dqdd);
+        let dq = jac(l, &p.tau_jac.dq, &p.tau_lanes.dq, false, "dq");
+        let dqd = jac(l, &p.tau_jac.dqd, &p.tau_lanes.dqd, false, "dqd");
+        let dqdd = jac(l, &p.tau_jac.dqdd, &p.tau_lanes.dqdd, true, "m");
         quote!(#krate::RneaDerivatives { tau: #tau, dtau_dq: #dq, dtau_dqd: #dqd, dtau_dqdd: #dqdd })
     });
-    let mm_ids = flatten(&p.tau_jac.dqdd);
-    let mass_fn = function(g, &ctx, &mm_ids, true, |l| matrix(l, &p.tau_jac.dqdd));
-    let com = function(g, &ctx, &p.com, true, |l| array(l, &p.com));
-    let gcom = function(g, &ctx, &p.gcom, true, |l| array(l, &p.gcom));
-    let zmp = function(g, &ctx, &p.zmp, true, |l| array(l, &p.zmp));
-    let zmp_d_ids = [p.zmp.to_vec(), jac_ids(&p.zmp_jac)].concat();
-    let zmp_d = function(g, &ctx, &zmp_d_ids, true, |l| {
+    let mass_fn = function(g, lg, &ctx, &mass_b, true, |l| {
+        jac(l, &p.tau_jac.dqdd, &p.tau_lanes.dqdd, true, "m")
+    });
+    let com = function(g, lg, &ctx, &com_b, true, |l| array(l, &p.com));
+    let gcom = function(g, lg, &ctx, &gcom_b, true, |l| array(l, &p.gcom));
+    let zmp = function(g, lg, &ctx, &zmp_b, true, |l| array(l, &p.zmp));
+    let zmp_d = function(g, lg, &ctx, &zmp_d_b, true, |l| {
         let z = array(l, &p.zmp);
-        let dq = matrix(l, &p.zmp_jac.dq);
-        let dqd = matrix(l, &p.zmp_jac.dqd);
-        let dqdd = matrix(l, &p.zmp_jac.dqdd);
+        let dq = jac(l, &p.zmp_jac.dq, &p.zmp_lanes.dq, false, "dq");
+        let dqd = jac(l, &p.zmp_jac.dqd, &p.zmp_lanes.dqd, false, "dqd");
+        let dqdd = jac(l, &p.zmp_jac.dqdd, &p.zmp_lanes.dqdd, false, "dqdd");
         quote!(#krate::ZmpDerivatives { zmp: #z, dzmp_dq: #dq, dzmp_dqd: #dqd, dzmp_dqdd: #dqdd })
     });
 
@@ -634,22 +868,23 @@ pub fn model(
     let mut frame_counts = Counts::default();
     let mut jac_counts = Counts::default();
     let (mut frame_pos_uses, mut frame_jac_uses) = (false, false);
-    // The frame methods match on the frame: generic only if every arm can be.
-    let frames_generic =
-        p.frame_pos.iter().zip(&p.frame_jac).all(|(pos, jac)| {
-            op_count(g, pos) <= MAX_LETS && op_count(g, &flatten(jac)) <= MAX_LETS
-        });
     let (mut frame_pos_generic, mut frame_jac_generic) = (true, true);
-    for (k, (pos, jac)) in p.frame_pos.iter().zip(&p.frame_jac).enumerate() {
+    for (k, ((pos, pos_b), (fjac, jac_b))) in p
+        .frame_pos
+        .iter()
+        .zip(&frame_pos_b)
+        .zip(p.frame_jac.iter().zip(&frame_jac_b))
+        .enumerate()
+    {
+        let lanes = &p.frame_lanes[k];
         let k = Literal::usize_unsuffixed(k);
-        let f = function(g, &ctx, pos, frames_generic, |l| array(l, pos));
+        let f = function(g, lg, &ctx, pos_b, frames_generic, |l| array(l, pos));
         frame_pos_uses |= f.uses[0];
         frame_pos_generic &= f.generic;
         frame_counts = max_counts(frame_counts, f.counts);
         let body = f.body;
         pos_arms.push(quote!(#k => #body));
-        let ids = flatten(jac);
-        let f = function(g, &ctx, &ids, frames_generic, |l| matrix(l, jac));
+        let f = function(g, lg, &ctx, jac_b, frames_generic, |l| jac(l, fjac, lanes, false, "d"));
         frame_jac_uses |= f.uses[0];
         frame_jac_generic &= f.generic;
         jac_counts = max_counts(jac_counts, f.counts);

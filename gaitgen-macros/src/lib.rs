@@ -144,3 +144,4 @@ mod expansion_time {
         assert!(text.contains("GaitModel < 36 > for Humanoid36"));
     }
 }
+

@@ -4,8 +4,8 @@
 //! that does not depend on a joint, a Coriolis term without `qdd`) vanish by construction. Since
 //! the torques are linear in `qdd`, `d tau / d qdd` is the joint-space mass matrix `M(q)`.
 
-use super::Jacobians;
-use crate::sym::{Graph, Id, Var};
+use super::{Jacobians, LaneJacobians};
+use crate::sym::{Graph, Id, LId, LaneGraph, Var};
 
 /// Which input a Jacobian is taken with respect to.
 #[derive(Clone, Copy, Debug)]
@@ -32,6 +32,46 @@ pub fn jacobian(g: &mut Graph, outputs: &[Id], dof: usize, wrt: Wrt) -> Vec<Vec<
         }
     }
     jac
+}
+
+/// `d outputs / d wrt` in lanes, as `[output][chunk]`: chunk `k` carries the derivatives with
+/// respect to joints `4k .. 4k + 3` (lanes past the last joint are zero).
+pub fn lane_jacobian(
+    g: &mut Graph,
+    lg: &mut LaneGraph,
+    outputs: &[Id],
+    dof: usize,
+    wrt: Wrt,
+) -> Vec<Vec<LId>> {
+    let chunks = dof.div_ceil(4);
+    let mut jac = vec![Vec::with_capacity(chunks); outputs.len()];
+    for k in 0..chunks {
+        let lane_of = |v: Var| {
+            let j = match (wrt, v) {
+                (Wrt::Q, Var::Q(j)) | (Wrt::Qd, Var::Qd(j)) | (Wrt::Qdd, Var::Qdd(j)) => j as usize,
+                _ => return None,
+            };
+            (j / 4 == k).then_some(j % 4)
+        };
+        for (row, d) in jac.iter_mut().zip(g.tangents(lg, outputs, lane_of)) {
+            row.push(d);
+        }
+    }
+    jac
+}
+
+/// [`lane_jacobian`] with respect to q, qd and qdd.
+pub fn lane_jacobians(
+    g: &mut Graph,
+    lg: &mut LaneGraph,
+    outputs: &[Id],
+    dof: usize,
+) -> LaneJacobians {
+    LaneJacobians {
+        dq: lane_jacobian(g, lg, outputs, dof, Wrt::Q),
+        dqd: lane_jacobian(g, lg, outputs, dof, Wrt::Qd),
+        dqdd: lane_jacobian(g, lg, outputs, dof, Wrt::Qdd),
+    }
 }
 
 /// The Jacobians of `outputs` with respect to q, qd and qdd.

@@ -11,7 +11,7 @@ pub mod zmp;
 
 use crate::error::{ensure, Result};
 use crate::ir::Tree;
-use crate::sym::{Graph, Id, V3};
+use crate::sym::{Graph, Id, LId, LaneGraph, V3};
 
 /// Jacobians of a vector of outputs with respect to q, qd and qdd: `[output][joint]`.
 #[derive(Debug, Clone)]
@@ -22,6 +22,18 @@ pub struct Jacobians {
     pub dqd: Vec<Vec<Id>>,
     /// d out / d qdd.
     pub dqdd: Vec<Vec<Id>>,
+}
+
+/// The same Jacobians in four-lane form: `[output][chunk]`, chunk `k` holding the derivatives
+/// with respect to joints `4k .. 4k + 3` (see [`derivatives::lane_jacobian`]).
+#[derive(Debug, Clone)]
+pub struct LaneJacobians {
+    /// d out / d q.
+    pub dq: Vec<Vec<LId>>,
+    /// d out / d qd.
+    pub dqd: Vec<Vec<LId>>,
+    /// d out / d qdd.
+    pub dqdd: Vec<Vec<LId>>,
 }
 
 /// Every generated quantity, as graph nodes.
@@ -47,6 +59,14 @@ pub struct Program {
     pub zmp: V3,
     /// Its Jacobians.
     pub zmp_jac: Jacobians,
+    /// The lane graph of the four-lane Jacobians below, over `graph`'s scalars.
+    pub lanes: LaneGraph,
+    /// `tau_jac` in lanes (small models' generated code computes these).
+    pub tau_lanes: LaneJacobians,
+    /// `zmp_jac` in lanes.
+    pub zmp_lanes: LaneJacobians,
+    /// `frame_jac` in lanes: `[frame][axis][chunk]`.
+    pub frame_lanes: Vec<Vec<Vec<LId>>>,
 }
 
 impl Program {
@@ -87,7 +107,20 @@ impl Program {
             }
         }
         let zmp_jac = derivatives::jacobians(&mut g, &zmp, tree.dof());
+        // The same Jacobians, four inputs to a lane node (the scalar ones above stay for the
+        // bodies too large for the generic form).
+        let mut lg = LaneGraph::new();
+        let tau_lanes = derivatives::lane_jacobians(&mut g, &mut lg, &dynamics.tau, tree.dof());
+        let zmp_lanes = derivatives::lane_jacobians(&mut g, &mut lg, &zmp, tree.dof());
+        let frame_lanes = frame_pos
+            .iter()
+            .map(|p| derivatives::lane_jacobian(&mut g, &mut lg, p, tree.dof(), derivatives::Wrt::Q))
+            .collect();
         Ok(Program {
+            lanes: lg,
+            tau_lanes,
+            zmp_lanes,
+            frame_lanes,
             tau: dynamics.tau,
             tau_jac,
             frame_pos,

@@ -6,6 +6,7 @@
 //! depend on a joint gets no code for that joint.
 
 use super::graph::{Graph, Id, Node, Var, ONE, ZERO};
+use super::lanes::{LId, LaneGraph, LZERO};
 
 impl Graph {
     /// The derivatives of `outputs` with respect to `var`, one id per output.
@@ -74,6 +75,68 @@ impl Graph {
             };
             if d.len() < self.len() {
                 d.resize(self.len(), ZERO);
+            }
+            d[n as usize] = dn;
+        }
+        outputs.iter().map(|&o| d[o as usize]).collect()
+    }
+}
+
+impl Graph {
+    /// The derivatives of `outputs` along up to four inputs at once, as lane nodes of `lg`:
+    /// `lane_of(v)` is the lane that carries `d / d v` (`None`: `v` is held constant).
+    /// Lane `k` of the result equals [`Graph::derivative`] with respect to the input of lane `k`.
+    pub fn tangents(
+        &mut self,
+        lg: &mut LaneGraph,
+        outputs: &[Id],
+        lane_of: impl Fn(Var) -> Option<usize>,
+    ) -> Vec<LId> {
+        let order = self.reachable(outputs);
+        let mut d = vec![LZERO; self.len()];
+        for &n in &order {
+            let dn = match self.node(n) {
+                Node::Const(_) => LZERO,
+                Node::Var(v) => match lane_of(v) {
+                    Some(k) => lg.unit(k),
+                    None => LZERO,
+                },
+                Node::Sin(a) => {
+                    let da = d[a as usize];
+                    if da == LZERO {
+                        LZERO
+                    } else {
+                        let c = self.cos(a);
+                        lg.scale(self, da, c)
+                    }
+                }
+                Node::Cos(a) => {
+                    let da = d[a as usize];
+                    if da == LZERO {
+                        LZERO
+                    } else {
+                        let s = self.sin(a);
+                        let p = lg.scale(self, da, s);
+                        lg.neg(p)
+                    }
+                }
+                Node::Neg(a) => lg.neg(d[a as usize]),
+                Node::Add(a, b) => lg.add(self, d[a as usize], d[b as usize]),
+                Node::Sub(a, b) => lg.sub(d[a as usize], d[b as usize]),
+                Node::Mul(a, b) => {
+                    let l = lg.scale(self, d[a as usize], b);
+                    let r = lg.scale(self, d[b as usize], a);
+                    lg.add(self, l, r)
+                }
+                Node::Div(a, b) => {
+                    // d(a/b) = (da - (a/b) db) / b, reusing the quotient node itself.
+                    let t = lg.scale(self, d[b as usize], n);
+                    let num = lg.sub(d[a as usize], t);
+                    lg.quot(num, b)
+                }
+            };
+            if d.len() < self.len() {
+                d.resize(self.len(), LZERO);
             }
             d[n as usize] = dn;
         }

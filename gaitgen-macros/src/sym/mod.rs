@@ -2,7 +2,9 @@
 
 pub mod diff;
 pub mod graph;
+pub mod lanes;
 pub mod vec3;
 
 pub use graph::{Graph, Id, Node, Var, ZERO};
+pub use lanes::{LId, LNode, LaneGraph, LZERO};
 pub use vec3::{M3, V3};

@@ -1,0 +1,271 @@
+//! Four-lane expressions: derivatives along four inputs at once.
+//!
+//! A forward-mode sweep with respect to four joint coordinates carries, for every scalar node,
+//! its four partial derivatives together as one lane node (one AVX2 register in the generated
+//! code). The derivative rules only ever multiply a lane node by a scalar of the primal graph
+//! (`d(a b) = da b + a db`), so a lane node is a sum, difference or negation of lane nodes, a
+//! lane node scaled by a scalar node, or a constant seed. Like [`Graph`], the lane graph is
+//! hash-consed and its constructors drop zeros, so a lane node's cost is paid once however many
+//! outputs share it, and lanes that are structurally zero cost nothing extra.
+
+use super::graph::{Graph, Id, Node, ONE, ZERO};
+use std::collections::HashMap;
+
+/// Index of a node in a [`LaneGraph`].
+pub type LId = u32;
+
+/// The zero lanes, always node 0.
+pub const LZERO: LId = 0;
+
+/// One four-lane operation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum LNode {
+    /// Constant lanes, by bit pattern (`-0.0` normalised to `0.0`).
+    Const([u64; 4]),
+    /// `a + b`, operands ordered.
+    Add(LId, LId),
+    /// `a - b`.
+    Sub(LId, LId),
+    /// `-a`.
+    Neg(LId),
+    /// `a * s`, every lane times the scalar node `s`.
+    Scale(LId, Id),
+    /// `a / s`.
+    Quot(LId, Id),
+}
+
+/// The interned four-lane DAG, over the scalars of a [`Graph`].
+#[derive(Debug)]
+pub struct LaneGraph {
+    nodes: Vec<LNode>,
+    index: HashMap<LNode, LId>,
+}
+
+impl Default for LaneGraph {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl LaneGraph {
+    /// A lane graph holding only the zero lanes.
+    pub fn new() -> Self {
+        let mut lg = LaneGraph {
+            nodes: Vec::new(),
+            index: HashMap::new(),
+        };
+        let z = lg.constant([0.0; 4]);
+        debug_assert_eq!(z, LZERO);
+        lg
+    }
+
+    /// Number of nodes.
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// The node behind an id.
+    pub fn node(&self, id: LId) -> LNode {
+        self.nodes[id as usize]
+    }
+
+    fn intern(&mut self, node: LNode) -> LId {
+        if let Some(&id) = self.index.get(&node) {
+            return id;
+        }
+        let id = LId::try_from(self.nodes.len()).expect("lane graph exceeds u32 nodes");
+        self.nodes.push(node);
+        self.index.insert(node, id);
+        id
+    }
+
+    /// The constant lanes of a node, if it is one.
+    pub fn as_const(&self, id: LId) -> Option<[f64; 4]> {
+        match self.nodes[id as usize] {
+            LNode::Const(bits) => Some(bits.map(f64::from_bits)),
+            _ => None,
+        }
+    }
+
+    /// Constant lanes (finite, as model data is validated before use).
+    pub fn constant(&mut self, x: [f64; 4]) -> LId {
+        let bits = x.map(|v| if v == 0.0 { 0f64 } else { v }.to_bits());
+        self.intern(LNode::Const(bits))
+    }
+
+    /// The seed `e_lane`: one in `lane`, zero elsewhere.
+    pub fn unit(&mut self, lane: usize) -> LId {
+        let mut x = [0.0; 4];
+        x[lane] = 1.0;
+        self.constant(x)
+    }
+
+    /// `-a`.
+    pub fn neg(&mut self, a: LId) -> LId {
+        match self.node(a) {
+            LNode::Const(_) => {
+                let c = self.as_const(a).expect("constant");
+                self.constant(c.map(|v| -v))
+            }
+            LNode::Neg(x) => x,
+            LNode::Sub(x, y) => self.sub(y, x),
+            _ => self.intern(LNode::Neg(a)),
+        }
+    }
+
+    /// `a + b`.
+    pub fn add(&mut self, g: &mut Graph, a: LId, b: LId) -> LId {
+        if a == LZERO {
+            return b;
+        }
+        if b == LZERO {
+            return a;
+        }
+        if let (Some(x), Some(y)) = (self.as_const(a), self.as_const(b)) {
+            return self.constant([x[0] + y[0], x[1] + y[1], x[2] + y[2], x[3] + y[3]]);
+        }
+        match (self.node(a), self.node(b)) {
+            (_, LNode::Neg(nb)) => return self.sub(a, nb),
+            (LNode::Neg(na), _) => return self.sub(b, na),
+            // Two scalars in the same constant lanes: one scalar sum, one product.
+            (LNode::Scale(ca, s), LNode::Scale(cb, t))
+                if ca == cb && self.as_const(ca).is_some() =>
+            {
+                let st = g.add(s, t);
+                return self.scale(g, ca, st);
+            }
+            _ => {}
+        }
+        let (a, b) = if a <= b { (a, b) } else { (b, a) };
+        self.intern(LNode::Add(a, b))
+    }
+
+    /// `a - b`.
+    pub fn sub(&mut self, a: LId, b: LId) -> LId {
+        if a == b {
+            return LZERO;
+        }
+        if b == LZERO {
+            return a;
+        }
+        if a == LZERO {
+            return self.neg(b);
+        }
+        if let (Some(x), Some(y)) = (self.as_const(a), self.as_const(b)) {
+            return self.constant([x[0] - y[0], x[1] - y[1], x[2] - y[2], x[3] - y[3]]);
+        }
+        if let LNode::Neg(nb) = self.node(b) {
+            return self.add_plain(a, nb);
+        }
+        if let LNode::Neg(na) = self.node(a) {
+            // -x - b = -(x + b): one negation instead of two.
+            let s = self.add_plain(na, b);
+            return self.neg(s);
+        }
+        self.intern(LNode::Sub(a, b))
+    }
+
+    /// `a + b` of two non-negated, non-zero operands (no scalar folding needed).
+    fn add_plain(&mut self, a: LId, b: LId) -> LId {
+        let (a, b) = if a <= b { (a, b) } else { (b, a) };
+        self.intern(LNode::Add(a, b))
+    }
+
+    /// `a * s`: every lane of `a` times the scalar node `s`.
+    pub fn scale(&mut self, g: &mut Graph, a: LId, s: Id) -> LId {
+        if a == LZERO || s == ZERO {
+            return LZERO;
+        }
+        if s == ONE {
+            return a;
+        }
+        if let Some(k) = g.as_const(s) {
+            if let Some(c) = self.as_const(a) {
+                return self.constant(c.map(|v| v * k));
+            }
+            if k < 0.0 {
+                let pos = g.constant(-k);
+                let p = self.scale(g, a, pos);
+                return self.neg(p);
+            }
+        }
+        if let Node::Neg(t) = g.node(s) {
+            let p = self.scale(g, a, t);
+            return self.neg(p);
+        }
+        match self.node(a) {
+            LNode::Neg(x) => {
+                let p = self.scale(g, x, s);
+                self.neg(p)
+            }
+            // A scalar in constant lanes stays one: the product of the scalars may already
+            // exist in the primal graph.
+            LNode::Scale(c, t) if self.as_const(c).is_some() => {
+                let ts = g.mul(t, s);
+                self.scale(g, c, ts)
+            }
+            _ => self.intern(LNode::Scale(a, s)),
+        }
+    }
+
+    /// `a / s`.
+    pub fn quot(&mut self, a: LId, s: Id) -> LId {
+        if a == LZERO || s == ONE {
+            return a;
+        }
+        self.intern(LNode::Quot(a, s))
+    }
+
+    /// The lane operands and the scalar operand of a node.
+    pub fn operands(&self, id: LId) -> (LOperands, Option<Id>) {
+        match self.node(id) {
+            LNode::Const(_) => (LOperands::None, None),
+            LNode::Add(a, b) | LNode::Sub(a, b) => (LOperands::Two(a, b), None),
+            LNode::Neg(a) => (LOperands::One(a), None),
+            LNode::Scale(a, s) | LNode::Quot(a, s) => (LOperands::One(a), Some(s)),
+        }
+    }
+
+    /// Every lane node reachable from `roots`, in increasing id (topological) order.
+    pub fn reachable(&self, roots: &[LId]) -> Vec<LId> {
+        let mut seen = vec![false; self.nodes.len()];
+        let mut stack: Vec<LId> = roots.to_vec();
+        while let Some(id) = stack.pop() {
+            if std::mem::replace(&mut seen[id as usize], true) {
+                continue;
+            }
+            stack.extend(self.operands(id).0.ids());
+        }
+        (0..self.nodes.len() as LId)
+            .filter(|&i| seen[i as usize])
+            .collect()
+    }
+
+    /// The scalar nodes that the lane nodes `order` read.
+    pub fn scalars(&self, order: &[LId]) -> Vec<Id> {
+        order.iter().filter_map(|&n| self.operands(n).1).collect()
+    }
+}
+
+/// The lane operands of a lane node, by arity.
+#[derive(Clone, Copy, Debug)]
+pub enum LOperands {
+    /// A constant.
+    None,
+    /// A unary operation (with or without a scalar).
+    One(LId),
+    /// A binary operation.
+    Two(LId, LId),
+}
+
+impl LOperands {
+    /// The operand ids, in order.
+    pub fn ids(self) -> impl Iterator<Item = LId> {
+        let (ids, n) = match self {
+            LOperands::None => ([0, 0], 0),
+            LOperands::One(a) => ([a, 0], 1),
+            LOperands::Two(a, b) => ([a, b], 2),
+        };
+        ids.into_iter().take(n)
+    }
+}
