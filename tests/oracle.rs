@@ -11,6 +11,7 @@ use gaitgen::{gait_model, GaitModel};
 gait_model!("models/biped4.urdf");
 gait_model!("models/biped4.dh.toml", name = Biped4Dh);
 gait_model!("tests/models/tree3d.urdf");
+gait_model!("tests/models/biped5.dh.toml");
 
 #[test]
 fn biped4_urdf_matches_oracle() {
@@ -25,6 +26,12 @@ fn biped4_dh_matches_oracle() {
 #[test]
 fn tree3d_matches_oracle() {
     check_against_oracle(Tree3d, 3);
+}
+
+#[test]
+fn biped5_matches_oracle() {
+    // Five joints: the fused Jacobians run in two four-lane chunks.
+    check_against_oracle(Biped5, 4);
 }
 
 #[test]

@@ -161,7 +161,7 @@ impl Arith for Fused {
     type Lanes = simd::F64x4;
     #[inline(always)]
     fn simd() -> simd::Token {
-        simd::Token::new()
+        simd::Token::detect()
     }
     #[inline(always)]
     fn lanes(t: simd::Token, x: [f64; 4]) -> simd::F64x4 {
@@ -173,23 +173,23 @@ impl Arith for Fused {
     }
     #[inline(always)]
     fn l_add(a: simd::F64x4, b: simd::F64x4) -> simd::F64x4 {
-        a.add(b)
+        a + b
     }
     #[inline(always)]
     fn l_sub(a: simd::F64x4, b: simd::F64x4) -> simd::F64x4 {
-        a.sub(b)
+        a - b
     }
     #[inline(always)]
     fn l_neg(a: simd::F64x4) -> simd::F64x4 {
-        a.neg()
+        -a
     }
     #[inline(always)]
     fn l_mul(a: simd::F64x4, s: f64) -> simd::F64x4 {
-        a.mul(s)
+        a * s
     }
     #[inline(always)]
     fn l_div(a: simd::F64x4, s: f64) -> simd::F64x4 {
-        a.div(s)
+        a / s
     }
     #[inline(always)]
     fn l_mul_add(a: simd::F64x4, s: f64, c: simd::F64x4) -> simd::F64x4 {
@@ -221,7 +221,7 @@ pub mod simd {
         /// Without AVX2 and FMA. Generated code only gets here after
         /// [`super::fused_available`] said yes.
         #[inline(always)]
-        pub fn new() -> Token {
+        pub fn detect() -> Token {
             assert!(
                 std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma"),
                 "gaitgen::arith::Fused lanes need a CPU with AVX2 and FMA"
@@ -251,31 +251,6 @@ pub mod simd {
             unsafe { _mm256_storeu_pd(out.as_mut_ptr(), self.0) };
             out
         }
-        /// `self + b`.
-        #[inline(always)]
-        pub fn add(self, b: F64x4) -> F64x4 {
-            F64x4(unsafe { _mm256_add_pd(self.0, b.0) })
-        }
-        /// `self - b`.
-        #[inline(always)]
-        pub fn sub(self, b: F64x4) -> F64x4 {
-            F64x4(unsafe { _mm256_sub_pd(self.0, b.0) })
-        }
-        /// `-self`.
-        #[inline(always)]
-        pub fn neg(self) -> F64x4 {
-            F64x4(unsafe { _mm256_xor_pd(self.0, _mm256_set1_pd(-0.0)) })
-        }
-        /// `self * s`.
-        #[inline(always)]
-        pub fn mul(self, s: f64) -> F64x4 {
-            F64x4(unsafe { _mm256_mul_pd(self.0, _mm256_set1_pd(s)) })
-        }
-        /// `self / s`.
-        #[inline(always)]
-        pub fn div(self, s: f64) -> F64x4 {
-            F64x4(unsafe { _mm256_div_pd(self.0, _mm256_set1_pd(s)) })
-        }
         /// `self * s + c`, rounded once.
         #[inline(always)]
         pub fn mul_add(self, s: f64, c: F64x4) -> F64x4 {
@@ -292,6 +267,46 @@ pub mod simd {
             F64x4(unsafe { _mm256_fnmadd_pd(self.0, _mm256_set1_pd(s), c.0) })
         }
     }
+
+    impl core::ops::Add for F64x4 {
+        type Output = F64x4;
+        #[inline(always)]
+        fn add(self, b: F64x4) -> F64x4 {
+            F64x4(unsafe { _mm256_add_pd(self.0, b.0) })
+        }
+    }
+
+    impl core::ops::Sub for F64x4 {
+        type Output = F64x4;
+        #[inline(always)]
+        fn sub(self, b: F64x4) -> F64x4 {
+            F64x4(unsafe { _mm256_sub_pd(self.0, b.0) })
+        }
+    }
+
+    impl core::ops::Neg for F64x4 {
+        type Output = F64x4;
+        #[inline(always)]
+        fn neg(self) -> F64x4 {
+            F64x4(unsafe { _mm256_xor_pd(self.0, _mm256_set1_pd(-0.0)) })
+        }
+    }
+
+    impl core::ops::Mul<f64> for F64x4 {
+        type Output = F64x4;
+        #[inline(always)]
+        fn mul(self, s: f64) -> F64x4 {
+            F64x4(unsafe { _mm256_mul_pd(self.0, _mm256_set1_pd(s)) })
+        }
+    }
+
+    impl core::ops::Div<f64> for F64x4 {
+        type Output = F64x4;
+        #[inline(always)]
+        fn div(self, s: f64) -> F64x4 {
+            F64x4(unsafe { _mm256_div_pd(self.0, _mm256_set1_pd(s)) })
+        }
+    }
 }
 
 /// The lanes of [`Fused`] off x86-64: arrays, with fused multiply-adds lane by lane.
@@ -304,7 +319,7 @@ pub mod simd {
     impl Token {
         /// The token.
         #[inline(always)]
-        pub fn new() -> Token {
+        pub fn detect() -> Token {
             Token(())
         }
     }
@@ -324,31 +339,6 @@ pub mod simd {
         pub fn to_array(self) -> [f64; 4] {
             self.0
         }
-        /// `self + b`.
-        #[inline(always)]
-        pub fn add(self, b: F64x4) -> F64x4 {
-            F64x4(super::zip4(self.0, b.0, |x, y| x + y))
-        }
-        /// `self - b`.
-        #[inline(always)]
-        pub fn sub(self, b: F64x4) -> F64x4 {
-            F64x4(super::zip4(self.0, b.0, |x, y| x - y))
-        }
-        /// `-self`.
-        #[inline(always)]
-        pub fn neg(self) -> F64x4 {
-            F64x4(self.0.map(|x| -x))
-        }
-        /// `self * s`.
-        #[inline(always)]
-        pub fn mul(self, s: f64) -> F64x4 {
-            F64x4(self.0.map(|x| x * s))
-        }
-        /// `self / s`.
-        #[inline(always)]
-        pub fn div(self, s: f64) -> F64x4 {
-            F64x4(self.0.map(|x| x / s))
-        }
         /// `self * s + c`, rounded once.
         #[inline(always)]
         pub fn mul_add(self, s: f64, c: F64x4) -> F64x4 {
@@ -363,6 +353,46 @@ pub mod simd {
         #[inline(always)]
         pub fn neg_mul_add(self, s: f64, c: F64x4) -> F64x4 {
             F64x4(super::zip4(self.0, c.0, |x, z| (-x).mul_add(s, z)))
+        }
+    }
+
+    impl core::ops::Add for F64x4 {
+        type Output = F64x4;
+        #[inline(always)]
+        fn add(self, b: F64x4) -> F64x4 {
+            F64x4(super::zip4(self.0, b.0, |x, y| x + y))
+        }
+    }
+
+    impl core::ops::Sub for F64x4 {
+        type Output = F64x4;
+        #[inline(always)]
+        fn sub(self, b: F64x4) -> F64x4 {
+            F64x4(super::zip4(self.0, b.0, |x, y| x - y))
+        }
+    }
+
+    impl core::ops::Neg for F64x4 {
+        type Output = F64x4;
+        #[inline(always)]
+        fn neg(self) -> F64x4 {
+            F64x4(self.0.map(|x| -x))
+        }
+    }
+
+    impl core::ops::Mul<f64> for F64x4 {
+        type Output = F64x4;
+        #[inline(always)]
+        fn mul(self, s: f64) -> F64x4 {
+            F64x4(self.0.map(|x| x * s))
+        }
+    }
+
+    impl core::ops::Div<f64> for F64x4 {
+        type Output = F64x4;
+        #[inline(always)]
+        fn div(self, s: f64) -> F64x4 {
+            F64x4(self.0.map(|x| x / s))
         }
     }
 }
@@ -418,5 +448,42 @@ mod tests {
             assert!((f.0 - p.0).abs() <= 4.0 * f64::EPSILON);
             assert!((f.1 - p.1).abs() <= 4.0 * f64::EPSILON);
         }
+    }
+
+    #[test]
+    fn lane_operations_are_lanewise_scalar_operations() {
+        let (a, b, s) = ([0.1, -2.0, 3.5, 1e-3], [0.7, 0.25, -1.5, 4.0], 3.0);
+        let p = |f: fn(f64, f64) -> f64| zip4(a, b, f);
+        let t = Portable::simd();
+        let (la, lb) = (Portable::lanes(t, a), Portable::lanes(t, b));
+        assert_eq!(Portable::to_array(Portable::l_add(la, lb)), p(|x, y| x + y));
+        assert_eq!(Portable::to_array(Portable::l_sub(la, lb)), p(|x, y| x - y));
+        assert_eq!(Portable::to_array(Portable::l_neg(la)), a.map(|x| -x));
+        assert_eq!(Portable::to_array(Portable::l_mul(la, s)), a.map(|x| x * s));
+        assert_eq!(Portable::to_array(Portable::l_div(la, s)), a.map(|x| x / s));
+        let fma = Portable::to_array(Portable::l_mul_add(la, s, lb));
+        assert_eq!(fma, p(|x, y| x * 3.0 + y));
+        let fms = Portable::to_array(Portable::l_mul_sub(la, s, lb));
+        assert_eq!(fms, p(|x, y| x * 3.0 - y));
+        let fnma = Portable::to_array(Portable::l_neg_mul_add(la, s, lb));
+        assert_eq!(fnma, p(|x, y| y - x * 3.0));
+        #[cfg(target_arch = "x86_64")]
+        if !(std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")) {
+            return; // no AVX2 lanes to test on this CPU
+        }
+        let t = Fused::simd();
+        let (fa, fb) = (Fused::lanes(t, a), Fused::lanes(t, b));
+        assert_eq!(Fused::to_array(Fused::l_add(fa, fb)), p(|x, y| x + y));
+        assert_eq!(Fused::to_array(Fused::l_sub(fa, fb)), p(|x, y| x - y));
+        assert_eq!(Fused::to_array(Fused::l_neg(fa)), a.map(|x| -x));
+        assert_eq!(Fused::to_array(Fused::l_mul(fa, s)), a.map(|x| x * s));
+        assert_eq!(Fused::to_array(Fused::l_div(fa, s)), a.map(|x| x / s));
+        // Rounded once, as `f64::mul_add`.
+        let fma = Fused::to_array(Fused::l_mul_add(fa, s, fb));
+        assert_eq!(fma, p(|x, y| x.mul_add(3.0, y)));
+        let fms = Fused::to_array(Fused::l_mul_sub(fa, s, fb));
+        assert_eq!(fms, p(|x, y| x.mul_add(3.0, -y)));
+        let fnma = Fused::to_array(Fused::l_neg_mul_add(fa, s, fb));
+        assert_eq!(fnma, p(|x, y| (-x).mul_add(3.0, y)));
     }
 }

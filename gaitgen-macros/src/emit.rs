@@ -39,6 +39,7 @@ pub struct Counts {
 }
 
 impl Counts {
+    /// The doc-comment line of a function's counts.
     fn doc(&self) -> String {
         let fused = if self.fmas > 0 {
             format!(
@@ -48,18 +49,29 @@ impl Counts {
         } else {
             String::new()
         };
-        let lanes = if self.lane_adds + self.lane_muls + self.lane_negs > 0 {
-            format!(
-                " Derivatives four inputs at a time, on four-lane vectors: {} add/sub, {} mul \
-                 ({} of them multiply-adds), {} neg.",
-                self.lane_adds, self.lane_muls, self.lane_fmas, self.lane_negs
-            )
-        } else {
-            String::new()
-        };
         format!(
-            "Operation count: {} add/sub, {} mul{fused}, {} div, {} neg, {} sin/cos evaluations.{lanes}",
+            "Operation count: {} add/sub, {} mul{fused}, {} div, {} neg, {} sin/cos evaluations.",
             self.adds, self.muls, self.divs, self.negs, self.trig
+        )
+    }
+
+    /// The counts of a lane body, whose code runs fused.
+    fn lanes_doc(&self) -> String {
+        format!(
+            "On CPUs with AVX2 and FMA the derivatives run four inputs at a time, in four-lane \
+             vectors: {} add/sub, {} mul ({} of them multiply-adds) and {} neg on lanes, with \
+             {} add/sub, {} mul ({} multiply-adds), {} div, {} neg and {} sin/cos evaluations \
+             on scalars.",
+            self.lane_adds,
+            self.lane_muls,
+            self.lane_fmas,
+            self.lane_negs,
+            self.adds,
+            self.muls,
+            self.fmas,
+            self.divs,
+            self.negs,
+            self.trig
         )
     }
 }
@@ -118,14 +130,14 @@ impl Context {
         krate: &TokenStream,
     ) -> Context {
         let lane_order = lg.reachable(lane_outputs);
-        let scalar_roots = [outputs.to_vec(), lg.scalars(&lane_order)].concat();
-        let order = g.reachable(&scalar_roots);
+        let outputs = &[outputs.to_vec(), lg.scalars(&lane_order)].concat();
+        let order = g.reachable(outputs);
         let mut uses: HashMap<Id, u32> = HashMap::new();
         let mut count = |id: Id| *uses.entry(id).or_default() += 1;
         for &n in &order {
             g.operands(n).ids().for_each(&mut count);
         }
-        for &o in &scalar_roots {
+        for &o in outputs {
             count(o);
         }
         let single_product = |id: Id| matches!(g.node(id), Node::Mul(..)) && uses[&id] == 1;
@@ -148,8 +160,7 @@ impl Context {
         for &o in lane_outputs {
             *lane_uses.entry(o).or_default() += 1;
         }
-        let single_scale =
-            |id: LId| matches!(lg.node(id), LNode::Scale(..)) && lane_uses[&id] == 1;
+        let single_scale = |id: LId| matches!(lg.node(id), LNode::Scale(..)) && lane_uses[&id] == 1;
         let mut lane_fused = std::collections::HashSet::new();
         for &n in &lane_order {
             if let LNode::Add(a, b) | LNode::Sub(a, b) = lg.node(n) {
@@ -614,13 +625,39 @@ fn jac_ids(j: &Jacobians) -> Vec<Id> {
 }
 
 fn lane_ids(j: &LaneJacobians) -> Vec<LId> {
-    [flatten(&j.dq), flatten(&j.dqd), flatten(&j.dqdd)].concat()
+    let dqdd = j.dqdd.as_deref().map(flatten).unwrap_or_default();
+    [flatten(&j.dq), flatten(&j.dqd), dqdd].concat()
 }
 
-/// A Jacobian `[[f64; n]; rows]` from its lane rows (`[row][chunk]`), as a block expression.
-/// `symmetric`: the lower triangle is mirrored into the upper one (exactly symmetric).
-fn lane_matrix(l: &Lowered, rows: &[Vec<LId>], n: usize, symmetric: bool, prefix: &str) -> TokenStream {
-    if n == 4 && !symmetric {
+/// The three Jacobian matrices a body computed: from lanes where it has them (a lane body
+/// without `dqdd` lanes computes d / d qdd in scalars), else from the scalar nodes.
+fn jacobian_matrices(
+    l: &Lowered,
+    scalar: &Jacobians,
+    lanes: Option<&LaneJacobians>,
+    dof: usize,
+) -> [TokenStream; 3] {
+    match lanes.filter(|_| !l.lane_exprs.is_empty()) {
+        None => [
+            matrix(l, &scalar.dq),
+            matrix(l, &scalar.dqd),
+            matrix(l, &scalar.dqdd),
+        ],
+        Some(j) => [
+            lane_matrix(l, &j.dq, dof, "dq"),
+            lane_matrix(l, &j.dqd, dof, "dqd"),
+            match &j.dqdd {
+                Some(dqdd) => lane_matrix(l, dqdd, dof, "dqdd"),
+                None => matrix(l, &scalar.dqdd),
+            },
+        ],
+    }
+}
+
+/// A Jacobian `[[f64; n]; rows]` from its lane rows (`[row][chunk]`): the rows themselves for
+/// four joints, else a block that unpacks the chunks.
+fn lane_matrix(l: &Lowered, rows: &[Vec<LId>], n: usize, prefix: &str) -> TokenStream {
+    if n == 4 {
         let rows = rows.iter().map(|r| {
             let v = &l.lane_exprs[&r[0]];
             quote!(A::to_array(#v))
@@ -637,8 +674,7 @@ fn lane_matrix(l: &Lowered, rows: &[Vec<LId>], n: usize, symmetric: bool, prefix
     }
     let out = (0..rows.len()).map(|i| {
         let row = (0..n).map(|j| {
-            let (r, c) = if symmetric && j > i { (j, i) } else { (i, j) };
-            let (name, lane) = (name(r, c / 4), Literal::usize_unsuffixed(c % 4));
+            let (name, lane) = (name(i, j / 4), Literal::usize_unsuffixed(j % 4));
             quote!(#name[#lane])
         });
         quote!([#(#row),*])
@@ -695,12 +731,14 @@ fn function(
 /// with `NAME_fused`, its fused instantiation compiled for AVX2 and FMA; the method calls that
 /// one when `arith::fused_available()`, else the portable instantiation. A body that is not
 /// generic is the method's own. Returns the inherent items and the method.
+#[allow(clippy::too_many_arguments)]
 fn method(
     krate: &TokenStream,
     name: &str,
     params: TokenStream,
     ret: TokenStream,
     body: TokenStream,
+    lanes: Option<TokenStream>,
     generic: bool,
     fused: bool,
 ) -> (TokenStream, TokenStream) {
@@ -738,16 +776,36 @@ fn method(
         "`{name}` in fused arithmetic, compiled for AVX2 and FMA (on x86-64). \
          Safety: the CPU must have them, as `arith::fused_available()` checks."
     );
+    // A Jacobian's fused code carries four derivatives to a lane (`NAME_lanes`).
+    let (lanes_item, fused_with) = match lanes {
+        Some(lanes) => {
+            let lanes_fn = format_ident!("{}_lanes", name);
+            let doc = format!(
+                "`{name}` with the derivatives four inputs at a time, in the lanes of `A`."
+            );
+            (
+                quote! {
+                    #[doc = #doc]
+                    #[inline(always)]
+                    fn #lanes_fn<A: #krate::arith::Arith>(#params) -> #ret #lanes
+                },
+                lanes_fn,
+            )
+        }
+        None => (quote!(), with.clone()),
+    };
     (
         quote! {
             #[doc = #doc_with]
             #[inline(always)]
             fn #with<A: #krate::arith::Arith>(#params) -> #ret #body
 
+            #lanes_item
+
             #[doc = #doc_fused]
             #[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
             unsafe fn #fused_fn(#params) -> #ret {
-                Self::#with::<#krate::arith::Fused>(#(#args),*)
+                Self::#fused_with::<#krate::arith::Fused>(#(#args),*)
             }
         },
         quote! {
@@ -774,93 +832,80 @@ pub fn model(
 
     let lg = &p.lanes;
     let dof = tree.dof();
-    // A Jacobian body is written in lanes (four derivatives to a vector) when its scalar form
-    // is small enough for the generic form; larger ones stay scalar, in scratch arrays.
-    let jacobian_body = |values: &[Id], scalar: &Jacobians, lanes: &LaneJacobians| {
-        let scalar_ids = [values.to_vec(), jac_ids(scalar)].concat();
-        if op_count(g, &scalar_ids) <= MAX_LETS {
-            Body {
-                scalars: values.to_vec(),
-                lanes: lane_ids(lanes),
-            }
-        } else {
-            Body::scalar(scalar_ids)
-        }
-    };
+    let jac_body =
+        |values: &[Id], jac: &Jacobians| Body::scalar([values.to_vec(), jac_ids(jac)].concat());
     let rnea_b = Body::scalar(p.tau.clone());
-    let rnea_d_b = jacobian_body(&p.tau, &p.tau_jac, &p.tau_lanes);
-    let mass_b = if op_count(g, &flatten(&p.tau_jac.dqdd)) <= MAX_LETS {
-        Body {
-            scalars: Vec::new(),
-            lanes: flatten(&p.tau_lanes.dqdd),
-        }
-    } else {
-        Body::scalar(flatten(&p.tau_jac.dqdd))
-    };
+    let rnea_d_b = jac_body(&p.tau, &p.tau_jac);
+    let mass_b = Body::scalar(flatten(&p.tau_jac.dqdd));
     let com_b = Body::scalar(p.com.to_vec());
     let gcom_b = Body::scalar(p.gcom.to_vec());
     let zmp_b = Body::scalar(p.zmp.to_vec());
-    let zmp_d_b = jacobian_body(&p.zmp, &p.zmp_jac, &p.zmp_lanes);
-    // The frame methods match on the frame: generic (and in lanes) only if every arm can be.
-    let frames_generic =
-        p.frame_pos.iter().zip(&p.frame_jac).all(|(pos, jac)| {
-            op_count(g, pos) <= MAX_LETS && op_count(g, &flatten(jac)) <= MAX_LETS
-        });
-    let frame_pos_b: Vec<Body> = p.frame_pos.iter().map(|pos| Body::scalar(pos.to_vec())).collect();
+    let zmp_d_b = jac_body(&p.zmp, &p.zmp_jac);
+    // The fused (AVX2) code of a Jacobian along q, qd and qdd carries four derivatives to a
+    // register: a quarter of the instructions, in three independent chains (one per input
+    // family) that the CPU overlaps. Measured on biped4, `rnea_derivatives` 107 -> 93 ns and
+    // `zmp_derivatives` 128 -> 99 ns. A single family (the mass matrix, frame Jacobians) is
+    // one chain of dependent vector operations, slower than its scalar columns side by side
+    // (`mass_matrix` 26 -> 45 ns), and so is the portable code on arrays of lanes
+    // (`rnea_derivatives` 127 -> 151 ns): those stay scalar.
+    // d tau / d qdd stays scalar there too, bit-identical to `mass_matrix` (3 ns more than in
+    // lanes, measured).
+    let lanes_body = |values: &[Id], jac: &Jacobians, lanes: &Option<LaneJacobians>| {
+        let small = op_count(g, &[values.to_vec(), jac_ids(jac)].concat()) <= MAX_LETS;
+        let lanes = lanes.as_ref().filter(|_| fused && small)?;
+        let scalar_dqdd = match lanes.dqdd {
+            Some(_) => Vec::new(),
+            None => flatten(&jac.dqdd),
+        };
+        Some(Body {
+            scalars: [values.to_vec(), scalar_dqdd].concat(),
+            lanes: lane_ids(lanes),
+        })
+    };
+    let rnea_d_lb = lanes_body(&p.tau, &p.tau_jac, &p.tau_lanes);
+    let zmp_d_lb = lanes_body(&p.zmp, &p.zmp_jac, &p.zmp_lanes);
+    let frame_pos_b: Vec<Body> = p
+        .frame_pos
+        .iter()
+        .map(|f| Body::scalar(f.to_vec()))
+        .collect();
     let frame_jac_b: Vec<Body> = p
         .frame_jac
         .iter()
-        .zip(&p.frame_lanes)
-        .map(|(jac, lanes)| {
-            if frames_generic {
-                Body {
-                    scalars: Vec::new(),
-                    lanes: flatten(lanes),
-                }
-            } else {
-                Body::scalar(flatten(jac))
-            }
-        })
+        .map(|j| Body::scalar(flatten(j)))
         .collect();
-    let bodies = [&rnea_b, &rnea_d_b, &mass_b, &com_b, &gcom_b, &zmp_b, &zmp_d_b]
-        .into_iter()
-        .chain(&frame_pos_b)
-        .chain(&frame_jac_b);
+    let bodies = [
+        &rnea_b, &rnea_d_b, &mass_b, &com_b, &gcom_b, &zmp_b, &zmp_d_b,
+    ]
+    .into_iter()
+    .chain(rnea_d_lb.iter().chain(&zmp_d_lb))
+    .chain(&frame_pos_b)
+    .chain(&frame_jac_b);
     let (mut all_scalars, mut all_lanes) = (Vec::new(), Vec::new());
     for b in bodies {
         all_scalars.extend(&b.scalars);
         all_lanes.extend(&b.lanes);
     }
     let ctx = Context::new(g, lg, &all_scalars, &all_lanes, krate);
-    // A Jacobian from its scalar or its lane form, whichever the body computed.
-    let jac = |l: &Lowered, scalar: &[Vec<Id>], lanes: &[Vec<LId>], symmetric: bool, prefix: &str| {
-        if l.lane_exprs.is_empty() {
-            matrix(l, scalar)
-        } else {
-            lane_matrix(l, lanes, dof, symmetric, prefix)
-        }
-    };
     let rnea = function(g, lg, &ctx, &rnea_b, true, |l| array(l, &p.tau));
-    let rnea_d = function(g, lg, &ctx, &rnea_d_b, true, |l| {
+    let rnea_d_ret = |l: &Lowered| {
         let tau = array(l, &p.tau);
-        let dq = jac(l, &p.tau_jac.dq, &p.tau_lanes.dq, false, "dq");
-        let dqd = jac(l, &p.tau_jac.dqd, &p.tau_lanes.dqd, false, "dqd");
-        let dqdd = jac(l, &p.tau_jac.dqdd, &p.tau_lanes.dqdd, true, "m");
+        let [dq, dqd, dqdd] = jacobian_matrices(l, &p.tau_jac, p.tau_lanes.as_ref(), dof);
         quote!(#krate::RneaDerivatives { tau: #tau, dtau_dq: #dq, dtau_dqd: #dqd, dtau_dqdd: #dqdd })
-    });
-    let mass_fn = function(g, lg, &ctx, &mass_b, true, |l| {
-        jac(l, &p.tau_jac.dqdd, &p.tau_lanes.dqdd, true, "m")
-    });
+    };
+    let rnea_d = function(g, lg, &ctx, &rnea_d_b, true, rnea_d_ret);
+    let rnea_d_lanes = rnea_d_lb.map(|b| function(g, lg, &ctx, &b, true, rnea_d_ret));
+    let mass_fn = function(g, lg, &ctx, &mass_b, true, |l| matrix(l, &p.tau_jac.dqdd));
     let com = function(g, lg, &ctx, &com_b, true, |l| array(l, &p.com));
     let gcom = function(g, lg, &ctx, &gcom_b, true, |l| array(l, &p.gcom));
     let zmp = function(g, lg, &ctx, &zmp_b, true, |l| array(l, &p.zmp));
-    let zmp_d = function(g, lg, &ctx, &zmp_d_b, true, |l| {
+    let zmp_d_ret = |l: &Lowered| {
         let z = array(l, &p.zmp);
-        let dq = jac(l, &p.zmp_jac.dq, &p.zmp_lanes.dq, false, "dq");
-        let dqd = jac(l, &p.zmp_jac.dqd, &p.zmp_lanes.dqd, false, "dqd");
-        let dqdd = jac(l, &p.zmp_jac.dqdd, &p.zmp_lanes.dqdd, false, "dqdd");
+        let [dq, dqd, dqdd] = jacobian_matrices(l, &p.zmp_jac, p.zmp_lanes.as_ref(), dof);
         quote!(#krate::ZmpDerivatives { zmp: #z, dzmp_dq: #dq, dzmp_dqd: #dqd, dzmp_dqdd: #dqdd })
-    });
+    };
+    let zmp_d = function(g, lg, &ctx, &zmp_d_b, true, zmp_d_ret);
+    let zmp_d_lanes = zmp_d_lb.map(|b| function(g, lg, &ctx, &b, true, zmp_d_ret));
 
     // Frames: one straight-line arm per frame.
     let mut pos_arms = Vec::new();
@@ -868,15 +913,19 @@ pub fn model(
     let mut frame_counts = Counts::default();
     let mut jac_counts = Counts::default();
     let (mut frame_pos_uses, mut frame_jac_uses) = (false, false);
+    // The frame methods match on the frame: generic only if every arm can be.
+    let frames_generic =
+        p.frame_pos.iter().zip(&p.frame_jac).all(|(pos, jac)| {
+            op_count(g, pos) <= MAX_LETS && op_count(g, &flatten(jac)) <= MAX_LETS
+        });
     let (mut frame_pos_generic, mut frame_jac_generic) = (true, true);
-    for (k, ((pos, pos_b), (fjac, jac_b))) in p
+    for (k, ((pos, pos_b), (jac, jac_b))) in p
         .frame_pos
         .iter()
         .zip(&frame_pos_b)
         .zip(p.frame_jac.iter().zip(&frame_jac_b))
         .enumerate()
     {
-        let lanes = &p.frame_lanes[k];
         let k = Literal::usize_unsuffixed(k);
         let f = function(g, lg, &ctx, pos_b, frames_generic, |l| array(l, pos));
         frame_pos_uses |= f.uses[0];
@@ -884,7 +933,7 @@ pub fn model(
         frame_counts = max_counts(frame_counts, f.counts);
         let body = f.body;
         pos_arms.push(quote!(#k => #body));
-        let f = function(g, lg, &ctx, jac_b, frames_generic, |l| jac(l, fjac, lanes, false, "d"));
+        let f = function(g, lg, &ctx, jac_b, frames_generic, |l| matrix(l, jac));
         frame_jac_uses |= f.uses[0];
         frame_jac_generic &= f.generic;
         jac_counts = max_counts(jac_counts, f.counts);
@@ -950,10 +999,15 @@ pub fn model(
         "Inverse dynamics: the unrolled Newton-Euler recursions (eqs 5-7).",
         rnea.counts,
     );
+    // The counts of the fused code, where it has its own body in lanes.
+    let lanes_doc = |f: &Option<Function>| match f {
+        Some(f) => format!("\n\n{}", f.counts.lanes_doc()),
+        None => String::new(),
+    };
     let d_rnea_d = doc(
         "Torques and their exact Jacobians w.r.t. q, qd, qdd.",
         rnea_d.counts,
-    );
+    ) + &lanes_doc(&rnea_d_lanes);
     let d_mass = doc(
         "Joint-space mass matrix M(q) = d tau / d qdd.",
         mass_fn.counts,
@@ -973,7 +1027,7 @@ pub fn model(
     let d_zmp_d = doc(
         "ZMP and its exact Jacobians w.r.t. q, qd, qdd.",
         zmp_d.counts,
-    );
+    ) + &lanes_doc(&zmp_d_lanes);
     let d_fp = doc(
         "World position of a frame (largest arm's count below).",
         frame_counts,
@@ -1072,7 +1126,13 @@ pub fn model(
     ]
     .into_iter()
     .map(|(doc, name, params, ret, body, generic)| {
-        let (item, m) = method(krate, name, params, ret, body, generic, fused);
+        let lanes = match name {
+            "rnea_derivatives" => rnea_d_lanes.as_ref(),
+            "zmp_derivatives" => zmp_d_lanes.as_ref(),
+            _ => None,
+        };
+        let lanes = lanes.map(|f| f.body.clone());
+        let (item, m) = method(krate, name, params, ret, body, lanes, generic, fused);
         (item, quote!(#[doc = #doc] #[inline] #m))
     })
     .unzip();

@@ -120,6 +120,29 @@ mod snapshots {
             );
         }
         assert!(portable.contains("Self::rnea_with::<::gaitgen::arith::Portable>(q, qd, qdd)"));
+        assert!(
+            !portable.contains("_lanes"),
+            "`fused = false` still has lane bodies"
+        );
+    }
+
+    #[test]
+    fn fused_jacobians_run_in_lanes_of_four_joints() {
+        let b4 = expand_model("models/biped4.urdf");
+        // The fused instantiation of the three-family Jacobians is their lane body.
+        for f in ["rnea_derivatives", "zmp_derivatives"] {
+            let call = format!("Self::{f}_lanes::<::gaitgen::arith::Fused>(q, qd, qdd)");
+            assert!(b4.contains(&call), "{f}");
+        }
+        // Single-family Jacobians stay scalar.
+        assert!(!b4.contains("mass_matrix_lanes") && !b4.contains("frame_jacobian_lanes"));
+        // Five joints: two chunks per row, unpacked into the rows of the matrices.
+        let b5 = expand_model("tests/models/biped5.dh.toml");
+        assert!(b5.contains("fn rnea_derivatives_lanes"));
+        assert!(b5.contains("let dq4_1 = A::to_array("));
+        assert!(b5.contains("dq4_1[0]]") && !b5.contains("dq4_1[1]"));
+        // The over-large Jacobians of tree3d stay in the scalar scratch form.
+        assert!(!expand_model("tests/models/tree3d.urdf").contains("_lanes"));
     }
 }
 
@@ -144,4 +167,3 @@ mod expansion_time {
         assert!(text.contains("GaitModel < 36 > for Humanoid36"));
     }
 }
-

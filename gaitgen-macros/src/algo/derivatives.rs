@@ -60,17 +60,18 @@ pub fn lane_jacobian(
     jac
 }
 
-/// [`lane_jacobian`] with respect to q, qd and qdd.
+/// [`lane_jacobian`] with respect to q and qd, and qdd if `with_qdd`.
 pub fn lane_jacobians(
     g: &mut Graph,
     lg: &mut LaneGraph,
     outputs: &[Id],
     dof: usize,
+    with_qdd: bool,
 ) -> LaneJacobians {
     LaneJacobians {
         dq: lane_jacobian(g, lg, outputs, dof, Wrt::Q),
         dqd: lane_jacobian(g, lg, outputs, dof, Wrt::Qd),
-        dqdd: lane_jacobian(g, lg, outputs, dof, Wrt::Qdd),
+        dqdd: with_qdd.then(|| lane_jacobian(g, lg, outputs, dof, Wrt::Qdd)),
     }
 }
 

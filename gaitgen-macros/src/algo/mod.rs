@@ -24,16 +24,21 @@ pub struct Jacobians {
     pub dqdd: Vec<Vec<Id>>,
 }
 
-/// The same Jacobians in four-lane form: `[output][chunk]`, chunk `k` holding the derivatives
-/// with respect to joints `4k .. 4k + 3` (see [`derivatives::lane_jacobian`]).
+/// The largest model whose Jacobians are also built in lanes. Beyond it the scalar bodies exceed
+/// the generic form's size (biped4 has 555 operations with 4 joints, tree3d over 1500 with 6),
+/// and the lane sweeps would only cost expansion time.
+pub const MAX_LANE_DOF: usize = 12;
+
+/// Jacobians in four-lane form: `[output][chunk]`, chunk `k` holding the derivatives with
+/// respect to joints `4k .. 4k + 3` (see [`derivatives::lane_jacobian`]).
 #[derive(Debug, Clone)]
 pub struct LaneJacobians {
     /// d out / d q.
     pub dq: Vec<Vec<LId>>,
     /// d out / d qd.
     pub dqd: Vec<Vec<LId>>,
-    /// d out / d qdd.
-    pub dqdd: Vec<Vec<LId>>,
+    /// d out / d qdd, if computed in lanes.
+    pub dqdd: Option<Vec<Vec<LId>>>,
 }
 
 /// Every generated quantity, as graph nodes.
@@ -61,12 +66,11 @@ pub struct Program {
     pub zmp_jac: Jacobians,
     /// The lane graph of the four-lane Jacobians below, over `graph`'s scalars.
     pub lanes: LaneGraph,
-    /// `tau_jac` in lanes (small models' generated code computes these).
-    pub tau_lanes: LaneJacobians,
-    /// `zmp_jac` in lanes.
-    pub zmp_lanes: LaneJacobians,
-    /// `frame_jac` in lanes: `[frame][axis][chunk]`.
-    pub frame_lanes: Vec<Vec<Vec<LId>>>,
+    /// `tau_jac` along q and qd in lanes, for models of at most [`MAX_LANE_DOF`] joints (the
+    /// fused code computes these).
+    pub tau_lanes: Option<LaneJacobians>,
+    /// `zmp_jac` in lanes, likewise.
+    pub zmp_lanes: Option<LaneJacobians>,
 }
 
 impl Program {
@@ -107,20 +111,22 @@ impl Program {
             }
         }
         let zmp_jac = derivatives::jacobians(&mut g, &zmp, tree.dof());
-        // The same Jacobians, four inputs to a lane node (the scalar ones above stay for the
-        // bodies too large for the generic form).
+        // The same Jacobians with four inputs to a lane node, for the AVX2 code of small
+        // models (d tau / d qdd stays the scalar mass matrix there, bit-identical to it).
         let mut lg = LaneGraph::new();
-        let tau_lanes = derivatives::lane_jacobians(&mut g, &mut lg, &dynamics.tau, tree.dof());
-        let zmp_lanes = derivatives::lane_jacobians(&mut g, &mut lg, &zmp, tree.dof());
-        let frame_lanes = frame_pos
-            .iter()
-            .map(|p| derivatives::lane_jacobian(&mut g, &mut lg, p, tree.dof(), derivatives::Wrt::Q))
-            .collect();
+        let small = tree.dof() <= MAX_LANE_DOF;
+        let (tau_lanes, zmp_lanes) = if small {
+            let tau =
+                derivatives::lane_jacobians(&mut g, &mut lg, &dynamics.tau, tree.dof(), false);
+            let zmp = derivatives::lane_jacobians(&mut g, &mut lg, &zmp, tree.dof(), true);
+            (Some(tau), Some(zmp))
+        } else {
+            (None, None)
+        };
         Ok(Program {
             lanes: lg,
             tau_lanes,
             zmp_lanes,
-            frame_lanes,
             tau: dynamics.tau,
             tau_jac,
             frame_pos,

@@ -187,6 +187,46 @@ mod tests {
     }
 
     #[test]
+    fn tangents_carry_the_four_derivatives() {
+        let mut g = Graph::new();
+        let q: Vec<Id> = (0..3).map(|i| g.var(Var::Q(i))).collect();
+        let qd = g.var(Var::Qd(0));
+        let s = g.sin(q[0]);
+        let c = g.cos(q[1]);
+        let p = g.mul(s, c);
+        let k = g.constant(-2.5);
+        let r = g.mul(k, q[2]);
+        let num = g.add(p, r);
+        let num = g.mul(num, qd);
+        let three = g.constant(3.0);
+        let den = g.add(q[1], three);
+        let f = g.div(num, den);
+        let mut lg = LaneGraph::new();
+        // Lanes 0..2: q0..q2; lane 3: qd0.
+        let lane_of = |v: Var| match v {
+            Var::Q(i) => Some(i as usize),
+            Var::Qd(0) => Some(3),
+            _ => None,
+        };
+        let t = g.tangents(&mut lg, &[f], lane_of)[0];
+        let lanes = lg.eval(&g, t, &value);
+        for (k, var) in [Var::Q(0), Var::Q(1), Var::Q(2), Var::Qd(0)]
+            .into_iter()
+            .enumerate()
+        {
+            let d = g.derivative(&[f], var)[0];
+            let exact = g.eval(d, &value);
+            assert!(
+                (lanes[k] - exact).abs() <= 1e-15 * exact.abs().max(1.0),
+                "{var:?}"
+            );
+        }
+        // A variable of no lane leaves the output without derivatives.
+        let none = g.tangents(&mut lg, &[f], |_| None)[0];
+        assert_eq!(none, LZERO);
+    }
+
+    #[test]
     fn structural_zeros_cost_nothing() {
         let mut g = Graph::new();
         let q0 = g.var(Var::Q(0));

@@ -59,11 +59,6 @@ impl LaneGraph {
         lg
     }
 
-    /// Number of nodes.
-    pub fn len(&self) -> usize {
-        self.nodes.len()
-    }
-
     /// The node behind an id.
     pub fn node(&self, id: LId) -> LNode {
         self.nodes[id as usize]
@@ -239,6 +234,29 @@ impl LaneGraph {
         (0..self.nodes.len() as LId)
             .filter(|&i| seen[i as usize])
             .collect()
+    }
+
+    /// Evaluates a lane node numerically (used by the compiler's own unit tests).
+    #[cfg(test)]
+    pub fn eval(&self, g: &Graph, id: LId, value_of: &dyn Fn(super::Var) -> f64) -> [f64; 4] {
+        let mut val: HashMap<LId, [f64; 4]> = HashMap::new();
+        for n in self.reachable(&[id]) {
+            let get = |x: LId| val[&x];
+            let scalar = |s: Id| g.eval(s, value_of);
+            let zip = |a: [f64; 4], b: [f64; 4], f: fn(f64, f64) -> f64| {
+                std::array::from_fn(|k| f(a[k], b[k]))
+            };
+            let v = match self.node(n) {
+                LNode::Const(bits) => bits.map(f64::from_bits),
+                LNode::Add(a, b) => zip(get(a), get(b), |x, y| x + y),
+                LNode::Sub(a, b) => zip(get(a), get(b), |x, y| x - y),
+                LNode::Neg(a) => get(a).map(|x| -x),
+                LNode::Scale(a, s) => get(a).map(|x| x * scalar(s)),
+                LNode::Quot(a, s) => get(a).map(|x| x / scalar(s)),
+            };
+            val.insert(n, v);
+        }
+        val[&id]
     }
 
     /// The scalar nodes that the lane nodes `order` read.

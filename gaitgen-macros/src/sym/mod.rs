@@ -6,5 +6,5 @@ pub mod lanes;
 pub mod vec3;
 
 pub use graph::{Graph, Id, Node, Var, ZERO};
-pub use lanes::{LId, LNode, LaneGraph, LZERO};
+pub use lanes::{LId, LNode, LaneGraph};
 pub use vec3::{M3, V3};
