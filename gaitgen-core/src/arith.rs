@@ -454,8 +454,8 @@ mod tests {
     fn lane_operations_are_lanewise_scalar_operations() {
         let (a, b, s) = ([0.1, -2.0, 3.5, 1e-3], [0.7, 0.25, -1.5, 4.0], 3.0);
         let p = |f: fn(f64, f64) -> f64| zip4(a, b, f);
-        let t = Portable::simd();
-        let (la, lb) = (Portable::lanes(t, a), Portable::lanes(t, b));
+        Portable::simd();
+        let (la, lb) = (Portable::lanes((), a), Portable::lanes((), b));
         assert_eq!(Portable::to_array(Portable::l_add(la, lb)), p(|x, y| x + y));
         assert_eq!(Portable::to_array(Portable::l_sub(la, lb)), p(|x, y| x - y));
         assert_eq!(Portable::to_array(Portable::l_neg(la)), a.map(|x| -x));
