@@ -10,6 +10,12 @@
 //! The two give the same values to round-off (a fused multiply-add rounds once instead of
 //! twice). [`force_portable`] selects the portable code everywhere, for results that are
 //! bit-identical across machines.
+//!
+//! The fused code of the derivative functions also runs on *lanes* ([`Arith::Lanes`]): four
+//! `f64`, the derivatives of one quantity along four joints, in one AVX2 register
+//! ([`simd::F64x4`]) for [`Fused`] and an array for [`Portable`]. A lane value can only be made
+//! with an [`Arith::Simd`] token, which [`Fused`] gets by checking the CPU, so holding one proves
+//! that its instructions can run.
 
 use std::sync::atomic::{AtomicU8, Ordering};
 
@@ -210,7 +216,7 @@ impl Arith for Fused {
 pub mod simd {
     use core::arch::x86_64::*;
 
-    /// Proof that this CPU has AVX2 and FMA: only [`Token::new`] makes one, after checking.
+    /// Proof that this CPU has AVX2 and FMA: only [`Token::detect`] makes one, after checking.
     #[derive(Clone, Copy, Debug)]
     pub struct Token(());
 
