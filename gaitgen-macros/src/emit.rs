@@ -475,7 +475,8 @@ fn lower(
     if !lane_order.is_empty() {
         l.stmts.push(quote!(let simd = A::simd();));
     }
-    for (k, &n) in lane_order.iter().enumerate() {
+    let mut next_lane = 0usize;
+    for &n in &lane_order {
         let e = |l: &Lowered, id: LId| l.lane_exprs[&id].clone();
         let s = |l: &Lowered, id: Id| l.exprs[&id].clone();
         let fused = |id: LId| ctx.lane_fused.contains(&id);
@@ -530,7 +531,8 @@ fn lower(
                 quote!(A::l_div(#a, #f))
             }
         };
-        let name = format_ident!("v{}", k);
+        let name = format_ident!("v{}", next_lane);
+        next_lane += 1;
         l.stmts.push(quote!(let #name = #value;));
         l.lane_exprs.insert(n, quote!(#name));
     }
@@ -683,7 +685,6 @@ fn lane_matrix(l: &Lowered, rows: &[Vec<LId>], n: usize, prefix: &str) -> TokenS
 }
 
 /// What a function body computes: scalar outputs, and lane outputs (Jacobian rows).
-#[derive(Default)]
 struct Body {
     scalars: Vec<Id>,
     lanes: Vec<LId>,
