@@ -313,7 +313,7 @@ impl Graph {
     }
 }
 
-/// The operands of a node, by arity.
+/// The operands of a node, by arity (scalar ids in a [`Graph`], lane ids in a `LaneGraph`).
 #[derive(Clone, Copy, Debug)]
 pub enum Operands {
     /// A leaf.

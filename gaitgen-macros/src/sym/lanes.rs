@@ -8,7 +8,7 @@
 //! hash-consed and its constructors drop zeros, so a lane node's cost is paid once however many
 //! outputs share it, and lanes that are structurally zero cost nothing extra.
 
-use super::graph::{Graph, Id, Node, ONE, ZERO};
+use super::graph::{Graph, Id, Node, Operands, ONE, ZERO};
 use std::collections::HashMap;
 
 /// Index of a node in a [`LaneGraph`].
@@ -211,13 +211,13 @@ impl LaneGraph {
         self.intern(LNode::Quot(a, s))
     }
 
-    /// The lane operands and the scalar operand of a node.
-    pub fn operands(&self, id: LId) -> (LOperands, Option<Id>) {
+    /// The lane operands (lane ids, by arity) and the scalar operand of a node.
+    pub fn operands(&self, id: LId) -> (Operands, Option<Id>) {
         match self.node(id) {
-            LNode::Const(_) => (LOperands::None, None),
-            LNode::Add(a, b) | LNode::Sub(a, b) => (LOperands::Two(a, b), None),
-            LNode::Neg(a) => (LOperands::One(a), None),
-            LNode::Scale(a, s) | LNode::Quot(a, s) => (LOperands::One(a), Some(s)),
+            LNode::Const(_) => (Operands::None, None),
+            LNode::Add(a, b) | LNode::Sub(a, b) => (Operands::Two(a, b), None),
+            LNode::Neg(a) => (Operands::One(a), None),
+            LNode::Scale(a, s) | LNode::Quot(a, s) => (Operands::One(a), Some(s)),
         }
     }
 
@@ -262,28 +262,5 @@ impl LaneGraph {
     /// The scalar nodes that the lane nodes `order` read.
     pub fn scalars(&self, order: &[LId]) -> Vec<Id> {
         order.iter().filter_map(|&n| self.operands(n).1).collect()
-    }
-}
-
-/// The lane operands of a lane node, by arity.
-#[derive(Clone, Copy, Debug)]
-pub enum LOperands {
-    /// A constant.
-    None,
-    /// A unary operation (with or without a scalar).
-    One(LId),
-    /// A binary operation.
-    Two(LId, LId),
-}
-
-impl LOperands {
-    /// The operand ids, in order.
-    pub fn ids(self) -> impl Iterator<Item = LId> {
-        let (ids, n) = match self {
-            LOperands::None => ([0, 0], 0),
-            LOperands::One(a) => ([a, 0], 1),
-            LOperands::Two(a, b) => ([a, b], 2),
-        };
-        ids.into_iter().take(n)
     }
 }
