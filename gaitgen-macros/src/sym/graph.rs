@@ -45,11 +45,71 @@ pub enum Node {
     Neg(Id),
 }
 
+/// A hash-consed node store: each distinct node once, ids in creation order. A node is only
+/// created after its operands, so increasing id order is a topological order. Shared by the
+/// scalar [`Graph`] and the lane graph.
+#[derive(Debug)]
+pub struct Dag<N> {
+    nodes: Vec<N>,
+    index: HashMap<N, u32>,
+}
+
+impl<N: Copy + Eq + std::hash::Hash> Dag<N> {
+    /// An empty store.
+    pub fn new() -> Self {
+        Dag {
+            nodes: Vec::new(),
+            index: HashMap::new(),
+        }
+    }
+
+    /// Number of nodes.
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// The node behind an id.
+    pub fn node(&self, id: u32) -> N {
+        self.nodes[id as usize]
+    }
+
+    /// The id of `node`, created if new.
+    pub fn intern(&mut self, node: N) -> u32 {
+        if let Some(&id) = self.index.get(&node) {
+            return id;
+        }
+        let id = u32::try_from(self.nodes.len()).expect("expression graph exceeds u32 nodes");
+        self.nodes.push(node);
+        self.index.insert(node, id);
+        id
+    }
+
+    /// The id of `node` if the store already holds it (without creating it).
+    pub fn lookup(&self, node: N) -> Option<u32> {
+        self.index.get(&node).copied()
+    }
+
+    /// Every node reachable from `roots` through `operands`, in increasing id (topological)
+    /// order.
+    pub fn reachable(&self, roots: &[u32], operands: impl Fn(u32) -> Operands) -> Vec<u32> {
+        let mut seen = vec![false; self.nodes.len()];
+        let mut stack: Vec<u32> = roots.to_vec();
+        while let Some(id) = stack.pop() {
+            if std::mem::replace(&mut seen[id as usize], true) {
+                continue;
+            }
+            stack.extend(operands(id).ids());
+        }
+        (0..self.nodes.len() as u32)
+            .filter(|&i| seen[i as usize])
+            .collect()
+    }
+}
+
 /// The interned expression DAG.
 #[derive(Debug)]
 pub struct Graph {
-    nodes: Vec<Node>,
-    index: HashMap<Node, Id>,
+    dag: Dag<Node>,
 }
 
 /// The constant `0.0`, always node 0.
@@ -66,10 +126,7 @@ impl Default for Graph {
 impl Graph {
     /// A graph holding only the constants 0 and 1.
     pub fn new() -> Self {
-        let mut g = Graph {
-            nodes: Vec::new(),
-            index: HashMap::new(),
-        };
+        let mut g = Graph { dag: Dag::new() };
         let zero = g.intern(Node::Const(0f64.to_bits()));
         let one = g.intern(Node::Const(1f64.to_bits()));
         debug_assert_eq!((zero, one), (ZERO, ONE));
@@ -78,32 +135,26 @@ impl Graph {
 
     /// Number of nodes.
     pub fn len(&self) -> usize {
-        self.nodes.len()
+        self.dag.len()
     }
 
     /// The node behind an id.
     pub fn node(&self, id: Id) -> Node {
-        self.nodes[id as usize]
+        self.dag.node(id)
     }
 
     fn intern(&mut self, node: Node) -> Id {
-        if let Some(&id) = self.index.get(&node) {
-            return id;
-        }
-        let id = Id::try_from(self.nodes.len()).expect("expression graph exceeds u32 nodes");
-        self.nodes.push(node);
-        self.index.insert(node, id);
-        id
+        self.dag.intern(node)
     }
 
     /// The id of `node` if the graph already holds it (without creating it).
     pub fn lookup(&self, node: Node) -> Option<Id> {
-        self.index.get(&node).copied()
+        self.dag.lookup(node)
     }
 
     /// The constant value of a node, if it is one.
     pub fn as_const(&self, id: Id) -> Option<f64> {
-        match self.nodes[id as usize] {
+        match self.node(id) {
             Node::Const(bits) => Some(f64::from_bits(bits)),
             _ => None,
         }
@@ -139,7 +190,7 @@ impl Graph {
 
     /// `-a`.
     pub fn neg(&mut self, a: Id) -> Id {
-        match self.nodes[a as usize] {
+        match self.node(a) {
             Node::Const(bits) => self.constant(-f64::from_bits(bits)),
             Node::Neg(inner) => inner,
             Node::Sub(x, y) => self.sub(y, x),
@@ -156,10 +207,10 @@ impl Graph {
             (None, Some(y)) if y == 0.0 => return a,
             _ => {}
         }
-        if let Node::Neg(nb) = self.nodes[b as usize] {
+        if let Node::Neg(nb) = self.node(b) {
             return self.sub(a, nb);
         }
-        if let Node::Neg(na) = self.nodes[a as usize] {
+        if let Node::Neg(na) = self.node(a) {
             return self.sub(b, na);
         }
         // `x + (-c)` is `x - c`: negative constants never stand as operands of a sum.
@@ -187,7 +238,7 @@ impl Graph {
             (None, Some(y)) if y == 0.0 => return a,
             _ => {}
         }
-        if let Node::Neg(nb) = self.nodes[b as usize] {
+        if let Node::Neg(nb) = self.node(b) {
             return self.add(a, nb);
         }
         if let Some(y) = self.as_const(b) {
@@ -196,7 +247,7 @@ impl Graph {
                 return self.add(a, k);
             }
         }
-        if let Node::Neg(na) = self.nodes[a as usize] {
+        if let Node::Neg(na) = self.node(a) {
             // -x - b = -(x + b): one negation instead of two.
             let s = self.add(na, b);
             return self.neg(s);
@@ -225,7 +276,7 @@ impl Graph {
             _ => {}
         }
         // Pull negations out so that `(-x) * y` and `x * (-y)` share `x * y`.
-        match (self.nodes[a as usize], self.nodes[b as usize]) {
+        match (self.node(a), self.node(b)) {
             (Node::Neg(x), Node::Neg(y)) => return self.mul(x, y),
             (Node::Neg(x), _) => {
                 let p = self.mul(x, b);
@@ -265,7 +316,7 @@ impl Graph {
 
     /// The operands of a node.
     pub fn operands(&self, id: Id) -> Operands {
-        match self.nodes[id as usize] {
+        match self.node(id) {
             Node::Const(_) | Node::Var(_) => Operands::None,
             Node::Sin(a) | Node::Cos(a) | Node::Neg(a) => Operands::One(a),
             Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) | Node::Div(a, b) => {
@@ -276,17 +327,7 @@ impl Graph {
 
     /// Every node reachable from `roots`, in increasing id (topological) order.
     pub fn reachable(&self, roots: &[Id]) -> Vec<Id> {
-        let mut seen = vec![false; self.nodes.len()];
-        let mut stack: Vec<Id> = roots.to_vec();
-        while let Some(id) = stack.pop() {
-            if std::mem::replace(&mut seen[id as usize], true) {
-                continue;
-            }
-            stack.extend(self.operands(id).ids());
-        }
-        (0..self.nodes.len() as Id)
-            .filter(|&i| seen[i as usize])
-            .collect()
+        self.dag.reachable(roots, |id| self.operands(id))
     }
 
     /// Evaluates nodes numerically (used by the compiler's own unit tests).
@@ -296,7 +337,7 @@ impl Graph {
         let mut val: HashMap<Id, f64> = HashMap::new();
         for &n in &order {
             let get = |x: Id| val[&x];
-            let v = match self.nodes[n as usize] {
+            let v = match self.node(n) {
                 Node::Const(bits) => f64::from_bits(bits),
                 Node::Var(v) => value_of(v),
                 Node::Sin(a) => get(a).sin(),

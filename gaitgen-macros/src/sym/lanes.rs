@@ -8,8 +8,7 @@
 //! hash-consed and its constructors drop zeros, so a lane node's cost is paid once however many
 //! outputs share it, and lanes that are structurally zero cost nothing extra.
 
-use super::graph::{Graph, Id, Node, Operands, ONE, ZERO};
-use std::collections::HashMap;
+use super::graph::{Dag, Graph, Id, Node, Operands, ONE, ZERO};
 
 /// Index of a node in a [`LaneGraph`].
 pub type LId = u32;
@@ -37,8 +36,7 @@ pub enum LNode {
 /// The interned four-lane DAG, over the scalars of a [`Graph`].
 #[derive(Debug)]
 pub struct LaneGraph {
-    nodes: Vec<LNode>,
-    index: HashMap<LNode, LId>,
+    dag: Dag<LNode>,
 }
 
 impl Default for LaneGraph {
@@ -50,10 +48,7 @@ impl Default for LaneGraph {
 impl LaneGraph {
     /// A lane graph holding only the zero lanes.
     pub fn new() -> Self {
-        let mut lg = LaneGraph {
-            nodes: Vec::new(),
-            index: HashMap::new(),
-        };
+        let mut lg = LaneGraph { dag: Dag::new() };
         let z = lg.constant([0.0; 4]);
         debug_assert_eq!(z, LZERO);
         lg
@@ -61,22 +56,16 @@ impl LaneGraph {
 
     /// The node behind an id.
     pub fn node(&self, id: LId) -> LNode {
-        self.nodes[id as usize]
+        self.dag.node(id)
     }
 
     fn intern(&mut self, node: LNode) -> LId {
-        if let Some(&id) = self.index.get(&node) {
-            return id;
-        }
-        let id = LId::try_from(self.nodes.len()).expect("lane graph exceeds u32 nodes");
-        self.nodes.push(node);
-        self.index.insert(node, id);
-        id
+        self.dag.intern(node)
     }
 
     /// The constant lanes of a node, if it is one.
     pub fn as_const(&self, id: LId) -> Option<[f64; 4]> {
-        match self.nodes[id as usize] {
+        match self.node(id) {
             LNode::Const(bits) => Some(bits.map(f64::from_bits)),
             _ => None,
         }
@@ -223,23 +212,13 @@ impl LaneGraph {
 
     /// Every lane node reachable from `roots`, in increasing id (topological) order.
     pub fn reachable(&self, roots: &[LId]) -> Vec<LId> {
-        let mut seen = vec![false; self.nodes.len()];
-        let mut stack: Vec<LId> = roots.to_vec();
-        while let Some(id) = stack.pop() {
-            if std::mem::replace(&mut seen[id as usize], true) {
-                continue;
-            }
-            stack.extend(self.operands(id).0.ids());
-        }
-        (0..self.nodes.len() as LId)
-            .filter(|&i| seen[i as usize])
-            .collect()
+        self.dag.reachable(roots, |id| self.operands(id).0)
     }
 
     /// Evaluates a lane node numerically (used by the compiler's own unit tests).
     #[cfg(test)]
     pub fn eval(&self, g: &Graph, id: LId, value_of: &dyn Fn(super::Var) -> f64) -> [f64; 4] {
-        let mut val: HashMap<LId, [f64; 4]> = HashMap::new();
+        let mut val = std::collections::HashMap::<LId, [f64; 4]>::new();
         for n in self.reachable(&[id]) {
             let get = |x: LId| val[&x];
             let scalar = |s: Id| g.eval(s, value_of);
