@@ -141,8 +141,11 @@ mod snapshots {
         assert!(b5.contains("fn rnea_derivatives_lanes"));
         assert!(b5.contains("let dq4_1 = A::to_array("));
         assert!(b5.contains("dq4_1[0]]") && !b5.contains("dq4_1[1]"));
-        // The over-large Jacobians of tree3d stay in the scalar scratch form.
-        assert!(!expand_model("tests/models/tree3d.urdf").contains("_lanes"));
+        // tree3d's lane bodies are too large for one block: parts, instantiated fused only.
+        let t3 = expand_model("tests/models/tree3d.urdf");
+        assert!(t3.contains("unsafe fn rnea_derivatives_lanes_p1_fused("));
+        assert!(!t3.contains("rnea_derivatives_lanes_p0_portable"));
+        assert!(t3.contains("fn rnea_derivatives_p1_portable("));
     }
 }
 
@@ -165,5 +168,14 @@ mod expansion_time {
             text.len()
         );
         assert!(text.contains("GaitModel < 36 > for Humanoid36"));
+        // Large bodies keep the fast form: parts of `let`s in both arithmetics, the fused ones
+        // compiled for AVX2 and FMA with multiply-adds.
+        for f in ["rnea", "rnea_derivatives", "mass_matrix", "zmp_derivatives"] {
+            for a in ["portable", "fused"] {
+                let part = format!("fn {f}_p1_{a} (");
+                assert!(text.contains(&part), "{f} has no part `{part}`");
+            }
+        }
+        assert!(text.contains("A :: mul_add ("));
     }
 }

@@ -1,0 +1,410 @@
+//! Lowering: the nodes a function's outputs reach, in topological order, into a linear list of
+//! `let` statements (one per operation), each with the values it defines and reads.
+//!
+//! The sines and cosines of all joint angles come first, from one vectorised `A::sin_cos`
+//! call. Inputs (`q[i]`, ...) and constants are written in place and bind nothing. The list is
+//! the input of [`super::parts`], which emits it as one body or cuts it into functions.
+
+use super::counts::Counts;
+use super::fusion::Context;
+use super::names::literal;
+use crate::sym::{Graph, Id, LId, LNode, LaneGraph, Node, Var};
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::{format_ident, quote};
+use std::collections::{HashMap, HashSet};
+
+/// A value a statement binds: a scalar node or a lane node.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Val {
+    /// A scalar (`f64`).
+    S(Id),
+    /// Four lanes (`A::Lanes`).
+    L(LId),
+}
+
+/// One statement of a lowered body.
+pub struct Instr {
+    /// The values it binds.
+    pub defs: Vec<Val>,
+    /// The bound values it reads.
+    pub uses: Vec<Val>,
+    /// The statement (`let x3 = x1 * x2;`).
+    pub code: TokenStream,
+}
+
+/// A function body lowered to statements.
+pub struct Lowered {
+    /// The statements, in an order where each value is bound before it is read.
+    pub instrs: Vec<Instr>,
+    /// How each scalar node is written: its binding's name, an input, or a literal.
+    pub exprs: HashMap<Id, TokenStream>,
+    /// The bindings of lane nodes.
+    pub lane_exprs: HashMap<LId, TokenStream>,
+    /// Operation counts.
+    pub counts: Counts,
+    /// Whether q, qd, qdd are read.
+    pub uses: [bool; 3],
+    /// Whether lane values are computed (the body then needs `let simd = A::simd();`), and
+    /// the index of the first lane statement.
+    pub lanes: Option<usize>,
+    /// The scalars bound by a statement.
+    bound: HashSet<Id>,
+}
+
+impl Lowered {
+    /// Whether a scalar is bound by a statement (not an input or a literal).
+    pub fn is_bound(&self, id: Id) -> bool {
+        self.bound.contains(&id)
+    }
+}
+
+/// An angle written out as an expression of `q` (a joint coordinate, or sums, differences,
+/// negations and constant multiples of them, as joint offsets, mimic multipliers and partial
+/// angle sums make), for the argument list of the fused `sin_cos` call; `None` otherwise.
+fn angle_expr(g: &Graph, a: Id) -> Option<TokenStream> {
+    angle_prec(g, a).map(|(t, _)| t)
+}
+
+/// [`angle_expr`] with its precedence (0 sum, 1 product, 2 negation, 3 atom), to parenthesise
+/// exactly where the graph's grouping needs it (no `unused_parens` in the user's crate).
+fn angle_prec(g: &Graph, a: Id) -> Option<(TokenStream, u8)> {
+    let wrap = |(t, p): (TokenStream, u8), min: u8| if p >= min { t } else { quote!((#t)) };
+    Some(match g.node(a) {
+        Node::Var(Var::Q(i)) => {
+            let i = Literal::usize_unsuffixed(i as usize);
+            (quote!(q[#i]), 3)
+        }
+        Node::Const(bits) => {
+            let x = f64::from_bits(bits);
+            (literal(x), if x < 0.0 { 2 } else { 3 })
+        }
+        Node::Add(x, y) => {
+            let (x, y) = (angle_prec(g, x)?, angle_prec(g, y)?);
+            let (x, y) = (wrap(x, 0), wrap(y, 1));
+            (quote!(#x + #y), 0)
+        }
+        Node::Sub(x, y) => {
+            let (x, y) = (angle_prec(g, x)?, angle_prec(g, y)?);
+            let (x, y) = (wrap(x, 0), wrap(y, 1));
+            (quote!(#x - #y), 0)
+        }
+        Node::Neg(x) => {
+            let x = wrap(angle_prec(g, x)?, 2);
+            (quote!(-#x), 2)
+        }
+        Node::Mul(x, y) if g.as_const(x).is_some() || g.as_const(y).is_some() => {
+            let (x, y) = (angle_prec(g, x)?, angle_prec(g, y)?);
+            let (x, y) = (wrap(x, 1), wrap(y, 2));
+            (quote!(#x * #y), 1)
+        }
+        _ => return None,
+    })
+}
+
+/// The statements being built, and the names handed out so far.
+struct Builder<'a> {
+    l: Lowered,
+    g: &'a Graph,
+}
+
+impl Builder<'_> {
+    fn expr(&self, id: Id) -> TokenStream {
+        self.l.exprs[&id].clone()
+    }
+
+    /// The value a scalar operand reads, if it is bound.
+    fn val(&self, id: Id) -> Option<Val> {
+        self.l.bound.contains(&id).then_some(Val::S(id))
+    }
+
+    fn push(&mut self, defs: Vec<Val>, reads: &[Id], lane_reads: &[LId], code: TokenStream) {
+        let mut uses: Vec<Val> = reads.iter().filter_map(|&r| self.val(r)).collect();
+        uses.extend(lane_reads.iter().map(|&r| Val::L(r)));
+        for d in &defs {
+            if let Val::S(id) = d {
+                self.l.bound.insert(*id);
+            }
+        }
+        self.l.instrs.push(Instr { defs, uses, code });
+    }
+}
+
+/// Lowers the body computing `outputs` (scalars) and `lane_outputs`, in the generic
+/// arithmetic `A`: products fused into their sum are written `A::mul_add` and friends.
+pub fn lower(
+    g: &Graph,
+    lg: &LaneGraph,
+    outputs: &[Id],
+    lane_outputs: &[LId],
+    ctx: &Context,
+) -> Lowered {
+    let lane_order = lg.reachable(lane_outputs);
+    let outputs = &[outputs.to_vec(), lg.scalars(&lane_order)].concat();
+    let order = g.reachable(outputs);
+    let reached: HashSet<Id> = order.iter().copied().collect();
+    let fused = |id: Id| ctx.fused.contains(&id);
+    let mut b = Builder {
+        l: Lowered {
+            instrs: Vec::new(),
+            exprs: HashMap::new(),
+            lane_exprs: HashMap::new(),
+            counts: Counts::default(),
+            uses: [false; 3],
+            lanes: None,
+            bound: HashSet::new(),
+        },
+        g,
+    };
+    // The sines and cosines of all the angles come from one vectorised call (they can cost
+    // more than the rest of a small model's arithmetic). Angles are joint coordinates (named
+    // after them: `s0`, `c0`) or sums of them and offsets (numbered: `s_0`, `c_0`), written
+    // out in the call's argument list.
+    let mut angles: Vec<(String, TokenStream, Option<Id>, Option<Id>)> = Vec::new();
+    let mut seen_angles = HashSet::new();
+    for &n in &order {
+        if let Node::Sin(a) | Node::Cos(a) = g.node(n) {
+            if let Some(arg) = angle_expr(g, a) {
+                if seen_angles.insert(a) {
+                    let name = match g.node(a) {
+                        Node::Var(Var::Q(i)) => format!("{i}"),
+                        _ => format!("_{}", angles.len()),
+                    };
+                    let sin = g.lookup(Node::Sin(a)).filter(|s| reached.contains(s));
+                    let cos = g.lookup(Node::Cos(a)).filter(|c| reached.contains(c));
+                    angles.push((name, arg, sin, cos));
+                }
+            }
+        }
+    }
+    if !angles.is_empty() {
+        let (mut pats, mut args, mut defs) = (Vec::new(), Vec::new(), Vec::new());
+        b.l.counts.trig += angles.len();
+        for (i, arg, sin, cos) in angles {
+            let mut pat = |id: Option<Id>, name: String| match id {
+                Some(id) => {
+                    let ident = format_ident!("{}", name);
+                    b.l.exprs.insert(id, quote!(#ident));
+                    defs.push(Val::S(id));
+                    quote!(#ident)
+                }
+                None => quote!(_),
+            };
+            let ps = pat(sin, format!("s{i}"));
+            let pc = pat(cos, format!("c{i}"));
+            pats.push(quote!((#ps, #pc)));
+            args.push(arg);
+        }
+        b.l.uses[0] = true;
+        b.push(
+            defs,
+            &[],
+            &[],
+            quote!(let [#(#pats),*] = A::sin_cos([#(#args),*]);),
+        );
+    }
+    // The nodes the body still computes: the angles of the `sin_cos` call are written in its
+    // arguments, so nothing below a bound sine or cosine is needed for them.
+    let mut needed = vec![false; g.len()];
+    let mut stack: Vec<Id> = outputs.to_vec();
+    while let Some(id) = stack.pop() {
+        if std::mem::replace(&mut needed[id as usize], true) || b.l.exprs.contains_key(&id) {
+            continue;
+        }
+        stack.extend(g.operands(id).ids());
+    }
+    let mut next = 0usize;
+    for &n in order.iter().filter(|&&n| needed[n as usize]) {
+        let expr = match g.node(n) {
+            Node::Const(bits) => literal(f64::from_bits(bits)),
+            Node::Var(v) => {
+                let (k, name, i) = match v {
+                    Var::Q(i) => (0, "q", i),
+                    Var::Qd(i) => (1, "qd", i),
+                    Var::Qdd(i) => (2, "qdd", i),
+                };
+                b.l.uses[k] = true;
+                let name = Ident::new(name, Span::call_site());
+                let i = Literal::usize_unsuffixed(i as usize);
+                quote!(#name[#i])
+            }
+            Node::Sin(a) | Node::Cos(a) => {
+                if b.l.exprs.contains_key(&n) {
+                    continue; // bound together with its twin by `sin_cos`
+                }
+                lower_lone_trig(&mut b, n, a, &reached);
+                continue;
+            }
+            node => {
+                let (value, reads) = match node {
+                    Node::Neg(a) => {
+                        b.l.counts.negs += 1;
+                        let x = b.expr(a);
+                        (quote!(-#x), vec![a])
+                    }
+                    Node::Add(a, c) | Node::Sub(a, c) if fused(a) || fused(c) => {
+                        b.l.counts.adds += 1;
+                        b.l.counts.fmas += 1;
+                        let sub = matches!(node, Node::Sub(..));
+                        let (product, other) = if fused(a) { (a, c) } else { (c, a) };
+                        let Node::Mul(m1, m2) = g.node(product) else {
+                            unreachable!("only products are fused")
+                        };
+                        let (x1, x2, y) = (b.expr(m1), b.expr(m2), b.expr(other));
+                        let value = match (sub, product == a) {
+                            (false, _) => quote!(A::mul_add(#x1, #x2, #y)),
+                            (true, true) => quote!(A::mul_sub(#x1, #x2, #y)),
+                            (true, false) => quote!(A::neg_mul_add(#x1, #x2, #y)),
+                        };
+                        (value, vec![m1, m2, other])
+                    }
+                    Node::Add(a, c) => {
+                        b.l.counts.adds += 1;
+                        let (x, y) = (b.expr(a), b.expr(c));
+                        (quote!(#x + #y), vec![a, c])
+                    }
+                    Node::Sub(a, c) => {
+                        b.l.counts.adds += 1;
+                        let (x, y) = (b.expr(a), b.expr(c));
+                        (quote!(#x - #y), vec![a, c])
+                    }
+                    Node::Mul(..) if fused(n) => {
+                        b.l.counts.muls += 1;
+                        continue; // emitted inside the multiply-add that uses it
+                    }
+                    Node::Mul(a, c) => {
+                        b.l.counts.muls += 1;
+                        let (x, y) = (b.expr(a), b.expr(c));
+                        (quote!(#x * #y), vec![a, c])
+                    }
+                    Node::Div(a, c) => {
+                        b.l.counts.divs += 1;
+                        let (x, y) = (b.expr(a), b.expr(c));
+                        (quote!(#x / #y), vec![a, c])
+                    }
+                    _ => unreachable!("leaves are handled above"),
+                };
+                let name = format_ident!("x{}", next);
+                next += 1;
+                b.push(vec![Val::S(n)], &reads, &[], quote!(let #name = #value;));
+                quote!(#name)
+            }
+        };
+        b.l.exprs.insert(n, expr);
+    }
+    lower_lanes(&mut b, lg, &lane_order, ctx);
+    b.l
+}
+
+/// A sine or cosine whose argument is not an angle expression: its own call, both of the pair
+/// from one `sin_cos` when both are read.
+fn lower_lone_trig(b: &mut Builder, n: Id, a: Id, reached: &HashSet<Id>) {
+    let g = b.g;
+    let k = b.l.counts.trig;
+    let (s_name, c_name) = match g.node(a) {
+        Node::Var(Var::Q(i)) => (format_ident!("s{}", i), format_ident!("c{}", i)),
+        _ => (format_ident!("s_{}", k), format_ident!("c_{}", k)),
+    };
+    let arg = b.expr(a);
+    let sin_id = g.lookup(Node::Sin(a)).filter(|s| reached.contains(s));
+    let cos_id = g.lookup(Node::Cos(a)).filter(|c| reached.contains(c));
+    b.l.counts.trig += 1;
+    match (sin_id, cos_id) {
+        (Some(s), Some(c)) => {
+            b.l.exprs.insert(s, quote!(#s_name));
+            b.l.exprs.insert(c, quote!(#c_name));
+            let code = quote!(let (#s_name, #c_name) = #arg.sin_cos(););
+            b.push(vec![Val::S(s), Val::S(c)], &[a], &[], code);
+        }
+        _ if matches!(g.node(n), Node::Sin(_)) => {
+            b.l.exprs.insert(n, quote!(#s_name));
+            b.push(
+                vec![Val::S(n)],
+                &[a],
+                &[],
+                quote!(let #s_name = #arg.sin();),
+            );
+        }
+        _ => {
+            b.l.exprs.insert(n, quote!(#c_name));
+            b.push(
+                vec![Val::S(n)],
+                &[a],
+                &[],
+                quote!(let #c_name = #arg.cos();),
+            );
+        }
+    }
+}
+
+/// The lane statements (`let v3 = A::l_mul_add(v1, x7, v2);`), after the scalars they read.
+fn lower_lanes(b: &mut Builder, lg: &LaneGraph, lane_order: &[LId], ctx: &Context) {
+    let fused = |id: LId| ctx.lane_fused.contains(&id);
+    if !lane_order.is_empty() {
+        b.l.lanes = Some(b.l.instrs.len());
+    }
+    let mut next_lane = 0usize;
+    for &n in lane_order {
+        let e = |b: &Builder, id: LId| b.l.lane_exprs[&id].clone();
+        let node = lg.node(n);
+        let (value, reads, lane_reads) = match node {
+            LNode::Const(bits) => {
+                let x = bits.map(|b| literal(f64::from_bits(b)));
+                (quote!(A::lanes(simd, [#(#x),*])), vec![], vec![])
+            }
+            LNode::Add(a, c) | LNode::Sub(a, c) if fused(a) || fused(c) => {
+                b.l.counts.lane_adds += 1;
+                b.l.counts.lane_fmas += 1;
+                let sub = matches!(node, LNode::Sub(..));
+                let (product, other) = if fused(a) { (a, c) } else { (c, a) };
+                let LNode::Scale(v, f) = lg.node(product) else {
+                    unreachable!("only lane products are fused")
+                };
+                let (x, s, y) = (e(b, v), b.expr(f), e(b, other));
+                let value = match (sub, product == a) {
+                    (false, _) => quote!(A::l_mul_add(#x, #s, #y)),
+                    (true, true) => quote!(A::l_mul_sub(#x, #s, #y)),
+                    (true, false) => quote!(A::l_neg_mul_add(#x, #s, #y)),
+                };
+                (value, vec![f], vec![v, other])
+            }
+            LNode::Add(a, c) => {
+                b.l.counts.lane_adds += 1;
+                let (x, y) = (e(b, a), e(b, c));
+                (quote!(A::l_add(#x, #y)), vec![], vec![a, c])
+            }
+            LNode::Sub(a, c) => {
+                b.l.counts.lane_adds += 1;
+                let (x, y) = (e(b, a), e(b, c));
+                (quote!(A::l_sub(#x, #y)), vec![], vec![a, c])
+            }
+            LNode::Neg(a) => {
+                b.l.counts.lane_negs += 1;
+                let x = e(b, a);
+                (quote!(A::l_neg(#x)), vec![], vec![a])
+            }
+            LNode::Scale(..) if fused(n) => {
+                b.l.counts.lane_muls += 1;
+                continue; // emitted inside the multiply-add that uses it
+            }
+            LNode::Scale(a, f) => {
+                b.l.counts.lane_muls += 1;
+                let (x, s) = (e(b, a), b.expr(f));
+                (quote!(A::l_mul(#x, #s)), vec![f], vec![a])
+            }
+            LNode::Quot(a, f) => {
+                b.l.counts.lane_muls += 1;
+                let (x, s) = (e(b, a), b.expr(f));
+                (quote!(A::l_div(#x, #s)), vec![f], vec![a])
+            }
+        };
+        let name = format_ident!("v{}", next_lane);
+        next_lane += 1;
+        b.push(
+            vec![Val::L(n)],
+            &reads,
+            &lane_reads,
+            quote!(let #name = #value;),
+        );
+        b.l.lane_exprs.insert(n, quote!(#name));
+    }
+}

@@ -1,0 +1,49 @@
+//! Names and literals of generated code.
+
+use proc_macro2::{Literal, TokenStream};
+use quote::quote;
+
+/// A float literal without suffix (`1.5`, `-0.25`); callers pass finite values only (the
+/// graph folds and validates its constants).
+pub fn literal(x: f64) -> TokenStream {
+    let lit = Literal::f64_unsuffixed(x.abs());
+    if x < 0.0 {
+        quote!(-#lit)
+    } else {
+        quote!(#lit)
+    }
+}
+
+/// The constant-name form of a model name: `swing-ankle` -> `SWING_ANKLE`.
+pub fn const_name(name: &str) -> String {
+    let mut s: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_uppercase()
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if s.starts_with(|c: char| c.is_ascii_digit()) || s.is_empty() {
+        s.insert(0, '_');
+    }
+    s
+}
+
+/// The type-name form of a model name: `biped4` -> `Biped4`, `my_robot` -> `MyRobot`.
+pub fn type_name(name: &str) -> String {
+    let mut s = String::new();
+    for part in name.split(|c: char| !c.is_ascii_alphanumeric()) {
+        let mut chars = part.chars();
+        if let Some(first) = chars.next() {
+            s.push(first.to_ascii_uppercase());
+            s.extend(chars);
+        }
+    }
+    if s.is_empty() || s.starts_with(|c: char| c.is_ascii_digit()) {
+        s.insert(0, 'M');
+    }
+    s
+}

@@ -1,0 +1,511 @@
+//! Bodies: a lowered statement list emitted as one block, or cut into functions.
+//!
+//! A body of at most [`PART`] statements is one block of `let` bindings, which LLVM keeps in
+//! registers. A larger one is cut into parts of at most [`PART`] statements: rustc's and LLVM's
+//! time grow faster than linearly with the size of one function, and rustc nests a scope per
+//! `let` (it overflowed its stack at 3000 of them). Each part is a function of its own, so
+//! inside it every intermediate is still a `let`, a register or LLVM's own spill slot.
+//!
+//! Values cross parts through a small scratch array: a value read by a later part is stored
+//! once, right after it is computed, and loaded once by each part that reads it. Two choices
+//! keep that traffic small:
+//! - **cut points by liveness**: each cut is placed, within a window, where the fewest values
+//!   are live (computed before it and read after it);
+//! - **slots by linear scan**: the array has a slot per value only while it is live, freed for
+//!   later values after the last part that reads it, so it stays a few kilobytes.
+//!
+//! Outputs are stored into an output array where they are computed. The parts are generic over
+//! the arithmetic; each is instantiated in non-inlined wrappers, the fused one compiled for AVX2
+//! and FMA, so that every part runs in the same arithmetic as a small body.
+
+use super::counts::Counts;
+use super::lower::{Lowered, Val};
+use crate::sym::{Id, LId};
+use proc_macro2::{Literal, TokenStream};
+use quote::{format_ident, quote};
+use std::collections::HashMap;
+
+/// The most statements in one block: bodies above it are cut into parts of at most this many.
+pub const PART: usize = 1500;
+
+/// The shortest part the cut search considers, so that a cut at a quiet point does not make
+/// many tiny functions.
+const MIN_PART: usize = PART / 2;
+
+/// An arithmetic a body is instantiated in (`gaitgen::arith::Portable` or `Fused`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Arith {
+    /// Plain IEEE operations.
+    Portable,
+    /// Fused multiply-adds and AVX2 lanes, in code compiled for AVX2 and FMA.
+    Fused,
+}
+
+impl Arith {
+    /// Its type's path.
+    pub fn path(self, krate: &TokenStream) -> TokenStream {
+        match self {
+            Arith::Portable => quote!(#krate::arith::Portable),
+            Arith::Fused => quote!(#krate::arith::Fused),
+        }
+    }
+
+    fn suffix(self) -> &'static str {
+        match self {
+            Arith::Portable => "portable",
+            Arith::Fused => "fused",
+        }
+    }
+}
+
+/// How a body's return value reads its outputs.
+pub struct Outs {
+    scalars: HashMap<Id, TokenStream>,
+    lanes: HashMap<LId, TokenStream>,
+}
+
+impl Outs {
+    /// A scalar output.
+    pub fn s(&self, id: Id) -> TokenStream {
+        self.scalars[&id].clone()
+    }
+
+    /// A lane output, as `[f64; 4]`.
+    pub fn l(&self, id: LId) -> TokenStream {
+        self.lanes[&id].clone()
+    }
+}
+
+/// A body emitted: either one block in the generic arithmetic `A`, or parts with a driver per
+/// arithmetic.
+pub enum Emitted {
+    /// The block `{ stmts; value }`, to be placed in a function generic over `A: Arith`.
+    Block(TokenStream),
+    /// Parts: the inherent items (generic parts and their wrappers), and the driver block of
+    /// each arithmetic, which calls them in turn and builds the value.
+    Parts {
+        items: TokenStream,
+        drivers: HashMap<Arith, TokenStream>,
+    },
+}
+
+/// A body ready to be placed in a method.
+pub struct Body {
+    /// Its operation counts.
+    pub counts: Counts,
+    /// Whether q, qd, qdd are read.
+    pub uses: [bool; 3],
+    /// Its code.
+    pub code: Emitted,
+}
+
+/// What a parted body is built for.
+pub struct PartSpec<'a> {
+    /// The facade's path.
+    pub krate: &'a TokenStream,
+    /// The function's name, the prefix of its parts' names.
+    pub name: &'a str,
+    /// The number of joints (the length of `q`, `qd`, `qdd`).
+    pub dof: usize,
+    /// The arithmetics to instantiate the parts in.
+    pub ariths: &'a [Arith],
+}
+
+/// Emits a lowered body whose outputs are `scalars` and `lanes`, with `ret` building the
+/// return value from them.
+pub fn emit(
+    l: &Lowered,
+    scalars: &[Id],
+    lanes: &[LId],
+    spec: &PartSpec,
+    ret: &dyn Fn(&Outs) -> TokenStream,
+) -> Body {
+    let code = if l.instrs.len() <= PART {
+        block(l, ret)
+    } else {
+        parted(l, scalars, lanes, spec, ret)
+    };
+    Body {
+        counts: l.counts,
+        uses: l.uses,
+        code,
+    }
+}
+
+/// One block of `let`s.
+fn block(l: &Lowered, ret: &dyn Fn(&Outs) -> TokenStream) -> Emitted {
+    let mut stmts: Vec<&TokenStream> = Vec::new();
+    let simd = quote!(let simd = A::simd(););
+    for (i, instr) in l.instrs.iter().enumerate() {
+        if l.lanes == Some(i) {
+            stmts.push(&simd);
+        }
+        stmts.push(&instr.code);
+    }
+    let outs = Outs {
+        scalars: l.exprs.clone(),
+        lanes: l
+            .lane_exprs
+            .iter()
+            .map(|(&id, v)| (id, quote!(A::to_array(#v))))
+            .collect(),
+    };
+    let value = ret(&outs);
+    Emitted::Block(quote!({ #(#stmts)* #value }))
+}
+
+/// Cut points: `[0, c1, c2, ..., n]`, each part at most [`PART`] statements, each cut at the
+/// boundary of the window `[start + MIN_PART, start + PART]` with the fewest live values
+/// (the later one on ties).
+pub fn cuts(live: &[usize], n: usize) -> Vec<usize> {
+    let mut cuts = vec![0];
+    let mut start = 0;
+    while n - start > PART {
+        let lo = start + MIN_PART;
+        let hi = (start + PART).min(n - 1);
+        let best = (lo..=hi)
+            .min_by_key(|&b| (live[b], std::cmp::Reverse(b)))
+            .expect("a non-empty window");
+        cuts.push(best);
+        start = best;
+    }
+    cuts.push(n);
+    cuts
+}
+
+/// Where each value is bound and last read (statement indices); values never read keep their
+/// binding index.
+fn intervals(l: &Lowered) -> HashMap<Val, (usize, usize)> {
+    let mut span: HashMap<Val, (usize, usize)> = HashMap::new();
+    for (i, instr) in l.instrs.iter().enumerate() {
+        for &d in &instr.defs {
+            span.insert(d, (i, i));
+        }
+        for u in &instr.uses {
+            span.get_mut(u)
+                .expect("a value is bound before it is read")
+                .1 = i;
+        }
+    }
+    span
+}
+
+/// `live[b]`: the number of values bound before statement `b` and read at or after it.
+pub fn liveness(span: &HashMap<Val, (usize, usize)>, n: usize) -> Vec<usize> {
+    let mut delta = vec![0isize; n + 2];
+    for &(def, last) in span.values() {
+        if last > def {
+            delta[def + 1] += 1;
+            delta[last + 1] -= 1;
+        }
+    }
+    let mut live = Vec::with_capacity(n + 1);
+    let mut acc = 0isize;
+    for d in delta.iter().take(n + 1) {
+        acc += d;
+        live.push(acc as usize);
+    }
+    live
+}
+
+/// Scratch slots for the values that cross parts, by linear scan: a value holds its slot from
+/// the part that binds it to the last part that reads it. Returns the slot of each crossing
+/// value and the number of slots, for scalars and for lanes.
+fn slots(
+    l: &Lowered,
+    span: &HashMap<Val, (usize, usize)>,
+    part_of: &[usize],
+) -> (HashMap<Val, usize>, usize, usize) {
+    let mut slot = HashMap::new();
+    // (next free slots, slots in use by [last part, slot]) per kind: 0 scalar, 1 lanes.
+    let mut free: [Vec<usize>; 2] = [Vec::new(), Vec::new()];
+    let mut busy: [Vec<(usize, usize)>; 2] = [Vec::new(), Vec::new()];
+    let mut count = [0usize; 2];
+    for instr in &l.instrs {
+        for &d in &instr.defs {
+            let (def, last) = span[&d];
+            let (p, q) = (part_of[def], part_of[last]);
+            if q == p {
+                continue;
+            }
+            let k = matches!(d, Val::L(_)) as usize;
+            // Slots whose values are read for the last time before this part are free again.
+            busy[k].retain(|&(lp, s)| {
+                let done = lp < p;
+                if done {
+                    free[k].push(s);
+                }
+                !done
+            });
+            let s = free[k].pop().unwrap_or_else(|| {
+                count[k] += 1;
+                count[k] - 1
+            });
+            busy[k].push((q, s));
+            slot.insert(d, s);
+        }
+    }
+    (slot, count[0], count[1])
+}
+
+/// A body cut into parts.
+fn parted(
+    l: &Lowered,
+    scalars: &[Id],
+    lanes: &[LId],
+    spec: &PartSpec,
+    ret: &dyn Fn(&Outs) -> TokenStream,
+) -> Emitted {
+    let krate = spec.krate;
+    let n = l.instrs.len();
+    let span = intervals(l);
+    let bounds = cuts(&liveness(&span, n), n);
+    let mut part_of = vec![0usize; n];
+    for (p, w) in bounds.windows(2).enumerate() {
+        part_of[w[0]..w[1]].iter_mut().for_each(|x| *x = p);
+    }
+    let (slot, n_slots, n_lane_slots) = slots(l, &span, &part_of);
+    // Output slots: each distinct bound output once.
+    let mut out_slot: HashMap<Val, usize> = HashMap::new();
+    for &s in scalars {
+        if l.is_bound(s) {
+            let k = out_slot.len();
+            out_slot.entry(Val::S(s)).or_insert(k);
+        }
+    }
+    let n_out = out_slot.len();
+    let mut lane_out: HashMap<Val, usize> = HashMap::new();
+    for &v in lanes {
+        let k = lane_out.len();
+        lane_out.entry(Val::L(v)).or_insert(k);
+    }
+    let n_lane_out = lane_out.len();
+    let name_of = |v: Val| match v {
+        Val::S(id) => l.exprs[&id].clone(),
+        Val::L(id) => l.lane_exprs[&id].clone(),
+    };
+    let lit = Literal::usize_unsuffixed;
+    let dof = lit(spec.dof);
+
+    // The parameters every part takes, with the arithmetic `a` in their types.
+    let inputs: Vec<_> = ["q", "qd", "qdd"]
+        .iter()
+        .zip(l.uses)
+        .filter(|(_, used)| *used)
+        .map(|(name, _)| format_ident!("{}", name))
+        .collect();
+    let sized = |k: usize| Literal::usize_unsuffixed(k);
+    let arrays = [
+        (quote!(t), n_slots, false),
+        (quote!(lt), n_lane_slots, true),
+        (quote!(out), n_out, false),
+        (quote!(lout), n_lane_out, false),
+    ];
+    let sig = |a: &TokenStream| {
+        let mut ps: Vec<TokenStream> = inputs.iter().map(|q| quote!(#q: &[f64; #dof])).collect();
+        if l.lanes.is_some() {
+            ps.push(quote!(simd: <#a as #krate::arith::Arith>::Simd));
+        }
+        for (name, len, lanes) in &arrays {
+            if *len > 0 {
+                let len = sized(*len);
+                let elem = match (lanes, name.to_string().as_str()) {
+                    (true, _) => quote!(<#a as #krate::arith::Arith>::Lanes),
+                    (false, "lout") => quote!([f64; 4]),
+                    _ => quote!(f64),
+                };
+                ps.push(quote!(#name: &mut [#elem; #len]));
+            }
+        }
+        quote!(#(#ps),*)
+    };
+    let mut args: Vec<TokenStream> = inputs.iter().map(|q| quote!(#q)).collect();
+    if l.lanes.is_some() {
+        args.push(quote!(simd));
+    }
+    args.extend(arrays.iter().filter(|a| a.1 > 0).map(|a| a.0.clone()));
+    let generic_a = quote!(A);
+
+    let mut items = Vec::new();
+    let n_parts = bounds.len() - 1;
+    for (p, w) in bounds.windows(2).enumerate() {
+        let mut stmts = Vec::new();
+        // Loads: each value bound by an earlier part and read here, once, in slot order.
+        let mut loads: Vec<Val> = Vec::new();
+        let mut loaded = std::collections::HashSet::new();
+        for instr in &l.instrs[w[0]..w[1]] {
+            for &u in &instr.uses {
+                if part_of[span[&u].0] < p && loaded.insert(u) {
+                    loads.push(u);
+                }
+            }
+        }
+        loads.sort_by_key(|&u| (matches!(u, Val::S(_)), slot[&u]));
+        for u in loads {
+            let (name, k) = (name_of(u), lit(slot[&u]));
+            stmts.push(match u {
+                Val::S(_) => quote!(let #name = t[#k];),
+                Val::L(_) => quote!(let #name = lt[#k];),
+            });
+        }
+        for instr in &l.instrs[w[0]..w[1]] {
+            stmts.push(instr.code.clone());
+            for &d in &instr.defs {
+                let name = name_of(d);
+                if let Some(&k) = slot.get(&d) {
+                    let k = lit(k);
+                    stmts.push(match d {
+                        Val::S(_) => quote!(t[#k] = #name;),
+                        Val::L(_) => quote!(lt[#k] = #name;),
+                    });
+                }
+                if let Some(&k) = out_slot.get(&d) {
+                    let k = lit(k);
+                    stmts.push(quote!(out[#k] = #name;));
+                }
+                if let Some(&k) = lane_out.get(&d) {
+                    let k = lit(k);
+                    stmts.push(quote!(lout[#k] = A::to_array(#name);));
+                }
+            }
+        }
+        let part = format_ident!("{}_p{}", spec.name, p);
+        let doc = format!(
+            "Part {} of {n_parts} of `{}`, in the arithmetic `A`.",
+            p + 1,
+            spec.name
+        );
+        let sig_a = sig(&generic_a);
+        items.push(quote! {
+            #[doc = #doc]
+            #[inline(always)]
+            #[allow(unused_variables)]
+            fn #part<A: #krate::arith::Arith>(#sig_a) {
+                #(#stmts)*
+            }
+        });
+        for &a in spec.ariths {
+            let wrapper = format_ident!("{}_p{}_{}", spec.name, p, a.suffix());
+            let path = a.path(krate);
+            let sig_x = sig(&path);
+            let doc = format!(
+                "Part {} of {n_parts} of `{}`, in {} arithmetic.",
+                p + 1,
+                spec.name,
+                a.suffix()
+            );
+            items.push(match a {
+                Arith::Portable => quote! {
+                    #[doc = #doc]
+                    #[inline(never)]
+                    fn #wrapper(#sig_x) {
+                        Self::#part::<#path>(#(#args),*)
+                    }
+                },
+                Arith::Fused => quote! {
+                    #[doc = #doc]
+                    #[doc = ""]
+                    #[doc = "Safety: the CPU must have AVX2 and FMA, as `arith::fused_available()` checks."]
+                    #[inline(never)]
+                    #[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
+                    unsafe fn #wrapper(#sig_x) {
+                        Self::#part::<#path>(#(#args),*)
+                    }
+                },
+            });
+        }
+    }
+
+    // The value, from the output arrays.
+    let mut outs = Outs {
+        scalars: HashMap::new(),
+        lanes: HashMap::new(),
+    };
+    for &s in scalars {
+        let e = match out_slot.get(&Val::S(s)) {
+            Some(&k) => {
+                let k = lit(k);
+                quote!(out[#k])
+            }
+            None => l.exprs[&s].clone(),
+        };
+        outs.scalars.insert(s, e);
+    }
+    for &v in lanes {
+        let k = lit(lane_out[&Val::L(v)]);
+        outs.lanes.insert(v, quote!(lout[#k]));
+    }
+    let value = ret(&outs);
+    let mut drivers = HashMap::new();
+    for &a in spec.ariths {
+        let path = a.path(krate);
+        let mut stmts = Vec::new();
+        if l.lanes.is_some() {
+            stmts.push(quote!(let simd = <#path as #krate::arith::Arith>::simd();));
+        }
+        if n_slots > 0 {
+            let s = sized(n_slots);
+            stmts.push(quote!(let t = &mut [0.0f64; #s];));
+        }
+        if n_lane_slots > 0 {
+            let s = sized(n_lane_slots);
+            stmts.push(quote!(
+                let lt = &mut [<#path as #krate::arith::Arith>::lanes(simd, [0.0; 4]); #s];
+            ));
+        }
+        if n_out > 0 {
+            let s = sized(n_out);
+            stmts.push(quote!(let out = &mut [0.0f64; #s];));
+        }
+        if n_lane_out > 0 {
+            let s = sized(n_lane_out);
+            stmts.push(quote!(let lout = &mut [[0.0f64; 4]; #s];));
+        }
+        for p in 0..n_parts {
+            let wrapper = format_ident!("{}_p{}_{}", spec.name, p, a.suffix());
+            stmts.push(match a {
+                Arith::Portable => quote!(Self::#wrapper(#(#args),*);),
+                // SAFETY: the fused driver runs only where `arith::fused_available()`.
+                Arith::Fused => quote!(unsafe { Self::#wrapper(#(#args),*) };),
+            });
+        }
+        drivers.insert(a, quote!({ #(#stmts)* #value }));
+    }
+    Emitted::Parts {
+        items: quote!(#(#items)*),
+        drivers,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cuts_fall_where_fewest_values_are_live() {
+        // 4000 statements; a quiet point (one live value) at 1200 and at 2600.
+        let n = 4000;
+        let live: Vec<usize> = (0..=n)
+            .map(|b| if b == 1200 || b == 2600 { 1 } else { 50 })
+            .collect();
+        let c = cuts(&live, n);
+        assert_eq!(c, vec![0, 1200, 2600, n]);
+        for w in c.windows(2) {
+            assert!(w[1] - w[0] <= PART);
+        }
+        // Without quiet points, the longest parts allowed.
+        let flat = vec![7; n + 1];
+        assert_eq!(cuts(&flat, n), vec![0, 1500, 3000, n]);
+        // A body that fits is one part.
+        assert_eq!(cuts(&flat[..PART + 1], PART), vec![0, PART]);
+    }
+
+    #[test]
+    fn liveness_counts_values_across_each_boundary() {
+        let mut span = HashMap::new();
+        span.insert(Val::S(10), (0, 3)); // live across boundaries 1, 2, 3
+        span.insert(Val::S(11), (1, 2)); // across 2
+        span.insert(Val::L(0), (2, 2)); // read nowhere after its binding
+        assert_eq!(liveness(&span, 4), vec![0, 1, 2, 1, 0]);
+    }
+}
