@@ -8,6 +8,7 @@ use gaitgen::{gait_model, GaitModel};
 
 gait_model!("models/biped4.urdf");
 gait_model!("tests/models/tree3d.urdf");
+gait_model!("tests/models/humanoid36.urdf");
 
 /// A function of (q, qd, qdd).
 type StateFn<'a, const N: usize, const K: usize> =
@@ -91,6 +92,12 @@ fn biped4_derivatives_match_finite_differences() {
 #[test]
 fn tree3d_derivatives_match_finite_differences() {
     check(Tree3d, 22);
+}
+
+/// The parted bodies of a large tree (fused lanes on CPUs with AVX2 and FMA).
+#[test]
+fn humanoid36_derivatives_match_finite_differences() {
+    check(Humanoid36, 23);
 }
 
 fn mass_matrix_structure<M: GaitModel<N>, const N: usize>(model: M, seed: u64) {

@@ -69,7 +69,7 @@ fn compile(path: &Path, args: &args::Args, krate: &TokenStream) -> syn::Result<T
         Some(name) => name.clone(),
         None => syn::Ident::new(&emit::type_name(&tree.name), proc_macro2::Span::call_site()),
     };
-    let program = algo::Program::build(tree).map_err(err)?;
+    let program = algo::Program::build(tree, args.fused).map_err(err)?;
     emit::model(&program, &ty, krate, args.fused)
         .map_err(|e| syn::Error::new(span, format!("gait_model!: {file}: {e}")))
 }
@@ -170,11 +170,17 @@ mod expansion_time {
         assert!(text.contains("GaitModel < 36 > for Humanoid36"));
         // Large bodies keep the fast form: parts of `let`s in both arithmetics, the fused ones
         // compiled for AVX2 and FMA with multiply-adds.
-        for f in ["rnea", "rnea_derivatives", "mass_matrix", "zmp_derivatives"] {
-            for a in ["portable", "fused"] {
-                let part = format!("fn {f}_p1_{a} (");
-                assert!(text.contains(&part), "{f} has no part `{part}`");
-            }
+        for part in [
+            "rnea_p1_portable",
+            "rnea_p1_fused",
+            "rnea_derivatives_p1_portable",
+            "rnea_derivatives_lanes_p1_fused",
+            "mass_matrix_p1_portable",
+            "mass_matrix_p1_fused",
+            "zmp_derivatives_p1_portable",
+            "zmp_derivatives_lanes_p1_fused",
+        ] {
+            assert!(text.contains(&format!("fn {part} (")), "no part `{part}`");
         }
         assert!(text.contains("A :: mul_add ("));
     }

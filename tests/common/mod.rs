@@ -58,9 +58,14 @@ pub const TOL: f64 = 1e-10;
 
 /// Every generated function of `model` against the interpreted oracle on 50 random states.
 pub fn check_against_oracle<M: GaitModel<N>, const N: usize>(model: M, seed: u64) {
+    check_against_oracle_on(model, seed, 50);
+}
+
+/// [`check_against_oracle`] on `cases` random states.
+pub fn check_against_oracle_on<M: GaitModel<N>, const N: usize>(model: M, seed: u64, cases: usize) {
     let tree = &M::TREE;
     let mut rng = Rng::new(seed);
-    for case in 0..50 {
+    for case in 0..cases {
         let q: [f64; N] = rng.array(-3.0, 3.0);
         let qd: [f64; N] = rng.array(-4.0, 4.0);
         let qdd: [f64; N] = rng.array(-20.0, 20.0);

@@ -24,11 +24,6 @@ pub struct Jacobians {
     pub dqdd: Vec<Vec<Id>>,
 }
 
-/// The largest model whose Jacobians are also built in lanes. Beyond it the scalar bodies exceed
-/// the generic form's size (biped4 has 555 operations with 4 joints, tree3d over 1500 with 6),
-/// and the lane sweeps would only cost expansion time.
-pub const MAX_LANE_DOF: usize = 12;
-
 /// Jacobians in four-lane form: `[output][chunk]`, chunk `k` holding the derivatives with
 /// respect to joints `4k .. 4k + 3` (see [`derivatives::lane_jacobian`]).
 #[derive(Debug, Clone)]
@@ -66,16 +61,16 @@ pub struct Program {
     pub zmp_jac: Jacobians,
     /// The lane graph of the four-lane Jacobians below, over `graph`'s scalars.
     pub lanes: LaneGraph,
-    /// `tau_jac` along q and qd in lanes, for models of at most [`MAX_LANE_DOF`] joints (the
-    /// fused code computes these).
+    /// `tau_jac` along q and qd in lanes, which the fused code computes (built when asked
+    /// for: `gait_model!(.., fused = false)` has no fused code).
     pub tau_lanes: Option<LaneJacobians>,
     /// `zmp_jac` in lanes, likewise.
     pub zmp_lanes: Option<LaneJacobians>,
 }
 
 impl Program {
-    /// Builds every recursion of the model.
-    pub fn build(tree: Tree) -> Result<Program> {
+    /// Builds every recursion of the model, and the lane Jacobians if `lanes`.
+    pub fn build(tree: Tree, lanes: bool) -> Result<Program> {
         ensure!(
             tree.dof() > 0,
             "the model has no movable joint (revolute, continuous or prismatic)"
@@ -111,11 +106,10 @@ impl Program {
             }
         }
         let zmp_jac = derivatives::jacobians(&mut g, &zmp, tree.dof());
-        // The same Jacobians with four inputs to a lane node, for the AVX2 code of small
-        // models (d tau / d qdd stays the scalar mass matrix there, bit-identical to it).
+        // The same Jacobians with four inputs to a lane node, for the AVX2 code (d tau / d qdd
+        // stays the scalar mass matrix there, bit-identical to it).
         let mut lg = LaneGraph::new();
-        let small = tree.dof() <= MAX_LANE_DOF;
-        let (tau_lanes, zmp_lanes) = if small {
+        let (tau_lanes, zmp_lanes) = if lanes {
             let tau =
                 derivatives::lane_jacobians(&mut g, &mut lg, &dynamics.tau, tree.dof(), false);
             let zmp = derivatives::lane_jacobians(&mut g, &mut lg, &zmp, tree.dof(), true);
