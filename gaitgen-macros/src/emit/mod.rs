@@ -145,7 +145,7 @@ impl Emitter<'_> {
             dof: self.dof,
             ariths,
         };
-        parts::emit(&l, &outs.scalars, &outs.lanes, &spec, ret)
+        parts::emit(l, &outs.scalars, &outs.lanes, &spec, ret)
     }
 }
 

@@ -19,7 +19,7 @@
 //! and FMA, so that every part runs in the same arithmetic as a small body.
 
 use super::counts::Counts;
-use super::lower::{Lowered, Val};
+use super::lower::{Instr, Lowered, Val};
 use crate::sym::{Id, LId};
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
@@ -114,16 +114,22 @@ pub struct PartSpec<'a> {
 /// Emits a lowered body whose outputs are `scalars` and `lanes`, with `ret` building the
 /// return value from them.
 pub fn emit(
-    l: &Lowered,
+    mut l: Lowered,
     scalars: &[Id],
     lanes: &[LId],
     spec: &PartSpec,
     ret: &dyn Fn(&Outs) -> TokenStream,
 ) -> Body {
     let code = if l.instrs.len() <= PART {
-        block(l, ret)
+        block(&l, ret)
     } else {
-        parted(l, scalars, lanes, spec, ret)
+        let order = depth_first(&l, scalars, lanes);
+        let mut slots: Vec<Option<Instr>> = l.instrs.drain(..).map(Some).collect();
+        l.instrs = order
+            .iter()
+            .map(|&i| slots[i].take().expect("a permutation"))
+            .collect();
+        parted(&l, scalars, lanes, spec, ret)
     };
     Body {
         counts: l.counts,
@@ -171,6 +177,51 @@ pub fn cuts(live: &[usize], n: usize) -> Vec<usize> {
     }
     cuts.push(n);
     cuts
+}
+
+/// A depth-first order of the statements: each output's statements right before it, operands
+/// first, outputs in their order. A value is then computed close to where it is read (a body
+/// part's forward-pass values just before the backward pass consumes them), not in creation
+/// order, which computes a whole pass before the next one starts.
+fn depth_first(l: &Lowered, scalars: &[Id], lanes: &[LId]) -> Vec<usize> {
+    let mut def: HashMap<Val, usize> = HashMap::new();
+    for (i, instr) in l.instrs.iter().enumerate() {
+        for &d in &instr.defs {
+            def.insert(d, i);
+        }
+    }
+    let mut done = vec![false; l.instrs.len()];
+    let mut order = Vec::with_capacity(l.instrs.len());
+    let roots = scalars
+        .iter()
+        .map(|&s| Val::S(s))
+        .chain(lanes.iter().map(|&v| Val::L(v)));
+    for root in roots {
+        let Some(&r) = def.get(&root) else { continue };
+        // Iterative post-order: (statement, operands pushed).
+        let mut stack = vec![(r, false)];
+        while let Some((i, expanded)) = stack.pop() {
+            if done[i] {
+                continue;
+            }
+            if expanded {
+                done[i] = true;
+                order.push(i);
+                continue;
+            }
+            stack.push((i, true));
+            for u in l.instrs[i].uses.iter().rev() {
+                let j = def[u];
+                if !done[j] {
+                    stack.push((j, false));
+                }
+            }
+        }
+    }
+    // Statements no output reads (none, as lowering binds only what outputs need) keep their
+    // place at the end.
+    order.extend((0..l.instrs.len()).filter(|&i| !done[i]));
+    order
 }
 
 /// Where each value is bound and last read (statement indices); values never read keep their
@@ -330,25 +381,20 @@ fn parted(
     let n_parts = bounds.len() - 1;
     for (p, w) in bounds.windows(2).enumerate() {
         let mut stmts = Vec::new();
-        // Loads: each value bound by an earlier part and read here, once, in slot order.
-        let mut loads: Vec<Val> = Vec::new();
+        // Loads: each value bound by an earlier part is loaded once, right before the first
+        // statement here that reads it (loaded at the part's start, they would all be live at
+        // once, and spilled).
         let mut loaded = std::collections::HashSet::new();
         for instr in &l.instrs[w[0]..w[1]] {
             for &u in &instr.uses {
                 if part_of[span[&u].0] < p && loaded.insert(u) {
-                    loads.push(u);
+                    let (name, k) = (name_of(u), lit(slot[&u]));
+                    stmts.push(match u {
+                        Val::S(_) => quote!(let #name = t[#k];),
+                        Val::L(_) => quote!(let #name = lt[#k];),
+                    });
                 }
             }
-        }
-        loads.sort_by_key(|&u| (matches!(u, Val::S(_)), slot[&u]));
-        for u in loads {
-            let (name, k) = (name_of(u), lit(slot[&u]));
-            stmts.push(match u {
-                Val::S(_) => quote!(let #name = t[#k];),
-                Val::L(_) => quote!(let #name = lt[#k];),
-            });
-        }
-        for instr in &l.instrs[w[0]..w[1]] {
             stmts.push(instr.code.clone());
             for &d in &instr.defs {
                 let name = name_of(d);
