@@ -1,9 +1,11 @@
 //! Stage 4: the recursions, built symbolically on the expression graph.
 //!
 //! One module per algorithm, as in Pinocchio: [`kinematics`] (forward kinematics, frames, centre
-//! of mass, GCOM), [`rnea`] (inverse dynamics, eqs 5-7), [`zmp`] (eq 10 generalised) and
-//! [`derivatives`] (their exact Jacobians, by symbolic differentiation of the graph).
+//! of mass, GCOM), [`rnea`] (inverse dynamics, eqs 5-7), [`crba`] (the mass matrix), [`zmp`]
+//! (eq 10 generalised) and [`derivatives`] (their exact Jacobians, by symbolic differentiation of
+//! the graph).
 
+pub mod crba;
 pub mod derivatives;
 pub mod kinematics;
 pub mod rnea;
@@ -11,7 +13,21 @@ pub mod zmp;
 
 use crate::error::{ensure, Result};
 use crate::ir::Tree;
-use crate::sym::{Graph, Id, LId, LaneGraph, V3};
+use crate::sym::{Graph, Id, LId, LaneGraph, Node, V3};
+
+/// The number of operations (not inputs, constants or sines) that `outputs` need.
+fn operations(g: &Graph, outputs: &[Vec<Id>]) -> usize {
+    let roots: Vec<Id> = outputs.iter().flatten().copied().collect();
+    g.reachable(&roots)
+        .into_iter()
+        .filter(|&n| {
+            !matches!(
+                g.node(n),
+                Node::Const(_) | Node::Var(_) | Node::Sin(_) | Node::Cos(_)
+            )
+        })
+        .count()
+}
 
 /// Jacobians of a vector of outputs with respect to q, qd and qdd: `[output][joint]`.
 #[derive(Debug, Clone)]
@@ -104,6 +120,14 @@ impl Program {
             for j in 0..i {
                 tau_jac.dqdd[j][i] = tau_jac.dqdd[i][j];
             }
+        }
+        // The CRBA builds the same matrix with the composite inertia of each subtree once, where
+        // the sweep carries each joint's unit acceleration through its whole subtree: fewer
+        // operations on deep trees, not on short chains (biped4: 106 for the sweep). The one
+        // with fewer operations is the mass matrix, in `mass_matrix` and in d tau / d qdd.
+        let crba = crba::mass_matrix(&mut g, &tree, &kin);
+        if operations(&g, &crba) < operations(&g, &tau_jac.dqdd) {
+            tau_jac.dqdd = crba;
         }
         let zmp_jac = derivatives::jacobians(&mut g, &zmp, tree.dof());
         // The same Jacobians with four inputs to a lane node, for the AVX2 code (d tau / d qdd
