@@ -13,6 +13,9 @@
 //! axial part at each ancestor `i` is `M_ij`. Mimic joints combine as the torques do (virtual
 //! work): `M_ab = sum k_i k_j M_ij` over the joints `i` of coordinate `a` and `j` of `b`.
 //!
+//! The same wrenches carried on into the root frame are the derivatives of the root wrench (the
+//! ground reaction the ZMP is made of) with respect to `qdd`: the wrench is linear in `qdd`.
+//!
 //! Forward-mode differentiation of the RNEA along `qdd` computes the same matrix, but carries each
 //! unit acceleration through the whole subtree of its joint; the CRBA does the subtree once.
 
@@ -29,10 +32,19 @@ struct Composite {
     j: M3,
 }
 
-/// `M(q)`, `[coordinate][coordinate]`, exactly symmetric (the upper triangle is the lower one's
-/// nodes).
+/// The CRBA's results.
+pub struct Crba {
+    /// `M(q)`, `[coordinate][coordinate]`, exactly symmetric (the upper triangle is the lower
+    /// one's nodes).
+    pub mass: Vec<Vec<Id>>,
+    /// Per coordinate, the derivative of the root wrench (moment about the root origin, force;
+    /// root frame, as [`super::rnea::Rnea`] gives it) with respect to its `qdd`.
+    pub root_wrench_dqdd: Vec<(V3, V3)>,
+}
+
+/// Builds the mass matrix and the root wrench's `qdd` derivatives.
 #[allow(clippy::needless_range_loop)] // indices are body numbers and coordinates, as in the text
-pub fn mass_matrix(g: &mut Graph, tree: &Tree, kin: &Kinematics) -> Vec<Vec<Id>> {
+pub fn crba(g: &mut Graph, tree: &Tree, kin: &Kinematics) -> Crba {
     let n = tree.bodies.len();
     // Each body's own inertia about its frame origin (constants).
     let mut comp: Vec<Composite> = tree
@@ -76,6 +88,8 @@ pub fn mass_matrix(g: &mut Graph, tree: &Tree, kin: &Kinematics) -> Vec<Vec<Id>>
     }
     let dof = tree.dof();
     let mut lower = vec![vec![ZERO; dof]; dof];
+    let zero = g.v_const([0.0; 3]);
+    let mut root = vec![(zero, zero); dof];
     for j in 1..n {
         let joint = tree.bodies[j]
             .joint
@@ -112,14 +126,19 @@ pub fn mass_matrix(g: &mut Graph, tree: &Tree, kin: &Kinematics) -> Vec<Vec<Id>>
             let p = tree.bodies[i]
                 .parent
                 .expect("non-root bodies have a parent");
-            if p == 0 {
-                break;
-            }
             let fp = g.mat_vec(&kin.rel_rot[i], f);
             let np = g.mat_vec(&kin.rel_rot[i], nm);
             let lever = g.cross(kin.rel_pos[i], fp);
             nm = g.v_add(np, lever);
             f = fp;
+            if p == 0 {
+                // The wrench in the root frame: this joint's share of d(root wrench) / d qdd.
+                let k = g.constant(joint.multiplier);
+                let (rn, rf) = root[joint.coordinate];
+                let (kn, kf) = (g.v_scale(k, nm), g.v_scale(k, f));
+                root[joint.coordinate] = (g.v_add(rn, kn), g.v_add(rf, kf));
+                break;
+            }
             i = p;
         }
     }
@@ -129,7 +148,10 @@ pub fn mass_matrix(g: &mut Graph, tree: &Tree, kin: &Kinematics) -> Vec<Vec<Id>>
             m[b][a] = m[a][b];
         }
     }
-    m
+    Crba {
+        mass: m,
+        root_wrench_dqdd: root,
+    }
 }
 
 /// A child's composite inertia in its parent's frame.

@@ -125,18 +125,26 @@ impl Program {
         // the sweep carries each joint's unit acceleration through its whole subtree: fewer
         // operations on deep trees, not on short chains (biped4: 106 for the sweep). The one
         // with fewer operations is the mass matrix, in `mass_matrix` and in d tau / d qdd.
-        let crba = crba::mass_matrix(&mut g, &tree, &kin);
-        if operations(&g, &crba) < operations(&g, &tau_jac.dqdd) {
-            tau_jac.dqdd = crba;
+        let crba = crba::crba(&mut g, &tree, &kin);
+        if operations(&g, &crba.mass) < operations(&g, &tau_jac.dqdd) {
+            tau_jac.dqdd = crba.mass;
         }
-        let zmp_jac = derivatives::jacobians(&mut g, &zmp, tree.dof());
+        let mut zmp_jac = derivatives::jacobians(&mut g, &zmp, tree.dof());
+        // d zmp / d qdd in closed form from the root wrench's qdd derivatives, when smaller than
+        // the sweep (the ZMP's lanes then sweep q and qd only, as the torques' do).
+        let zmp_dqdd = zmp::zmp_dqdd(&mut g, &tree, &dynamics, zmp, &crba.root_wrench_dqdd);
+        let closed_zmp_dqdd = operations(&g, &zmp_dqdd) < operations(&g, &zmp_jac.dqdd);
+        if closed_zmp_dqdd {
+            zmp_jac.dqdd = zmp_dqdd;
+        }
         // The same Jacobians with four inputs to a lane node, for the AVX2 code (d tau / d qdd
         // stays the scalar mass matrix there, bit-identical to it).
         let mut lg = LaneGraph::new();
         let (tau_lanes, zmp_lanes) = if lanes {
             let tau =
                 derivatives::lane_jacobians(&mut g, &mut lg, &dynamics.tau, tree.dof(), false);
-            let zmp = derivatives::lane_jacobians(&mut g, &mut lg, &zmp, tree.dof(), true);
+            let zmp =
+                derivatives::lane_jacobians(&mut g, &mut lg, &zmp, tree.dof(), !closed_zmp_dqdd);
             (Some(tau), Some(zmp))
         } else {
             (None, None)

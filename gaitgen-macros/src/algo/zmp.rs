@@ -10,7 +10,7 @@
 
 use super::rnea::Rnea;
 use crate::ir::Tree;
-use crate::sym::{Graph, V3};
+use crate::sym::{Graph, Id, V3};
 
 /// The upward unit normal of the ground plane.
 pub fn up(tree: &Tree) -> [f64; 3] {
@@ -24,6 +24,34 @@ pub fn zmp(g: &mut Graph, tree: &Tree, dynamics: &Rnea) -> V3 {
     let num = g.cross(e, dynamics.root_moment);
     let den = g.dot(e, dynamics.root_force);
     num.map(|x| g.div(x, den))
+}
+
+/// `d zmp / d qdd`, `[axis][coordinate]`, from the derivatives of the root wrench `(n, f)`
+/// (linear in `qdd`, from the CRBA): differentiating `p = (e x n) / (e . f)`,
+/// `dp = (e x dn - p (e . df)) / (e . f)`, with one division for all of them.
+pub fn zmp_dqdd(
+    g: &mut Graph,
+    tree: &Tree,
+    dynamics: &Rnea,
+    zmp: V3,
+    wrench_dqdd: &[(V3, V3)],
+) -> Vec<Vec<Id>> {
+    let e = g.v_const(up(tree));
+    let den = g.dot(e, dynamics.root_force);
+    let inv = g.div(crate::sym::graph::ONE, den);
+    let mut jac: Vec<Vec<Id>> = (0..3)
+        .map(|_| Vec::with_capacity(wrench_dqdd.len()))
+        .collect();
+    for &(dn, df) in wrench_dqdd {
+        let num = g.cross(e, dn);
+        let edf = g.dot(e, df);
+        for (k, row) in jac.iter_mut().enumerate() {
+            let pe = g.mul(zmp[k], edf);
+            let d = g.sub(num[k], pe);
+            row.push(g.mul(d, inv));
+        }
+    }
+    jac
 }
 
 /// The GCOM: the centre of mass projected along gravity onto the ground plane (eq 11).
