@@ -149,6 +149,31 @@ impl Emitter<'_> {
     }
 }
 
+impl Emitter<'_> {
+    /// The bodies of a Jacobian function: the scalar one (portable, and fused too when there is
+    /// no lane body) and the lane one (fused), with `ret` building the value from either.
+    fn jacobian(
+        &self,
+        name: &str,
+        scalar: &Outputs,
+        lanes: Option<Outputs>,
+        lane_jac: Option<&LaneJacobians>,
+        ret: &dyn Fn(&Outs, Option<&LaneJacobians>) -> TokenStream,
+    ) -> (Body, Option<Body>) {
+        let ariths = if lanes.is_some() {
+            &self.ariths[..1]
+        } else {
+            self.ariths
+        };
+        let scalar = self.body(scalar, name, ariths, &|o| ret(o, None));
+        let lanes = lanes.map(|b| {
+            let lanes_name = format!("{name}_lanes");
+            self.body(&b, &lanes_name, &[Arith::Fused], &|o| ret(o, lane_jac))
+        });
+        (scalar, lanes)
+    }
+}
+
 fn params(uses: [bool; 3], n: &Literal) -> TokenStream {
     let names = ["q", "qd", "qdd"];
     let ps = (0..3).map(|k| {
@@ -282,6 +307,159 @@ fn constants(joint_names: &[&str], frame_names: &[&str]) -> syn::Result<Vec<Toke
     Ok(consts)
 }
 
+/// Every body of the model's trait methods.
+struct Bodies {
+    rnea: Body,
+    rnea_d: Body,
+    rnea_d_lanes: Option<Body>,
+    mass: Body,
+    frame_pos: Body,
+    frame_jac: Body,
+    com: Body,
+    gcom: Body,
+    zmp: Body,
+    zmp_d: Body,
+    zmp_d_lanes: Option<Body>,
+}
+
+/// The trait's methods (with their doc comments and counts) and the inherent items they call.
+fn trait_methods(
+    krate: &TokenStream,
+    n: &Literal,
+    b: &Bodies,
+    fused: bool,
+) -> (Vec<TokenStream>, Vec<TokenStream>) {
+    let doc = |what: &str, c: Counts| format!("{what}\n\n{}", c.doc());
+    // The counts of the fused code, where it has its own body in lanes.
+    let lanes_doc = |f: &Option<Body>| match f {
+        Some(f) => format!("\n\n{}", f.counts.lanes_doc()),
+        None => String::new(),
+    };
+    let q_of = |uses: bool| if uses { quote!(q) } else { quote!(_q) };
+    let q_only = |b: &Body| {
+        let q = q_of(b.uses[0]);
+        quote!(#q: &[f64; #n])
+    };
+    let q_frame = |b: &Body| {
+        let q = q_of(b.uses[0]);
+        quote!(frame: usize, #q: &[f64; #n])
+    };
+    let methods: Vec<MethodRow> = vec![
+        (
+            doc(
+                "Inverse dynamics: the unrolled Newton-Euler recursions (eqs 5-7).",
+                b.rnea.counts,
+            ),
+            "rnea",
+            params(b.rnea.uses, &n),
+            quote!([f64; #n]),
+            &b.rnea,
+            None,
+        ),
+        (
+            doc(
+                "Torques and their exact Jacobians w.r.t. q, qd, qdd.",
+                b.rnea_d.counts,
+            ) + &lanes_doc(&b.rnea_d_lanes),
+            "rnea_derivatives",
+            params(b.rnea_d.uses, &n),
+            quote!(#krate::RneaDerivatives<#n>),
+            &b.rnea_d,
+            b.rnea_d_lanes.as_ref(),
+        ),
+        (
+            doc(
+                "Joint-space mass matrix M(q) = d tau / d qdd.",
+                b.mass.counts,
+            ),
+            "mass_matrix",
+            q_only(&b.mass),
+            quote!([[f64; #n]; #n]),
+            &b.mass,
+            None,
+        ),
+        (
+            doc(
+                "World position of a frame (largest arm's count below).",
+                b.frame_pos.counts,
+            ),
+            "frame_position",
+            q_frame(&b.frame_pos),
+            quote!([f64; 3]),
+            &b.frame_pos,
+            None,
+        ),
+        (
+            doc(
+                "Jacobian d position / d q of a frame (largest arm's count below).",
+                b.frame_jac.counts,
+            ),
+            "frame_jacobian",
+            q_frame(&b.frame_jac),
+            quote!([[f64; #n]; 3]),
+            &b.frame_jac,
+            None,
+        ),
+        (
+            doc(
+                "Centre of mass of the moving bodies, root frame.",
+                b.com.counts,
+            ),
+            "com",
+            q_only(&b.com),
+            quote!([f64; 3]),
+            &b.com,
+            None,
+        ),
+        (
+            doc(
+                "Ground projection of the centre of mass (eq 11).",
+                b.gcom.counts,
+            ),
+            "gcom",
+            q_only(&b.gcom),
+            quote!([f64; 3]),
+            &b.gcom,
+            None,
+        ),
+        (
+            doc(
+                "Zero-moment point on the ground plane (eq 10 with rotational inertia).",
+                b.zmp.counts,
+            ),
+            "zmp",
+            params(b.zmp.uses, &n),
+            quote!([f64; 3]),
+            &b.zmp,
+            None,
+        ),
+        (
+            doc(
+                "ZMP and its exact Jacobians w.r.t. q, qd, qdd.",
+                b.zmp_d.counts,
+            ) + &lanes_doc(&b.zmp_d_lanes),
+            "zmp_derivatives",
+            params(b.zmp_d.uses, &n),
+            quote!(#krate::ZmpDerivatives<#n>),
+            &b.zmp_d,
+            b.zmp_d_lanes.as_ref(),
+        ),
+    ];
+    methods
+        .into_iter()
+        .map(|(doc, name, params, ret, scalar, lanes)| {
+            let sig = Signature {
+                krate,
+                name,
+                params,
+                ret,
+            };
+            let (item, m) = method::method(&sig, scalar, lanes, fused);
+            (item, quote!(#[doc = #doc] #[inline] #m))
+        })
+        .unzip()
+}
+
 /// A method to emit: doc comment, name, parameters, return type, its scalar body and its lane
 /// body (the fused code of a Jacobian, if it has one).
 type MethodRow<'a> = (
@@ -370,24 +548,19 @@ pub fn model(
         dof,
         ariths,
     };
-    // A Jacobian with a lane body runs its scalar body in the portable arithmetic only.
-    let scalar_ariths = |has_lanes: bool| if has_lanes { &ariths[..1] } else { ariths };
     let rnea = e.body(&rnea_b, "rnea", e.ariths, &|o| array(o, &p.tau));
     let rnea_d_ret = |o: &Outs, lanes: Option<&LaneJacobians>| {
         let tau = array(o, &p.tau);
         let [dq, dqd, dqdd] = jacobian_matrices(o, &p.tau_jac, lanes, dof);
         quote!(#krate::RneaDerivatives { tau: #tau, dtau_dq: #dq, dtau_dqd: #dqd, dtau_dqdd: #dqdd })
     };
-    let rnea_d = e.body(
-        &rnea_d_b,
+    let (rnea_d, rnea_d_lanes) = e.jacobian(
         "rnea_derivatives",
-        scalar_ariths(rnea_d_lb.is_some()),
-        &|o| rnea_d_ret(o, None),
+        &rnea_d_b,
+        rnea_d_lb,
+        p.tau_lanes.as_ref(),
+        &rnea_d_ret,
     );
-    let rnea_d_lanes = rnea_d_lb.map(|b| {
-        let ret = |o: &Outs| rnea_d_ret(o, p.tau_lanes.as_ref());
-        e.body(&b, "rnea_derivatives_lanes", &[Arith::Fused], &ret)
-    });
     let mass_fn = e.body(&mass_b, "mass_matrix", ariths, &|o| {
         matrix(o, &p.tau_jac.dqdd)
     });
@@ -399,16 +572,13 @@ pub fn model(
         let [dq, dqd, dqdd] = jacobian_matrices(o, &p.zmp_jac, lanes, dof);
         quote!(#krate::ZmpDerivatives { zmp: #z, dzmp_dq: #dq, dzmp_dqd: #dqd, dzmp_dqdd: #dqdd })
     };
-    let zmp_d = e.body(
-        &zmp_d_b,
+    let (zmp_d, zmp_d_lanes) = e.jacobian(
         "zmp_derivatives",
-        scalar_ariths(zmp_d_lb.is_some()),
-        &|o| zmp_d_ret(o, None),
+        &zmp_d_b,
+        zmp_d_lb,
+        p.zmp_lanes.as_ref(),
+        &zmp_d_ret,
     );
-    let zmp_d_lanes = zmp_d_lb.map(|b| {
-        let ret = |o: &Outs| zmp_d_ret(o, p.zmp_lanes.as_ref());
-        e.body(&b, "zmp_derivatives_lanes", &[Arith::Fused], &ret)
-    });
 
     // Frames: one straight-line arm per frame.
     let n_frames = tree.frames.len();
@@ -465,135 +635,20 @@ pub fn model(
         tree.moving_mass(),
         tree.bodies[0].name,
     );
-    let doc = |what: &str, c: Counts| format!("{what}\n\n{}", c.doc());
-    // The counts of the fused code, where it has its own body in lanes.
-    let lanes_doc = |f: &Option<Body>| match f {
-        Some(f) => format!("\n\n{}", f.counts.lanes_doc()),
-        None => String::new(),
+    let bodies = Bodies {
+        rnea,
+        rnea_d,
+        rnea_d_lanes,
+        mass: mass_fn,
+        frame_pos,
+        frame_jac,
+        com,
+        gcom,
+        zmp,
+        zmp_d,
+        zmp_d_lanes,
     };
-    let q_of = |uses: bool| if uses { quote!(q) } else { quote!(_q) };
-    let q_only = |b: &Body| {
-        let q = q_of(b.uses[0]);
-        quote!(#q: &[f64; #n])
-    };
-    let q_frame = |b: &Body| {
-        let q = q_of(b.uses[0]);
-        quote!(frame: usize, #q: &[f64; #n])
-    };
-    let methods: Vec<MethodRow> = vec![
-        (
-            doc(
-                "Inverse dynamics: the unrolled Newton-Euler recursions (eqs 5-7).",
-                rnea.counts,
-            ),
-            "rnea",
-            params(rnea.uses, &n),
-            quote!([f64; #n]),
-            &rnea,
-            None,
-        ),
-        (
-            doc(
-                "Torques and their exact Jacobians w.r.t. q, qd, qdd.",
-                rnea_d.counts,
-            ) + &lanes_doc(&rnea_d_lanes),
-            "rnea_derivatives",
-            params(rnea_d.uses, &n),
-            quote!(#krate::RneaDerivatives<#n>),
-            &rnea_d,
-            rnea_d_lanes.as_ref(),
-        ),
-        (
-            doc(
-                "Joint-space mass matrix M(q) = d tau / d qdd.",
-                mass_fn.counts,
-            ),
-            "mass_matrix",
-            q_only(&mass_fn),
-            quote!([[f64; #n]; #n]),
-            &mass_fn,
-            None,
-        ),
-        (
-            doc(
-                "World position of a frame (largest arm's count below).",
-                frame_pos.counts,
-            ),
-            "frame_position",
-            q_frame(&frame_pos),
-            quote!([f64; 3]),
-            &frame_pos,
-            None,
-        ),
-        (
-            doc(
-                "Jacobian d position / d q of a frame (largest arm's count below).",
-                frame_jac.counts,
-            ),
-            "frame_jacobian",
-            q_frame(&frame_jac),
-            quote!([[f64; #n]; 3]),
-            &frame_jac,
-            None,
-        ),
-        (
-            doc(
-                "Centre of mass of the moving bodies, root frame.",
-                com.counts,
-            ),
-            "com",
-            q_only(&com),
-            quote!([f64; 3]),
-            &com,
-            None,
-        ),
-        (
-            doc(
-                "Ground projection of the centre of mass (eq 11).",
-                gcom.counts,
-            ),
-            "gcom",
-            q_only(&gcom),
-            quote!([f64; 3]),
-            &gcom,
-            None,
-        ),
-        (
-            doc(
-                "Zero-moment point on the ground plane (eq 10 with rotational inertia).",
-                zmp.counts,
-            ),
-            "zmp",
-            params(zmp.uses, &n),
-            quote!([f64; 3]),
-            &zmp,
-            None,
-        ),
-        (
-            doc(
-                "ZMP and its exact Jacobians w.r.t. q, qd, qdd.",
-                zmp_d.counts,
-            ) + &lanes_doc(&zmp_d_lanes),
-            "zmp_derivatives",
-            params(zmp_d.uses, &n),
-            quote!(#krate::ZmpDerivatives<#n>),
-            &zmp_d,
-            zmp_d_lanes.as_ref(),
-        ),
-    ];
-    let (inherent, methods): (Vec<TokenStream>, Vec<TokenStream>) = methods
-        .into_iter()
-        .map(|(doc, name, params, ret, scalar, lanes)| {
-            let sig = Signature {
-                krate,
-                name,
-                params,
-                ret,
-            };
-            let (item, m) = method::method(&sig, scalar, lanes, fused);
-            (item, quote!(#[doc = #doc] #[inline] #m))
-        })
-        .unzip();
+    let (inherent, methods) = trait_methods(krate, &n, &bodies, fused);
 
     Ok(quote! {
         #[doc = #doc_struct]
