@@ -105,6 +105,22 @@ mod snapshots {
         insta::assert_snapshot!(expand_model("tests/models/tree3d.urdf"));
     }
 
+    /// A large model's form, in excerpts: the fused driver of humanoid36's `rnea_derivatives`
+    /// (scratch arrays, then its lane parts in turn) and the head of its first lane part.
+    #[test]
+    fn humanoid36_parts_excerpt() {
+        let s = expand_model("tests/models/humanoid36.urdf");
+        let excerpt = |start: &str, lines: usize| {
+            let i = s.find(start).unwrap_or_else(|| panic!("no `{start}`"));
+            s[i..].lines().take(lines).collect::<Vec<_>>().join("\n")
+        };
+        insta::assert_snapshot!(format!(
+            "{}\n    ...\n{}\n    ...",
+            excerpt("    unsafe fn rnea_derivatives_fused(", 48),
+            excerpt("    fn rnea_derivatives_lanes_p0<A", 60)
+        ));
+    }
+
     #[test]
     fn fused_false_emits_the_portable_arithmetic_only() {
         let both = expand_model("models/biped4.urdf");
