@@ -142,6 +142,27 @@ def export_model(urdf, out):
     return model.nv
 
 
+def markdown(result):
+    """The README's table: times and ratios (ours / theirs) per robot."""
+    def t(ns):
+        return f"{ns / 1000:.2f} µs" if ns >= 1000 else f"{ns:.0f} ns"
+
+    head = ("| robot | joints | `rnea` | CasADi | ratio | `rnea_derivatives` | CasADi (tau, dq, dv) | "
+            "Pinocchio `computeRNEADerivatives` | vs CasADi | vs Pinocchio | `mass_matrix` | "
+            "Pinocchio `crba` | ratio | `zmp_derivatives` / `rnea_derivatives` |")
+    lines = [head, "|" + "---|" * 14]
+    for r in result["robots"]:
+        g, c, p, q = r["ns"]["gaitgen"], r["ns"]["casadi"], r["ns"]["pinocchio"], r["ratios"]
+        lines.append(
+            f"| {r['robot']} | {r['dof']} | {t(g['rnea'])} | {t(c['rnea'])} | **{q['rnea_vs_casadi']:.2f}** | "
+            f"{t(g['rnea_derivatives'])} | {t(c['rnea_derivatives'])} | {t(p['rnea_derivatives'])} | "
+            f"**{q['rnea_derivatives_vs_casadi']:.2f}** | **{q['rnea_derivatives_vs_pinocchio']:.2f}** | "
+            f"{t(g['mass_matrix'])} | {t(p['crba'])} | **{q['mass_matrix_vs_crba']:.2f}** | "
+            f"{q['zmp_derivatives_vs_rnea_derivatives']:.2f} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
 def cpu_name():
     try:
         with open("/proc/cpuinfo") as f:
@@ -259,7 +280,9 @@ def main():
     result["gaitgen_cdylib_build_s"] = round(ours_build_s, 1)
     with open(out, "w") as f:
         json.dump(result, f, indent=2)
-    print(f"wrote {out}")
+    with open(os.path.join(work, "peers.md"), "w") as f:
+        f.write(markdown(result))
+    print(f"wrote {out} and peers.md")
 
 
 if __name__ == "__main__":
