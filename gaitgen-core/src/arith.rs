@@ -51,8 +51,6 @@ pub trait Arith {
     fn l_neg(a: Self::Lanes) -> Self::Lanes;
     /// `a * s`, every lane times the scalar `s`.
     fn l_mul(a: Self::Lanes, s: f64) -> Self::Lanes;
-    /// `a / s`, every lane over the scalar `s`.
-    fn l_div(a: Self::Lanes, s: f64) -> Self::Lanes;
     /// `a * s + c`.
     fn l_mul_add(a: Self::Lanes, s: f64, c: Self::Lanes) -> Self::Lanes;
     /// `a * s - c`.
@@ -123,10 +121,6 @@ impl Arith for Portable {
         a.map(|x| x * s)
     }
     #[inline(always)]
-    fn l_div(a: [f64; 4], s: f64) -> [f64; 4] {
-        a.map(|x| x / s)
-    }
-    #[inline(always)]
     fn l_mul_add(a: [f64; 4], s: f64, c: [f64; 4]) -> [f64; 4] {
         zip4(a, c, |x, z| x * s + z)
     }
@@ -192,10 +186,6 @@ impl Arith for Fused {
     #[inline(always)]
     fn l_mul(a: simd::F64x4, s: f64) -> simd::F64x4 {
         a * s
-    }
-    #[inline(always)]
-    fn l_div(a: simd::F64x4, s: f64) -> simd::F64x4 {
-        a / s
     }
     #[inline(always)]
     fn l_mul_add(a: simd::F64x4, s: f64, c: simd::F64x4) -> simd::F64x4 {
@@ -305,14 +295,6 @@ pub mod simd {
             F64x4(unsafe { _mm256_mul_pd(self.0, _mm256_set1_pd(s)) })
         }
     }
-
-    impl core::ops::Div<f64> for F64x4 {
-        type Output = F64x4;
-        #[inline(always)]
-        fn div(self, s: f64) -> F64x4 {
-            F64x4(unsafe { _mm256_div_pd(self.0, _mm256_set1_pd(s)) })
-        }
-    }
 }
 
 /// The lanes of [`Fused`] off x86-64: arrays, with fused multiply-adds lane by lane.
@@ -393,14 +375,6 @@ pub mod simd {
             F64x4(self.0.map(|x| x * s))
         }
     }
-
-    impl core::ops::Div<f64> for F64x4 {
-        type Output = F64x4;
-        #[inline(always)]
-        fn div(self, s: f64) -> F64x4 {
-            F64x4(self.0.map(|x| x / s))
-        }
-    }
 }
 
 /// The choice, made once: 0 undecided, 1 portable, 2 fused.
@@ -466,7 +440,6 @@ mod tests {
         assert_eq!(Portable::to_array(Portable::l_sub(la, lb)), p(|x, y| x - y));
         assert_eq!(Portable::to_array(Portable::l_neg(la)), a.map(|x| -x));
         assert_eq!(Portable::to_array(Portable::l_mul(la, s)), a.map(|x| x * s));
-        assert_eq!(Portable::to_array(Portable::l_div(la, s)), a.map(|x| x / s));
         let fma = Portable::to_array(Portable::l_mul_add(la, s, lb));
         assert_eq!(fma, p(|x, y| x * 3.0 + y));
         let fms = Portable::to_array(Portable::l_mul_sub(la, s, lb));
@@ -483,7 +456,6 @@ mod tests {
         assert_eq!(Fused::to_array(Fused::l_sub(fa, fb)), p(|x, y| x - y));
         assert_eq!(Fused::to_array(Fused::l_neg(fa)), a.map(|x| -x));
         assert_eq!(Fused::to_array(Fused::l_mul(fa, s)), a.map(|x| x * s));
-        assert_eq!(Fused::to_array(Fused::l_div(fa, s)), a.map(|x| x / s));
         // Rounded once, as `f64::mul_add`.
         let fma = Fused::to_array(Fused::l_mul_add(fa, s, fb));
         assert_eq!(fma, p(|x, y| x.mul_add(3.0, y)));

@@ -391,11 +391,6 @@ fn lower_lanes(b: &mut Builder, lg: &LaneGraph, lane_order: &[LId], ctx: &Contex
                 let (x, s) = (e(b, a), b.expr(f));
                 (quote!(A::l_mul(#x, #s)), vec![f], vec![a])
             }
-            LNode::Quot(a, f) => {
-                b.l.counts.lane_muls += 1;
-                let (x, s) = (e(b, a), b.expr(f));
-                (quote!(A::l_div(#x, #s)), vec![f], vec![a])
-            }
         };
         let name = format_ident!("v{}", next_lane);
         next_lane += 1;

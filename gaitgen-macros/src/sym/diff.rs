@@ -62,14 +62,17 @@ impl Graph {
                     self.add(l, r)
                 }
                 Node::Div(a, b) => {
-                    // d(a/b) = (da - (a/b) db) / b, reusing the quotient node itself.
+                    // d(a/b) = (da - (a/b) db) (1/b), reusing the quotient node itself, and one
+                    // reciprocal per denominator for every derivative of it (a division costs
+                    // several multiplications; the ZMP's derivatives divide by one reaction).
                     let (da, db) = (d[a as usize], d[b as usize]);
                     if da == ZERO && db == ZERO {
                         ZERO
                     } else {
                         let t = self.mul(n, db);
                         let num = self.sub(da, t);
-                        self.div(num, b)
+                        let inv = self.div(ONE, b);
+                        self.mul(num, inv)
                     }
                 }
             };
@@ -129,10 +132,12 @@ impl Graph {
                     lg.add(self, l, r)
                 }
                 Node::Div(a, b) => {
-                    // d(a/b) = (da - (a/b) db) / b, reusing the quotient node itself.
+                    // d(a/b) = (da - (a/b) db) (1/b), as above: lanes times one scalar
+                    // reciprocal instead of a vector division each.
                     let t = lg.scale(self, d[b as usize], n);
                     let num = lg.sub(d[a as usize], t);
-                    lg.quot(num, b)
+                    let inv = self.div(ONE, b);
+                    lg.scale(self, num, inv)
                 }
             };
             if d.len() < self.len() {

@@ -29,8 +29,6 @@ pub enum LNode {
     Neg(LId),
     /// `a * s`, every lane times the scalar node `s`.
     Scale(LId, Id),
-    /// `a / s`.
-    Quot(LId, Id),
 }
 
 /// The interned four-lane DAG, over the scalars of a [`Graph`].
@@ -192,21 +190,13 @@ impl LaneGraph {
         }
     }
 
-    /// `a / s`.
-    pub fn quot(&mut self, a: LId, s: Id) -> LId {
-        if a == LZERO || s == ONE {
-            return a;
-        }
-        self.intern(LNode::Quot(a, s))
-    }
-
     /// The lane operands (lane ids, by arity) and the scalar operand of a node.
     pub fn operands(&self, id: LId) -> (Operands, Option<Id>) {
         match self.node(id) {
             LNode::Const(_) => (Operands::None, None),
             LNode::Add(a, b) | LNode::Sub(a, b) => (Operands::Two(a, b), None),
             LNode::Neg(a) => (Operands::One(a), None),
-            LNode::Scale(a, s) | LNode::Quot(a, s) => (Operands::One(a), Some(s)),
+            LNode::Scale(a, s) => (Operands::One(a), Some(s)),
         }
     }
 
@@ -231,7 +221,6 @@ impl LaneGraph {
                 LNode::Sub(a, b) => zip(get(a), get(b), |x, y| x - y),
                 LNode::Neg(a) => get(a).map(|x| -x),
                 LNode::Scale(a, s) => get(a).map(|x| x * scalar(s)),
-                LNode::Quot(a, s) => get(a).map(|x| x / scalar(s)),
             };
             val.insert(n, v);
         }
