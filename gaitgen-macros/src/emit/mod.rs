@@ -655,13 +655,23 @@ pub fn model(
         #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
         pub struct #ty;
 
-        #[allow(clippy::approx_constant, clippy::excessive_precision, clippy::unreadable_literal)]
+        #[allow(
+            clippy::approx_constant,
+            clippy::excessive_precision,
+            clippy::unreadable_literal,
+            clippy::too_many_arguments
+        )]
         impl #ty {
             #(#consts)*
             #(#inherent)*
         }
 
-        #[allow(clippy::approx_constant, clippy::excessive_precision, clippy::unreadable_literal)]
+        #[allow(
+            clippy::approx_constant,
+            clippy::excessive_precision,
+            clippy::unreadable_literal,
+            clippy::too_many_arguments
+        )]
         impl #krate::GaitModel<#n> for #ty {
             const NAME: &'static str = #name;
             const JOINT_NAMES: [&'static str; #n] = [#(#joint_names),*];

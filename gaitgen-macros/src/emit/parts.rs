@@ -2,9 +2,11 @@
 //!
 //! A body of at most [`PART`] statements is one block of `let` bindings, which LLVM keeps in
 //! registers. A larger one is cut into parts of at most [`PART`] statements: rustc's and LLVM's
-//! time grow faster than linearly with the size of one function, and rustc nests a scope per
-//! `let` (it overflowed its stack at 3000 of them). Each part is a function of its own, so
-//! inside it every intermediate is still a `let`, a register or LLVM's own spill slot.
+//! time grow faster than linearly with the size of one function, and each `let` opens a lexical
+//! scope nested in the previous one, which LLVM's debug-info writer walks recursively: with
+//! debug info (the dev and test profiles) rustc 1.95 crashes at 3000 of them in one function.
+//! Each part is a function of its own, so inside it every intermediate is still a `let`, a
+//! register or LLVM's own spill slot.
 //!
 //! Values cross parts through a small scratch array: a value read by a later part is stored
 //! once, right after it is computed, and loaded once by each part that reads it. Two choices
