@@ -42,6 +42,9 @@ impl GaitModel<4> for FdBiped4 {
     const TOTAL_MASS: f64 = Biped4::TOTAL_MASS;
     const GRAVITY: [f64; 3] = Biped4::GRAVITY;
     const TREE: TreeModel = Biped4::TREE;
+    const POSITION_LIMITS: [[f64; 2]; 4] = Biped4::POSITION_LIMITS;
+    const EFFORT_LIMITS: [f64; 4] = Biped4::EFFORT_LIMITS;
+    const VELOCITY_LIMITS: [f64; 4] = Biped4::VELOCITY_LIMITS;
 
     fn rnea(&self, q: &[f64; 4], qd: &[f64; 4], qdd: &[f64; 4]) -> [f64; 4] {
         Biped4.rnea(q, qd, qdd)

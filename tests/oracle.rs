@@ -34,6 +34,37 @@ fn biped5_matches_oracle() {
     check_against_oracle(Biped5, 4);
 }
 
+/// `<limit>` becomes the position, effort and velocity limits of each coordinate, the same from
+/// a DH table's optional columns; a continuous joint, or a bound the file omits, is unbounded.
+#[test]
+fn joint_limits_come_from_the_model() {
+    #[allow(clippy::approx_constant)] // the URDF's own rounding of pi
+    let pi = 3.14159;
+    assert_eq!(
+        Biped4::POSITION_LIMITS,
+        [[-pi, pi], [-pi, pi], [-pi, pi], [-pi, 0.0]]
+    );
+    assert_eq!(Biped4::EFFORT_LIMITS, [1000.0, 2000.0, 2000.0, 2000.0]);
+    assert_eq!(Biped4::VELOCITY_LIMITS, [20.0; 4]);
+    assert_eq!(Biped4Dh::POSITION_LIMITS, Biped4::POSITION_LIMITS);
+    assert_eq!(Biped4Dh::EFFORT_LIMITS, Biped4::EFFORT_LIMITS);
+    assert_eq!(Biped4Dh::VELOCITY_LIMITS, Biped4::VELOCITY_LIMITS);
+    // tree3d: `yaw` is continuous and has no <limit>; `left_slide` is prismatic.
+    let yaw = Tree3d::JOINT_YAW;
+    assert_eq!(
+        Tree3d::POSITION_LIMITS[yaw],
+        [f64::NEG_INFINITY, f64::INFINITY]
+    );
+    assert_eq!(Tree3d::EFFORT_LIMITS[yaw], f64::INFINITY);
+    assert_eq!(Tree3d::VELOCITY_LIMITS[yaw], f64::INFINITY);
+    let slide = Tree3d::JOINT_LEFT_SLIDE;
+    assert_eq!(Tree3d::POSITION_LIMITS[slide], [-0.1, 0.1]);
+    assert_eq!(Tree3d::EFFORT_LIMITS[slide], 100.0);
+    assert_eq!(Tree3d::VELOCITY_LIMITS[slide], 1.0);
+    // biped5's table gives no limits.
+    assert_eq!(Biped5::EFFORT_LIMITS, [f64::INFINITY; 5]);
+}
+
 #[test]
 fn names_and_orders_are_as_documented() {
     assert_eq!(

@@ -45,6 +45,16 @@ pub trait GaitModel<const N: usize> {
     const GRAVITY: [f64; 3];
     /// The static tree description (for the interpreted oracle).
     const TREE: TreeModel;
+    /// `[lower, upper]` position of each coordinate (rad or m), from the URDF's `<limit>` (or a
+    /// DH table's `lower` and `upper` columns) of the joint that owns the coordinate; infinite where the
+    /// model gives none, and for continuous joints.
+    const POSITION_LIMITS: [[f64; 2]; N];
+    /// Largest torque (N m) or force (N) magnitude of each coordinate, the URDF's
+    /// `<limit effort>`; infinite where the model gives none.
+    const EFFORT_LIMITS: [f64; N];
+    /// Largest speed (rad/s or m/s) of each coordinate, the URDF's `<limit velocity>`; infinite
+    /// where the model gives none.
+    const VELOCITY_LIMITS: [f64; N];
 
     /// Inverse dynamics: joint torques from positions, velocities and accelerations.
     fn rnea(&self, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> [f64; N];

@@ -243,6 +243,68 @@ pub struct RawJoint {
     pub axis: [f64; 3],
     /// `<mimic joint multiplier offset>`, if the file gives one.
     pub mimic: Option<RawMimic>,
+    /// `<limit>`, as far as the file gives it.
+    pub limits: RawLimits,
+}
+
+/// A joint's limits as the file gives them, `None` where it gives none (a continuous joint's
+/// position is unbounded whatever it says).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RawLimits {
+    /// Lowest position, rad or m.
+    pub lower: Option<f64>,
+    /// Highest position, rad or m.
+    pub upper: Option<f64>,
+    /// Largest torque or force magnitude, N m or N.
+    pub effort: Option<f64>,
+    /// Largest speed, rad/s or m/s.
+    pub velocity: Option<f64>,
+}
+
+impl RawLimits {
+    /// The limits, unbounded (infinite) where none is given; an error names the joint when a
+    /// bound is NaN, the position range is empty, or an effort or velocity is negative.
+    pub fn validated(&self, what: &str) -> Result<Limits> {
+        let limits = Limits {
+            position: [
+                self.lower.unwrap_or(f64::NEG_INFINITY),
+                self.upper.unwrap_or(f64::INFINITY),
+            ],
+            effort: self.effort.unwrap_or(f64::INFINITY),
+            velocity: self.velocity.unwrap_or(f64::INFINITY),
+        };
+        let all = [
+            limits.position[0],
+            limits.position[1],
+            limits.effort,
+            limits.velocity,
+        ];
+        ensure!(!all.iter().any(|x| x.is_nan()), "{what}: a <limit> is NaN");
+        ensure!(
+            limits.position[0] <= limits.position[1],
+            "{what}: <limit> lower {} is above upper {}",
+            limits.position[0],
+            limits.position[1]
+        );
+        ensure!(
+            limits.effort >= 0.0 && limits.velocity >= 0.0,
+            "{what}: <limit> effort {} and velocity {} must not be negative",
+            limits.effort,
+            limits.velocity
+        );
+        Ok(limits)
+    }
+}
+
+/// A joint's limits; unbounded ones are infinite.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits {
+    /// `[lower, upper]` position, rad or m.
+    pub position: [f64; 2],
+    /// Largest torque or force magnitude, N m or N.
+    pub effort: f64,
+    /// Largest speed, rad/s or m/s.
+    pub velocity: f64,
 }
 
 /// A URDF `<mimic>`: this joint's position is `multiplier * q(joint) + offset`.
@@ -297,6 +359,8 @@ pub struct Joint {
     pub offset: f64,
     /// Whether the joint follows another (`<mimic>` honoured) instead of owning a coordinate.
     pub mimic: bool,
+    /// Position, effort and velocity limits.
+    pub limits: Limits,
 }
 
 /// A rigid body of the tree: one moving link with every link fixed to it.
@@ -415,6 +479,7 @@ impl Tree {
                 joint.axis
             );
             if joint.kind != RawJointKind::Fixed {
+                joint.limits.validated(&what)?;
                 let n = joint.axis.iter().map(|x| x * x).sum::<f64>().sqrt();
                 ensure!(
                     n > 1e-12,
@@ -587,6 +652,10 @@ impl Lowering<'_> {
                     multiplier: 1.0,
                     offset: 0.0,
                     mimic: false,
+                    limits: joint
+                        .limits
+                        .validated(&joint.name)
+                        .expect("limits are validated in Tree::build"),
                 }),
                 inertia: raw.links[child].inertia,
             });

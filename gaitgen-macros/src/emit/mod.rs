@@ -624,6 +624,18 @@ pub fn model(
     let mass = literal(tree.moving_mass());
     let gravity = tree.gravity.map(literal);
     let tree_tokens = tree::tree_model(tree, krate);
+    let bound = |x: f64| match x {
+        f64::INFINITY => quote!(f64::INFINITY),
+        f64::NEG_INFINITY => quote!(f64::NEG_INFINITY),
+        x => literal(x),
+    };
+    let limits: Vec<_> = tree.joints().map(|j| j.limits).collect();
+    let position_limits = limits.iter().map(|l| {
+        let [lo, hi] = l.position.map(bound);
+        quote!([#lo, #hi])
+    });
+    let effort_limits = limits.iter().map(|l| bound(l.effort));
+    let velocity_limits = limits.iter().map(|l| bound(l.velocity));
 
     let doc_struct = format!(
         "The `{name}` model compiled by `gait_model!`: {n} joints ({}), {} bodies, {} frames, \
@@ -679,6 +691,9 @@ pub fn model(
             const TOTAL_MASS: f64 = #mass;
             const GRAVITY: [f64; 3] = [#(#gravity),*];
             const TREE: #krate::TreeModel = #tree_tokens;
+            const POSITION_LIMITS: [[f64; 2]; #n] = [#(#position_limits),*];
+            const EFFORT_LIMITS: [f64; #n] = [#(#effort_limits),*];
+            const VELOCITY_LIMITS: [f64; #n] = [#(#velocity_limits),*];
 
             #(#methods)*
         }

@@ -17,6 +17,10 @@
 //! mass = 13.9                    # kg
 //! com = [-0.2934, 0.0, 0.0]      # centre of mass in DH frame i, m
 //! inertia = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]  # optional, about the com
+//! lower = -3.14159               # optional limits, as a URDF <limit>: rad or m,
+//! upper = 3.14159                #   N m or N, rad/s or m/s; absent ones are unbounded
+//! effort = 1000.0
+//! velocity = 20.0
 //! ```
 //!
 //! Standard DH: `A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)`, joint `i` about `z_{i-1}`, frame
@@ -26,7 +30,7 @@
 //! `alpha_{i-1}` and `a_{i-1}`; frame `i` sits on joint `i` and is the body frame.
 
 use crate::error::{ensure, Error, Result};
-use crate::ir::{Inertia, Pose, RawJoint, RawJointKind, RawLink, RawModel};
+use crate::ir::{Inertia, Pose, RawJoint, RawJointKind, RawLimits, RawLink, RawModel};
 use serde::Deserialize;
 
 #[derive(Deserialize)]
@@ -54,6 +58,12 @@ struct Row {
     mass: Option<f64>,
     com: Option<[f64; 3]>,
     inertia: Option<[[f64; 3]; 3]>,
+    /// Optional joint limits, as a URDF `<limit>`: `lower`, `upper` (rad or m), `effort`
+    /// (N m or N), `velocity` (rad/s or m/s); absent ones are unbounded.
+    lower: Option<f64>,
+    upper: Option<f64>,
+    effort: Option<f64>,
+    velocity: Option<f64>,
 }
 
 /// Parses a DH table.
@@ -120,6 +130,12 @@ pub fn parse(text: &str) -> Result<RawModel> {
             inertia: row.inertia.unwrap_or([[0.0; 3]; 3]),
         };
         let joint = row.joint.clone().unwrap_or_else(|| format!("{name}_joint"));
+        let limits = RawLimits {
+            lower: row.lower,
+            upper: row.upper,
+            effort: row.effort,
+            velocity: row.velocity,
+        };
         let rz = Pose::rot_axis(2, theta);
         let tz = Pose::translation([0.0, 0.0, d]);
         let tx = Pose::translation([a, 0.0, 0.0]);
@@ -135,6 +151,7 @@ pub fn parse(text: &str) -> Result<RawModel> {
                 origin,
                 axis: z,
                 mimic: None,
+                limits,
             });
             links.push(RawLink {
                 name: name.clone(),
@@ -155,6 +172,7 @@ pub fn parse(text: &str) -> Result<RawModel> {
                 origin,
                 axis: z,
                 mimic: None,
+                limits,
             });
             joints.push(RawJoint {
                 name: format!("{name}_dh"),
@@ -164,6 +182,7 @@ pub fn parse(text: &str) -> Result<RawModel> {
                 origin: rest,
                 axis: z,
                 mimic: None,
+                limits: RawLimits::default(),
             });
             links.push(RawLink {
                 name: axis_link,

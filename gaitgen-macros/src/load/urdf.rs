@@ -8,11 +8,12 @@
 //! `mimic = true` honours it (otherwise mimic joints are independent, as in Pinocchio's default).
 
 use crate::error::{ensure, Error, Result};
-use crate::ir::{Inertia, Pose, RawJoint, RawJointKind, RawLink, RawMimic, RawModel};
+use crate::ir::{Inertia, Pose, RawJoint, RawJointKind, RawLimits, RawLink, RawMimic, RawModel};
 
 /// Parses a URDF document.
 pub fn parse(text: &str) -> Result<RawModel> {
     precheck(text)?;
+    let limits = limits(text)?;
     let robot =
         urdf_rs::read_from_string(text).map_err(|e| Error::new(format!("invalid URDF: {e}")))?;
     let links = robot
@@ -67,6 +68,15 @@ pub fn parse(text: &str) -> Result<RawModel> {
                     multiplier: m.multiplier.unwrap_or(1.0),
                     offset: m.offset.unwrap_or(0.0),
                 }),
+                limits: match j.joint_type {
+                    // A continuous joint turns without bound, whatever its <limit> says.
+                    urdf_rs::JointType::Continuous => RawLimits {
+                        lower: None,
+                        upper: None,
+                        ..limits.get(&j.name).copied().unwrap_or_default()
+                    },
+                    _ => limits.get(&j.name).copied().unwrap_or_default(),
+                },
             })
         })
         .collect::<Result<Vec<_>>>()?;
@@ -79,6 +89,49 @@ pub fn parse(text: &str) -> Result<RawModel> {
 }
 
 /// Checks the XML and the joint elements, with positions.
+/// Each joint's `<limit>` attributes, as given. (urdf-rs reads an absent attribute as 0, which
+/// for `lower` and `upper` would lock the joint: an absent bound is unbounded here.)
+fn limits(text: &str) -> Result<std::collections::HashMap<String, RawLimits>> {
+    let doc =
+        roxmltree::Document::parse(text).map_err(|e| Error::new(format!("malformed XML: {e}")))?;
+    let mut out = std::collections::HashMap::new();
+    for joint in doc
+        .root_element()
+        .children()
+        .filter(|n| n.has_tag_name("joint"))
+    {
+        let (Some(name), Some(limit)) = (
+            joint.attribute("name"),
+            joint.children().find(|n| n.has_tag_name("limit")),
+        ) else {
+            continue;
+        };
+        let attr = |key: &str| -> Result<Option<f64>> {
+            limit
+                .attribute(key)
+                .map(|v| {
+                    v.trim().parse::<f64>().map_err(|_| {
+                        Error::new(format!(
+                            "joint `{name}` (line {}): <limit {key}=\"{v}\"> is not a number",
+                            doc.text_pos_at(limit.range().start).row
+                        ))
+                    })
+                })
+                .transpose()
+        };
+        out.insert(
+            name.to_string(),
+            RawLimits {
+                lower: attr("lower")?,
+                upper: attr("upper")?,
+                effort: attr("effort")?,
+                velocity: attr("velocity")?,
+            },
+        );
+    }
+    Ok(out)
+}
+
 fn precheck(text: &str) -> Result<()> {
     let doc =
         roxmltree::Document::parse(text).map_err(|e| Error::new(format!("malformed XML: {e}")))?;
