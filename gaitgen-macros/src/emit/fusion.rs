@@ -26,9 +26,8 @@ impl Context {
         lane_outputs: &[LId],
         krate: &TokenStream,
     ) -> Context {
-        let lane_order = lg.reachable(lane_outputs);
-        let outputs = &[outputs.to_vec(), lg.scalars(&lane_order)].concat();
-        let order = g.reachable(outputs);
+        let (lane_order, outputs, order) = super::lower::reach(g, lg, outputs, lane_outputs);
+        let outputs = &outputs;
         let mut uses: HashMap<Id, u32> = HashMap::new();
         let mut count = |id: Id| *uses.entry(id).or_default() += 1;
         for &n in &order {

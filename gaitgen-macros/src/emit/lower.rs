@@ -101,6 +101,32 @@ fn angle_prec(g: &Graph, a: Id) -> Option<(TokenStream, u8)> {
     })
 }
 
+/// The `Arith` operation of a product fused into a sum or difference (`prefix` `l_` for lanes):
+/// `p + c` is `mul_add`, `p - c` is `mul_sub`, `c - p` is `neg_mul_add`.
+fn multiply_add(prefix: &str, sub: bool, product_first: bool) -> Ident {
+    let name = match (sub, product_first) {
+        (false, _) => "mul_add",
+        (true, true) => "mul_sub",
+        (true, false) => "neg_mul_add",
+    };
+    format_ident!("{prefix}{name}")
+}
+
+/// The nodes a body of `outputs` and `lane_outputs` reaches: the lane nodes, the outputs
+/// together with the scalars the lane nodes read, and the scalar nodes, each in topological
+/// order.
+pub fn reach(
+    g: &Graph,
+    lg: &LaneGraph,
+    outputs: &[Id],
+    lane_outputs: &[LId],
+) -> (Vec<LId>, Vec<Id>, Vec<Id>) {
+    let lane_order = lg.reachable(lane_outputs);
+    let outputs = [outputs.to_vec(), lg.scalars(&lane_order)].concat();
+    let order = g.reachable(&outputs);
+    (lane_order, outputs, order)
+}
+
 /// The statements being built, and the names handed out so far.
 struct Builder<'a> {
     l: Lowered,
@@ -138,9 +164,8 @@ pub fn lower(
     lane_outputs: &[LId],
     ctx: &Context,
 ) -> Lowered {
-    let lane_order = lg.reachable(lane_outputs);
-    let outputs = &[outputs.to_vec(), lg.scalars(&lane_order)].concat();
-    let order = g.reachable(outputs);
+    let (lane_order, outputs, order) = reach(g, lg, outputs, lane_outputs);
+    let outputs = &outputs;
     let reached: HashSet<Id> = order.iter().copied().collect();
     let fused = |id: Id| ctx.fused.contains(&id);
     let mut b = Builder {
@@ -250,12 +275,8 @@ pub fn lower(
                             unreachable!("only products are fused")
                         };
                         let (x1, x2, y) = (b.expr(m1), b.expr(m2), b.expr(other));
-                        let value = match (sub, product == a) {
-                            (false, _) => quote!(A::mul_add(#x1, #x2, #y)),
-                            (true, true) => quote!(A::mul_sub(#x1, #x2, #y)),
-                            (true, false) => quote!(A::neg_mul_add(#x1, #x2, #y)),
-                        };
-                        (value, vec![m1, m2, other])
+                        let f = multiply_add("", sub, product == a);
+                        (quote!(A::#f(#x1, #x2, #y)), vec![m1, m2, other])
                     }
                     Node::Add(a, c) => {
                         b.l.counts.adds += 1;
@@ -360,12 +381,8 @@ fn lower_lanes(b: &mut Builder, lg: &LaneGraph, lane_order: &[LId], ctx: &Contex
                     unreachable!("only lane products are fused")
                 };
                 let (x, s, y) = (e(b, v), b.expr(f), e(b, other));
-                let value = match (sub, product == a) {
-                    (false, _) => quote!(A::l_mul_add(#x, #s, #y)),
-                    (true, true) => quote!(A::l_mul_sub(#x, #s, #y)),
-                    (true, false) => quote!(A::l_neg_mul_add(#x, #s, #y)),
-                };
-                (value, vec![f], vec![v, other])
+                let op = multiply_add("l_", sub, product == a);
+                (quote!(A::#op(#x, #s, #y)), vec![f], vec![v, other])
             }
             LNode::Add(a, c) => {
                 b.l.counts.lane_adds += 1;
