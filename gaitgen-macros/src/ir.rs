@@ -265,13 +265,14 @@ impl RawLimits {
     /// The limits, unbounded (infinite) where none is given; an error names the joint when a
     /// bound is NaN, the position range is empty, or an effort or velocity is negative.
     pub fn validated(&self, what: &str) -> Result<Limits> {
+        let none = Limits::UNBOUNDED;
         let limits = Limits {
             position: [
-                self.lower.unwrap_or(f64::NEG_INFINITY),
-                self.upper.unwrap_or(f64::INFINITY),
+                self.lower.unwrap_or(none.position[0]),
+                self.upper.unwrap_or(none.position[1]),
             ],
-            effort: self.effort.unwrap_or(f64::INFINITY),
-            velocity: self.velocity.unwrap_or(f64::INFINITY),
+            effort: self.effort.unwrap_or(none.effort),
+            velocity: self.velocity.unwrap_or(none.velocity),
         };
         let all = [
             limits.position[0],
@@ -305,6 +306,15 @@ pub struct Limits {
     pub effort: f64,
     /// Largest speed, rad/s or m/s.
     pub velocity: f64,
+}
+
+impl Limits {
+    /// No limit at all.
+    pub const UNBOUNDED: Limits = Limits {
+        position: [f64::NEG_INFINITY, f64::INFINITY],
+        effort: f64::INFINITY,
+        velocity: f64::INFINITY,
+    };
 }
 
 /// A URDF `<mimic>`: this joint's position is `multiplier * q(joint) + offset`.
@@ -440,6 +450,8 @@ impl Tree {
         let mut joint_names = HashMap::new();
         let mut parent_joint: Vec<Option<usize>> = vec![None; raw.links.len()];
         let mut children: Vec<Vec<usize>> = vec![Vec::new(); raw.links.len()];
+        // Each movable joint's validated limits (unused for fixed joints).
+        let mut limits = vec![Limits::UNBOUNDED; raw.joints.len()];
         for (j, joint) in raw.joints.iter().enumerate() {
             if joint_names.insert(joint.name.as_str(), j).is_some() {
                 return Err(Error::new(format!(
@@ -479,7 +491,7 @@ impl Tree {
                 joint.axis
             );
             if joint.kind != RawJointKind::Fixed {
-                joint.limits.validated(&what)?;
+                limits[j] = joint.limits.validated(&what)?;
                 let n = joint.axis.iter().map(|x| x * x).sum::<f64>().sqrt();
                 ensure!(
                     n > 1e-12,
@@ -526,6 +538,7 @@ impl Tree {
         let mut visited = vec![false; raw.links.len()];
         let mut lowering = Lowering {
             raw,
+            limits: &limits,
             link_index: &link_index,
             children: &children,
             visited: &mut visited,
@@ -605,6 +618,8 @@ impl Tree {
 /// The depth-first walk that turns links and joints into bodies and frames.
 struct Lowering<'a> {
     raw: &'a RawModel,
+    /// The validated limits of each raw joint.
+    limits: &'a [Limits],
     link_index: &'a HashMap<&'a str, usize>,
     children: &'a [Vec<usize>],
     visited: &'a mut [bool],
@@ -652,10 +667,7 @@ impl Lowering<'_> {
                     multiplier: 1.0,
                     offset: 0.0,
                     mimic: false,
-                    limits: joint
-                        .limits
-                        .validated(&joint.name)
-                        .expect("limits are validated in Tree::build"),
+                    limits: self.limits[j],
                 }),
                 inertia: raw.links[child].inertia,
             });

@@ -12,8 +12,10 @@ use crate::ir::{Inertia, Pose, RawJoint, RawJointKind, RawLimits, RawLink, RawMi
 
 /// Parses a URDF document.
 pub fn parse(text: &str) -> Result<RawModel> {
-    precheck(text)?;
-    let limits = limits(text)?;
+    let doc =
+        roxmltree::Document::parse(text).map_err(|e| Error::new(format!("malformed XML: {e}")))?;
+    precheck(&doc)?;
+    let limits = limits(&doc)?;
     let robot =
         urdf_rs::read_from_string(text).map_err(|e| Error::new(format!("invalid URDF: {e}")))?;
     let links = robot
@@ -91,9 +93,7 @@ pub fn parse(text: &str) -> Result<RawModel> {
 /// Checks the XML and the joint elements, with positions.
 /// Each joint's `<limit>` attributes, as given. (urdf-rs reads an absent attribute as 0, which
 /// for `lower` and `upper` would lock the joint: an absent bound is unbounded here.)
-fn limits(text: &str) -> Result<std::collections::HashMap<String, RawLimits>> {
-    let doc =
-        roxmltree::Document::parse(text).map_err(|e| Error::new(format!("malformed XML: {e}")))?;
+fn limits(doc: &roxmltree::Document) -> Result<std::collections::HashMap<String, RawLimits>> {
     let mut out = std::collections::HashMap::new();
     for joint in doc
         .root_element()
@@ -132,9 +132,7 @@ fn limits(text: &str) -> Result<std::collections::HashMap<String, RawLimits>> {
     Ok(out)
 }
 
-fn precheck(text: &str) -> Result<()> {
-    let doc =
-        roxmltree::Document::parse(text).map_err(|e| Error::new(format!("malformed XML: {e}")))?;
+fn precheck(doc: &roxmltree::Document) -> Result<()> {
     let robot = doc.root_element();
     ensure!(
         robot.has_tag_name("robot"),
