@@ -44,14 +44,16 @@ pub struct Lowered {
     pub counts: Counts,
     /// Whether q, qd, qdd are read.
     pub uses: [bool; 3],
-    /// Whether lane values are computed (the body then needs `let simd = A::simd();`), and
-    /// the index of the first lane statement.
-    pub lanes: Option<usize>,
     /// The scalars bound by a statement.
     bound: HashSet<Id>,
 }
 
 impl Lowered {
+    /// Whether the body computes lane values (it then needs `let simd = A::simd();`).
+    pub fn has_lanes(&self) -> bool {
+        !self.lane_exprs.is_empty()
+    }
+
     /// Whether a scalar is bound by a statement (not an input or a literal).
     pub fn is_bound(&self, id: Id) -> bool {
         self.bound.contains(&id)
@@ -175,7 +177,6 @@ pub fn lower(
             lane_exprs: HashMap::new(),
             counts: Counts::default(),
             uses: [false; 3],
-            lanes: None,
             bound: HashSet::new(),
         },
         g,
@@ -360,9 +361,6 @@ fn lower_lone_trig(b: &mut Builder, n: Id, a: Id, reached: &HashSet<Id>) {
 /// The lane statements (`let v3 = A::l_mul_add(v1, x7, v2);`), after the scalars they read.
 fn lower_lanes(b: &mut Builder, lg: &LaneGraph, lane_order: &[LId], ctx: &Context) {
     let fused = |id: LId| ctx.lane_fused.contains(&id);
-    if !lane_order.is_empty() {
-        b.l.lanes = Some(b.l.instrs.len());
-    }
     let mut next_lane = 0usize;
     for &n in lane_order {
         let e = |b: &Builder, id: LId| b.l.lane_exprs[&id].clone();

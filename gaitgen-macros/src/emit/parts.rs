@@ -144,8 +144,13 @@ pub fn emit(
 fn block(l: &Lowered, ret: &dyn Fn(&Outs) -> TokenStream) -> Emitted {
     let mut stmts: Vec<&TokenStream> = Vec::new();
     let simd = quote!(let simd = A::simd(););
+    // The token comes right before the first lane statement.
+    let first_lane = l
+        .instrs
+        .iter()
+        .position(|i| i.defs.iter().any(|d| matches!(d, Val::L(_))));
     for (i, instr) in l.instrs.iter().enumerate() {
-        if l.lanes == Some(i) {
+        if first_lane == Some(i) {
             stmts.push(&simd);
         }
         stmts.push(&instr.code);
@@ -356,7 +361,7 @@ fn parted(
     ];
     let sig = |a: &TokenStream| {
         let mut ps: Vec<TokenStream> = inputs.iter().map(|q| quote!(#q: &[f64; #dof])).collect();
-        if l.lanes.is_some() {
+        if l.has_lanes() {
             ps.push(quote!(simd: <#a as #krate::arith::Arith>::Simd));
         }
         for (name, len, lanes) in &arrays {
@@ -373,7 +378,7 @@ fn parted(
         quote!(#(#ps),*)
     };
     let mut args: Vec<TokenStream> = inputs.iter().map(|q| quote!(#q)).collect();
-    if l.lanes.is_some() {
+    if l.has_lanes() {
         args.push(quote!(simd));
     }
     args.extend(arrays.iter().filter(|a| a.1 > 0).map(|a| a.0.clone()));
@@ -488,7 +493,7 @@ fn parted(
     for &a in spec.ariths {
         let path = a.path(krate);
         let mut stmts = Vec::new();
-        if l.lanes.is_some() {
+        if l.has_lanes() {
             stmts.push(quote!(let simd = <#path as #krate::arith::Arith>::simd();));
         }
         if n_slots > 0 {
