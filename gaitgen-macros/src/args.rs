@@ -1,7 +1,7 @@
 //! Stage 1a: the macro's arguments.
 //!
-//! `gait_model!("path/to/model.urdf", name = Ident, gravity = [gx, gy, gz], mimic = true,
-//! fused = false)`
+//! `gait_model!("path/to/model.urdf", name = Ident, root = "left_sole_link",
+//! gravity = [gx, gy, gz], mimic = true, fused = false)`
 
 use proc_macro2::Span;
 use syn::parse::{Parse, ParseStream};
@@ -13,6 +13,8 @@ pub struct Args {
     pub path: LitStr,
     /// Name of the generated type (default: the robot name in UpperCamelCase).
     pub name: Option<Ident>,
+    /// The link to root the tree at (the stance foot), if not the file's root link.
+    pub root: Option<LitStr>,
     /// Gravity in the root frame, with the span of the option.
     pub gravity: Option<([f64; 3], Span)>,
     /// Honour URDF `<mimic>` (default: mimic joints are independent coordinates).
@@ -42,6 +44,7 @@ impl Parse for Args {
         let mut args = Args {
             path,
             name: None,
+            root: None,
             gravity: None,
             mimic: false,
             fused: true,
@@ -79,6 +82,12 @@ impl Parse for Args {
                     })?;
                     args.gravity = Some((g, key.span()));
                 }
+                "root" => {
+                    if args.root.is_some() {
+                        return Err(syn::Error::new(key.span(), "`root` given twice"));
+                    }
+                    args.root = Some(input.parse()?);
+                }
                 "mimic" => {
                     args.mimic = input.parse::<syn::LitBool>()?.value;
                 }
@@ -89,7 +98,8 @@ impl Parse for Args {
                     return Err(syn::Error::new(
                         key.span(),
                         format!(
-                        "unknown option `{other}` (expected `name`, `gravity`, `mimic` or `fused`)"
+                        "unknown option `{other}` (expected `name`, `root`, `gravity`, `mimic` or \
+                         `fused`)"
                     ),
                     ))
                 }

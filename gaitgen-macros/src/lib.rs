@@ -54,7 +54,10 @@ fn compile(path: &Path, args: &args::Args, krate: &TokenStream) -> syn::Result<T
     let file = args.path.value();
     let err = |e: error::Error| syn::Error::new(span, format!("gait_model!: {file}: {e}"));
     let raw = load::load(path).map_err(err)?;
-    let gravity = match (args.gravity, raw.gravity) {
+    // A file's gravity (a DH table's) is in its base frame, which a re-rooted tree leaves: there
+    // gravity is the option's, or -z of the new root's frame.
+    let file_gravity = raw.gravity.filter(|_| args.root.is_none());
+    let gravity = match (args.gravity, file_gravity) {
         (Some((_, gspan)), Some(_)) => {
             return Err(syn::Error::new(
                 gspan,
@@ -64,7 +67,14 @@ fn compile(path: &Path, args: &args::Args, krate: &TokenStream) -> syn::Result<T
         (Some((g, _)), None) | (None, Some(g)) => g,
         (None, None) => [0.0, 0.0, -9.81],
     };
-    let tree = ir::Tree::build(&raw, gravity, args.mimic).map_err(err)?;
+    let root = match &args.root {
+        Some(r) => Some(
+            raw.link_named(&r.value())
+                .map_err(|e| syn::Error::new(r.span(), format!("gait_model!: {file}: {e}")))?,
+        ),
+        None => None,
+    };
+    let tree = ir::Tree::build(&raw, gravity, args.mimic, root).map_err(err)?;
     let ty = match &args.name {
         Some(name) => name.clone(),
         None => syn::Ident::new(&emit::type_name(&tree.name), proc_macro2::Span::call_site()),

@@ -6,6 +6,7 @@
 //! derivatives from forward-mode automatic differentiation (one dual-number sweep per input).
 //! It allocates and loops; it is the reference for the tests and the baseline for benchmarks.
 
+pub mod floating;
 pub mod kinematics;
 pub mod rnea;
 pub mod scalar;

@@ -640,7 +640,7 @@ pub fn model(
     let doc_struct = format!(
         "The `{name}` model compiled by `gait_model!`: {n} joints ({}), {} bodies, {} frames, \
          moving mass {} kg.\n\nGeneralised coordinates are the movable joints in depth-first \
-         order from the root link `{}`, children in file order.",
+         order from the root link `{}`, the joints at each link in file order.",
         joint_names.join(", "),
         tree.bodies.len(),
         n_frames,

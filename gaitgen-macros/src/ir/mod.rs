@@ -4,10 +4,15 @@
 //! names still unresolved. [`Tree::build`] checks it (names, parents, roots, cycles, numbers,
 //! inertias) and lowers it to a [`Tree`] of rigid bodies: each movable joint starts a body, fixed
 //! joints merge their child link into the parent body (inertias combined) and keep its frame as a
-//! named frame. Bodies are numbered depth-first from the root, children in file order; body `i`
-//! (for `i >= 1`) is moved by joint `i - 1`, which is generalised coordinate `q[i - 1]`.
+//! named frame. Bodies are numbered depth-first from the root link (the file's, or the one the
+//! macro's `root` option names: then the joints towards the file's root are reversed, see
+//! [`lowering`]), each link's joints in file order; body `i` (for `i >= 1`) is moved by joint
+//! `i - 1`, which is generalised coordinate `q[i - 1]` (mimic joints aside).
+
+mod lowering;
 
 use crate::error::{ensure, Error, Result};
+use lowering::Lowering;
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use std::collections::HashMap;
 
@@ -78,6 +83,16 @@ impl Pose {
         }
     }
 
+    /// The inverse transform, `x_child = rot^T (x_parent - pos)`.
+    pub fn inverse(&self) -> Pose {
+        let rot = std::array::from_fn(|i| std::array::from_fn(|j| self.rot[j][i]));
+        let back = Pose { rot, pos: [0.0; 3] }.rotate(self.pos);
+        Pose {
+            rot,
+            pos: back.map(|x| -x),
+        }
+    }
+
     /// Maps a point from child to parent coordinates.
     pub fn apply(&self, p: [f64; 3]) -> [f64; 3] {
         let v = self.rot_m() * Vector3::from(p) + Vector3::from(self.pos);
@@ -95,6 +110,15 @@ impl Pose {
             .iter()
             .chain(self.rot.iter().flatten())
             .all(|x| x.is_finite())
+    }
+}
+
+/// `` `a`, `b`, `c` ``, shortened after eight names.
+fn names_list<'a>(names: impl Iterator<Item = &'a str>) -> String {
+    let names: Vec<String> = names.map(|n| format!("`{n}`")).collect();
+    match names.len() {
+        0..=8 => names.join(", "),
+        n => format!("{}, ... ({n} links)", names[..8].join(", ")),
     }
 }
 
@@ -341,6 +365,21 @@ pub struct RawModel {
     pub gravity: Option<[f64; 3]>,
 }
 
+impl RawModel {
+    /// The index of the link called `name`; an error lists the links when there is none.
+    pub fn link_named(&self, name: &str) -> Result<usize> {
+        self.links
+            .iter()
+            .position(|l| l.name == name)
+            .ok_or_else(|| {
+                Error::new(format!(
+                    "root link `{name}` is not a link of the model (its links: {})",
+                    names_list(self.links.iter().map(|l| l.name.as_str()))
+                ))
+            })
+    }
+}
+
 /// A movable joint kind.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum JointKind {
@@ -430,8 +469,15 @@ impl Tree {
     }
 
     /// Validates a raw model and lowers it to bodies and frames. With `honour_mimic`, joints
-    /// with `<mimic>` follow their master instead of owning a coordinate.
-    pub fn build(raw: &RawModel, gravity: [f64; 3], honour_mimic: bool) -> Result<Tree> {
+    /// with `<mimic>` follow their master instead of owning a coordinate. `root` is the index of
+    /// the link the tree is rooted at (the support; `None`: the file's root link); the joints between it
+    /// and the file's root are reversed (see [`lowering`]), and `gravity` is in its frame.
+    pub fn build(
+        raw: &RawModel,
+        gravity: [f64; 3],
+        honour_mimic: bool,
+        root: Option<usize>,
+    ) -> Result<Tree> {
         ensure!(!raw.links.is_empty(), "the model has no links");
         ensure!(
             gravity.iter().all(|g| g.is_finite()) && gravity.iter().any(|&g| g != 0.0),
@@ -449,7 +495,7 @@ impl Tree {
         }
         let mut joint_names = HashMap::new();
         let mut parent_joint: Vec<Option<usize>> = vec![None; raw.links.len()];
-        let mut children: Vec<Vec<usize>> = vec![Vec::new(); raw.links.len()];
+        let mut incident: Vec<Vec<usize>> = vec![Vec::new(); raw.links.len()];
         // Each movable joint's validated limits (unused for fixed joints).
         let mut limits = vec![Limits::UNBOUNDED; raw.joints.len()];
         for (j, joint) in raw.joints.iter().enumerate() {
@@ -500,12 +546,13 @@ impl Tree {
                 );
             }
             parent_joint[c] = Some(j);
-            children[p].push(j);
+            incident[p].push(j);
+            incident[c].push(j);
         }
         let roots: Vec<usize> = (0..raw.links.len())
             .filter(|&l| parent_joint[l].is_none())
             .collect();
-        let root =
+        let file_root =
             match roots.as_slice() {
                 [r] => *r,
                 [] => return Err(Error::new(
@@ -523,6 +570,7 @@ impl Tree {
                     )))
                 }
             };
+        let root = root.unwrap_or(file_root);
 
         let mut tree = Tree {
             name: raw.name.clone(),
@@ -540,7 +588,7 @@ impl Tree {
             raw,
             limits: &limits,
             link_index: &link_index,
-            children: &children,
+            incident: &incident,
             visited: &mut visited,
             tree: &mut tree,
         };
@@ -553,12 +601,8 @@ impl Tree {
         ensure!(
             orphans.is_empty(),
             "links {} are not reachable from the root link `{}`: their joints form a closed loop",
-            orphans
-                .iter()
-                .map(|n| format!("`{n}`"))
-                .collect::<Vec<_>>()
-                .join(", "),
-            raw.links[root].name
+            names_list(orphans.into_iter()),
+            raw.links[file_root].name
         );
         Ok(tree)
     }
@@ -612,67 +656,5 @@ impl Tree {
             j.offset = m.offset;
         }
         Ok(())
-    }
-}
-
-/// The depth-first walk that turns links and joints into bodies and frames.
-struct Lowering<'a> {
-    raw: &'a RawModel,
-    /// The validated limits of each raw joint.
-    limits: &'a [Limits],
-    link_index: &'a HashMap<&'a str, usize>,
-    children: &'a [Vec<usize>],
-    visited: &'a mut [bool],
-    tree: &'a mut Tree,
-}
-
-impl Lowering<'_> {
-    /// Visits `link`, which lies at `pose` in `body`; `owns_body` when it is the body's own link.
-    fn visit(&mut self, link: usize, body: usize, pose: Pose, owns_body: bool) {
-        self.visited[link] = true;
-        let raw = self.raw;
-        self.tree.frames.push(Frame {
-            name: raw.links[link].name.clone(),
-            body,
-            offset: pose,
-        });
-        if !owns_body {
-            // A link merged through a fixed joint: its inertia joins the body's.
-            let merged = raw.links[link].inertia.transformed(&pose);
-            let b = &mut self.tree.bodies[body];
-            b.inertia = b.inertia.combined(&merged);
-        }
-        for &j in &self.children[link] {
-            let joint = &raw.joints[j];
-            let child = self.link_index[joint.child.as_str()];
-            let origin = pose.then(&joint.origin);
-            let kind = match joint.kind {
-                RawJointKind::Fixed => {
-                    self.visit(child, body, origin, false);
-                    continue;
-                }
-                RawJointKind::Revolute => JointKind::Revolute,
-                RawJointKind::Prismatic => JointKind::Prismatic,
-            };
-            let n = joint.axis.iter().map(|x| x * x).sum::<f64>().sqrt();
-            self.tree.bodies.push(Body {
-                name: raw.links[child].name.clone(),
-                parent: Some(body),
-                joint: Some(Joint {
-                    name: joint.name.clone(),
-                    kind,
-                    origin,
-                    axis: joint.axis.map(|x| clean(x / n)),
-                    coordinate: 0,
-                    multiplier: 1.0,
-                    offset: 0.0,
-                    mimic: false,
-                    limits: self.limits[j],
-                }),
-                inertia: raw.links[child].inertia,
-            });
-            let new_body = self.tree.bodies.len() - 1;
-            self.visit(child, new_body, Pose::IDENTITY, true);
-        }
     }
 }
