@@ -31,17 +31,21 @@ Sources
 - Joint ranges: American Academy of Orthopaedic Surgeons, "Joint Motion: Method of Measuring
   and Recording", 1965 (as tabulated in D. P. Greene and S. L. Heckman, "The Clinical
   Measurement of Joint Motion", AAOS 1994).
-- Joint torque capacities (`effort`): rounded peak isometric torques of young adult men, the
-  stronger direction of each axis, after D. E. Anderson, M. L. Madigan and M. A. Nussbaum,
-  J. Biomech. 40(14):3105-3113, 2007 (hip, knee, ankle in the sagittal plane) and, for the
-  frontal and transverse axes and the lumbar spine, the ranges reviewed in the same paper's
-  references; they bound |tau| in a gait specification (the paper's actuation capacities).
+- Joint torque capacities (`effort`): round numbers at the scale of the peak isometric torques
+  of young adult men, the stronger direction of each axis: 250 N m for hip and knee
+  flexion-extension, 200 N m for the ankle's, the order of the values measured by
+  D. E. Anderson, M. L. Madigan and M. A. Nussbaum, J. Biomech. 40(14):3105-3113, 2007. The
+  frontal, transverse and lumbar values (150, 80, 50 and 250 N m) are our estimates of the same
+  scale, not measurements. They bound |tau| in a gait specification (the paper's actuation
+  capacities).
 - Joint speeds (`velocity`): 20 rad/s for every joint, above the peak angular velocities of
   sprinting, so that walking never meets it.
 
 Assumptions (not in the sources): the ankle joint lies above 25 % of the foot length from the
 heel; the foot's centre of mass is half the ankle height above the sole; the shoulder joint
-centres are 0.05 m below cervicale and 0.17 m either side of the mid-line.
+centres are 0.05 m below cervicale and 0.17 m either side of the mid-line. de Leva's segment
+lengths leave out the neck, so the model's vertex stands below the stated stature (the URDF's
+header comment gives its heights).
 """
 import math
 

@@ -59,9 +59,9 @@ where
         y
     };
     // Joints keep their limits; the support's mass leaves the moving mass.
-    for i in 0..N {
-        assert_eq!(R::POSITION_LIMITS[i], O::POSITION_LIMITS[perm[i]]);
-        assert_eq!(R::EFFORT_LIMITS[i], O::EFFORT_LIMITS[perm[i]]);
+    for (i, &o) in perm.iter().enumerate() {
+        assert_eq!(R::POSITION_LIMITS[i], O::POSITION_LIMITS[o]);
+        assert_eq!(R::EFFORT_LIMITS[i], O::EFFORT_LIMITS[o]);
     }
     let held_body = O::TREE.frames[held.frame].body;
     let all: f64 = O::TREE.bodies.iter().map(|b| b.mass).sum();
