@@ -72,6 +72,12 @@ impl GaitModel<4> for FdBiped4 {
             0,
         )
     }
+    fn frame_rotation(&self, frame: usize, q: &[f64; 4]) -> [[f64; 3]; 3] {
+        Biped4.frame_rotation(frame, q)
+    }
+    fn frame_angular_jacobian(&self, frame: usize, q: &[f64; 4]) -> [[f64; 4]; 3] {
+        Biped4.frame_angular_jacobian(frame, q)
+    }
     fn com(&self, q: &[f64; 4]) -> [f64; 3] {
         Biped4.com(q)
     }

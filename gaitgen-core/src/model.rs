@@ -72,6 +72,17 @@ pub trait GaitModel<const N: usize> {
     /// # Panics
     /// If `frame` is out of range.
     fn frame_jacobian(&self, frame: usize, q: &[f64; N]) -> [[f64; N]; 3];
+    /// Rotation `root_R_frame` of frame `frame`: its columns are the frame's axes in root axes.
+    ///
+    /// # Panics
+    /// If `frame` is out of range.
+    fn frame_rotation(&self, frame: usize, q: &[f64; N]) -> [[f64; 3]; 3];
+    /// Angular Jacobian of frame `frame`: its angular velocity is `omega = J qd`, root axes,
+    /// `[axis][joint]`.
+    ///
+    /// # Panics
+    /// If `frame` is out of range.
+    fn frame_angular_jacobian(&self, frame: usize, q: &[f64; N]) -> [[f64; N]; 3];
     /// Centre of mass of the moving bodies.
     fn com(&self, q: &[f64; N]) -> [f64; 3];
     /// Ground projection of the centre of mass (GCOM, eq 11).

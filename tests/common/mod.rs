@@ -110,6 +110,18 @@ pub fn check_against_oracle_on<M: GaitModel<N>, const N: usize>(model: M, seed: 
                 TOL,
                 &what(&format!("{name} jacobian")),
             );
+            assert_close(
+                &flat(&model.frame_rotation(f, &q)),
+                &flat(&oracle::frame_rotation(tree, f, &q)),
+                TOL,
+                &what(&format!("{name} rotation")),
+            );
+            assert_close(
+                &flat(&model.frame_angular_jacobian(f, &q)),
+                &flat_vec(&oracle::frame_angular_jacobian(tree, f, &q)),
+                TOL,
+                &what(&format!("{name} angular jacobian")),
+            );
         }
 
         let z = model.zmp(&q, &qd, &qdd);

@@ -76,6 +76,12 @@ pub fn frame_position<S: Scalar>(tree: &TreeModel, frame: usize, q: &[S]) -> V3<
     point(&poses(tree, q), f.body, f.offset.pos)
 }
 
+/// `root_R_frame` of frame `frame`.
+pub fn frame_rotation<S: Scalar>(tree: &TreeModel, frame: usize, q: &[S]) -> M3<S> {
+    let f = &tree.frames[frame];
+    mat_mul(&poses(tree, q).rot[f.body], &m_const(f.offset.rot))
+}
+
 /// Centre of mass of the moving bodies.
 pub fn com<S: Scalar>(tree: &TreeModel, q: &[S]) -> V3<S> {
     let p = poses(tree, q);

@@ -137,6 +137,31 @@ pub fn frame_jacobian(tree: &TreeModel, frame: usize, q: &[f64]) -> Vec<Vec<f64>
     dq
 }
 
+/// `root_R_frame` of a frame.
+pub fn frame_rotation(tree: &TreeModel, frame: usize, q: &[f64]) -> [[f64; 3]; 3] {
+    kinematics::frame_rotation(tree, frame, q)
+}
+
+/// Angular Jacobian `[axis][joint]` of a frame, from the rotation's derivatives:
+/// `[omega_j]x = (d R / d q_j) R^T`.
+pub fn frame_angular_jacobian(tree: &TreeModel, frame: usize, q: &[f64]) -> Vec<Vec<f64>> {
+    let zero = vec![0.0; q.len()];
+    let r = frame_rotation(tree, frame, q);
+    let mut jac = vec![vec![0.0; q.len()]; 3];
+    for j in 0..q.len() {
+        let dr = seeded(q, &zero, &zero, Input::Q, j, |q, _, _| {
+            kinematics::frame_rotation(tree, frame, q)
+        })
+        .map(|row| row.map(|x| x.d));
+        // W = dR R^T is skew: omega = (W21, W02, W10).
+        let w = |a: usize, b: usize| (0..3).map(|k| dr[a][k] * r[b][k]).sum::<f64>();
+        jac[0][j] = w(2, 1);
+        jac[1][j] = w(0, 2);
+        jac[2][j] = w(1, 0);
+    }
+    jac
+}
+
 /// Centre of mass of the moving bodies.
 pub fn com(tree: &TreeModel, q: &[f64]) -> [f64; 3] {
     kinematics::com(tree, q)

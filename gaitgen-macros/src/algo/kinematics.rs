@@ -171,6 +171,37 @@ impl Kinematics {
         g.v_add(self.pos[body], r)
     }
 
+    /// `root_R_frame` of a frame at rotation `offset` in `body`.
+    pub fn rotation(&self, g: &mut Graph, body: usize, offset: &[[f64; 3]; 3]) -> M3 {
+        let o = g.m_const(*offset);
+        g.mat_mul(&self.rot[body], &o)
+    }
+
+    /// The angular Jacobian of `body` (`omega = J qd`, root axes), `[axis][coordinate]`: each
+    /// revolute joint between the root and the body turns it about its axis in root axes, times
+    /// its multiplier (`qd` of the coordinate that drives it); prismatic joints do not turn it.
+    pub fn angular_jacobian(&self, g: &mut Graph, tree: &Tree, body: usize) -> Vec<Vec<Id>> {
+        let mut jac = vec![vec![crate::sym::ZERO; tree.dof()]; 3];
+        let mut b = body;
+        while let Some(parent) = tree.bodies[b].parent {
+            let joint = tree.bodies[b]
+                .joint
+                .as_ref()
+                .expect("non-root bodies have a joint");
+            if joint.kind == JointKind::Revolute {
+                let axis = g.v_const(joint.axis);
+                let world = g.mat_vec(&self.rot[b], axis);
+                let k = g.constant(joint.multiplier);
+                for (row, w) in jac.iter_mut().zip(world) {
+                    let term = g.mul(k, w);
+                    row[joint.coordinate] = g.add(row[joint.coordinate], term);
+                }
+            }
+            b = parent;
+        }
+        jac
+    }
+
     /// Centre of mass of the moving bodies (the root is the support and is excluded).
     pub fn com(&self, g: &mut Graph, tree: &Tree) -> V3 {
         let mut sum = g.v_const([0.0; 3]);

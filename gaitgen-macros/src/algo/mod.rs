@@ -13,7 +13,7 @@ pub mod zmp;
 
 use crate::error::{ensure, Result};
 use crate::ir::Tree;
-use crate::sym::{Graph, Id, LId, LaneGraph, Node, V3};
+use crate::sym::{Graph, Id, LId, LaneGraph, Node, M3, V3};
 
 /// The number of operations (not inputs, constants or sines) that `outputs` need.
 fn operations(g: &Graph, outputs: &[Vec<Id>]) -> usize {
@@ -67,6 +67,10 @@ pub struct Program {
     pub frame_pos: Vec<V3>,
     /// d frame position / d q, per frame: `[axis][joint]`.
     pub frame_jac: Vec<Vec<Vec<Id>>>,
+    /// `root_R_frame` of every named frame.
+    pub frame_rot: Vec<M3>,
+    /// Angular Jacobian of every named frame (`omega = J qd`, root axes): `[axis][joint]`.
+    pub frame_ang_jac: Vec<Vec<Vec<Id>>>,
     /// Centre of mass of the moving bodies.
     pub com: V3,
     /// Its ground projection (eq 11).
@@ -105,6 +109,16 @@ impl Program {
         let frame_jac = frame_pos
             .iter()
             .map(|p| derivatives::jacobian(&mut g, p, tree.dof(), derivatives::Wrt::Q))
+            .collect();
+        let frame_rot = tree
+            .frames
+            .iter()
+            .map(|f| kin.rotation(&mut g, f.body, &f.offset.rot))
+            .collect();
+        let frame_ang_jac = tree
+            .frames
+            .iter()
+            .map(|f| kin.angular_jacobian(&mut g, &tree, f.body))
             .collect();
         let com = kin.com(&mut g, &tree);
         let gcom = zmp::ground_projection(&mut g, &tree, com);
@@ -157,6 +171,8 @@ impl Program {
             tau_jac,
             frame_pos,
             frame_jac,
+            frame_rot,
+            frame_ang_jac,
             com,
             gcom,
             zmp,

@@ -298,7 +298,7 @@ fn constants(joint_names: &[&str], frame_names: &[&str]) -> syn::Result<Vec<Toke
             let doc = if kind == "JOINT" {
                 format!("Index of joint `{nm}` in `q`, `qd`, `qdd` and `tau`.")
             } else {
-                format!("Index of frame `{nm}` for `frame_position` and `frame_jacobian`.")
+                format!("Index of frame `{nm}` for `frame_position` and the other frame methods.")
             };
             let i = Literal::usize_unsuffixed(i);
             consts.push(quote!(#[doc = #doc] pub const #ident: usize = #i;));
@@ -315,6 +315,8 @@ struct Bodies {
     mass: Body,
     frame_pos: Body,
     frame_jac: Body,
+    frame_rot: Body,
+    frame_ang: Body,
     com: Body,
     gcom: Body,
     zmp: Body,
@@ -398,6 +400,29 @@ fn trait_methods(
             q_frame(&b.frame_jac),
             quote!([[f64; #n]; 3]),
             &b.frame_jac,
+            None,
+        ),
+        (
+            doc(
+                "Rotation `root_R_frame` of a frame (largest arm's count below).",
+                b.frame_rot.counts,
+            ),
+            "frame_rotation",
+            q_frame(&b.frame_rot),
+            quote!([[f64; 3]; 3]),
+            &b.frame_rot,
+            None,
+        ),
+        (
+            doc(
+                "Angular Jacobian of a frame, `omega = J qd` in root axes (largest arm's count \
+                 below).",
+                b.frame_ang.counts,
+            ),
+            "frame_angular_jacobian",
+            q_frame(&b.frame_ang),
+            quote!([[f64; #n]; 3]),
+            &b.frame_ang,
             None,
         ),
         (
@@ -524,13 +549,25 @@ pub fn model(
         .iter()
         .map(|j| Outputs::scalar(flatten(j)))
         .collect();
+    let frame_rot_b: Vec<Outputs> = p
+        .frame_rot
+        .iter()
+        .map(|r| Outputs::scalar(r.iter().flatten().copied().collect()))
+        .collect();
+    let frame_ang_b: Vec<Outputs> = p
+        .frame_ang_jac
+        .iter()
+        .map(|j| Outputs::scalar(flatten(j)))
+        .collect();
     let all = [
         &rnea_b, &rnea_d_b, &mass_b, &com_b, &gcom_b, &zmp_b, &zmp_d_b,
     ]
     .into_iter()
     .chain(rnea_d_lb.iter().chain(&zmp_d_lb))
     .chain(&frame_pos_b)
-    .chain(&frame_jac_b);
+    .chain(&frame_jac_b)
+    .chain(&frame_rot_b)
+    .chain(&frame_ang_b);
     let (mut all_scalars, mut all_lanes) = (Vec::new(), Vec::new());
     for b in all {
         all_scalars.extend(&b.scalars);
@@ -584,37 +621,37 @@ pub fn model(
     let n_frames = tree.frames.len();
     let name = &tree.name;
     let panic_msg = format!("frame index {{}} out of range: `{name}` has {n_frames} frames");
-    let pos_arms = (p.frame_pos.iter().zip(&frame_pos_b).enumerate())
-        .map(|(k, (pos, b))| {
-            e.body(b, &format!("frame_position_{k}"), ariths, &|o| {
-                array(o, pos)
-            })
-        })
-        .collect();
-    let jac_arms = (p.frame_jac.iter().zip(&frame_jac_b).enumerate())
-        .map(|(k, (jac, b))| {
-            e.body(b, &format!("frame_jacobian_{k}"), ariths, &|o| {
-                matrix(o, jac)
-            })
-        })
-        .collect();
-    let frame_pos = frame_match(
-        krate,
-        "frame_position",
-        pos_arms,
-        &quote!([f64; 3]),
-        &n,
-        &panic_msg,
-        ariths,
-    );
-    let frame_jac = frame_match(
-        krate,
+    let frame_fn = |fname: &str,
+                    outs: &[Outputs],
+                    ret_ty: TokenStream,
+                    ret: &dyn Fn(&Outs, usize) -> TokenStream| {
+        let arms = outs
+            .iter()
+            .enumerate()
+            .map(|(k, b)| e.body(b, &format!("{fname}_{k}"), ariths, &|o| ret(o, k)))
+            .collect();
+        frame_match(krate, fname, arms, &ret_ty, &n, &panic_msg, ariths)
+    };
+    let frame_pos = frame_fn("frame_position", &frame_pos_b, quote!([f64; 3]), &|o, k| {
+        array(o, &p.frame_pos[k])
+    });
+    let frame_jac = frame_fn(
         "frame_jacobian",
-        jac_arms,
-        &quote!([[f64; #n]; 3]),
-        &n,
-        &panic_msg,
-        ariths,
+        &frame_jac_b,
+        quote!([[f64; #n]; 3]),
+        &|o, k| matrix(o, &p.frame_jac[k]),
+    );
+    let frame_rot = frame_fn(
+        "frame_rotation",
+        &frame_rot_b,
+        quote!([[f64; 3]; 3]),
+        &|o, k| matrix(o, &p.frame_rot[k].map(|r| r.to_vec())),
+    );
+    let frame_ang = frame_fn(
+        "frame_angular_jacobian",
+        &frame_ang_b,
+        quote!([[f64; #n]; 3]),
+        &|o, k| matrix(o, &p.frame_ang_jac[k]),
     );
 
     // Names and constants.
@@ -654,6 +691,8 @@ pub fn model(
         mass: mass_fn,
         frame_pos,
         frame_jac,
+        frame_rot,
+        frame_ang,
         com,
         gcom,
         zmp,
