@@ -23,6 +23,7 @@ mod qp;
 pub mod quadrature;
 pub mod report;
 mod rng;
+pub mod spec;
 pub mod sqp;
 pub mod trajectory;
 pub mod tree;

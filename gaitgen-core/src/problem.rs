@@ -4,7 +4,7 @@
 //! weighted torque integral of eq 20, integrated by a chosen [`Quadrature`]. Constraints name a
 //! quantity (a joint, a linear combination of joints, a coordinate of a frame or of the ZMP), the
 //! times at which it applies and a bound; joint quantities are linear in the coefficients and are
-//! kept exact, frame and ZMP quantities are linearised at every SQP iteration.
+//! kept exact, frame, ZMP and torque quantities are linearised at every SQP iteration.
 
 use crate::quadrature::Quadrature;
 
@@ -26,6 +26,20 @@ pub enum Quantity {
     Zmp {
         /// Coordinate.
         axis: usize,
+    },
+    /// Generalised force of joint `j` (N m or N), from the inverse dynamics (eq 5): the
+    /// actuation the motion demands.
+    Torque(usize),
+    /// Entry `[row][col]` of a frame's rotation `root_R_frame`: the `row` coordinate (root axes)
+    /// of the frame's axis `col`. A flat sole keeps its z axis vertical (`[x][z] = [y][z] = 0`),
+    /// an upright torso keeps `[z][z]` near 1.
+    FrameRotation {
+        /// Frame index (see `GaitModel::FRAME_NAMES`).
+        frame: usize,
+        /// Root axis.
+        row: usize,
+        /// Frame axis.
+        col: usize,
     },
 }
 
@@ -191,6 +205,14 @@ impl<const N: usize> GaitProblem<N> {
                 }
                 Quantity::Zmp { axis } if *axis > 2 => {
                     return Err(format!("{what}: no axis {axis}"))
+                }
+                Quantity::Torque(j) if *j >= N => return Err(format!("{what}: no joint {j}")),
+                Quantity::FrameRotation { frame, row, col }
+                    if *frame >= frames || *row > 2 || *col > 2 =>
+                {
+                    return Err(format!(
+                        "{what}: no frame {frame} / rotation entry [{row}][{col}]"
+                    ))
                 }
                 _ => {}
             }

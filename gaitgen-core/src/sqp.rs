@@ -6,7 +6,7 @@
 //! which also removes their redundancy (eleven grid samples of a cubic identity have rank four);
 //! linear inequalities stay hard rows of every QP and hold exactly from the (projected) start on.
 //!
-//! Each iteration linearises the frame and ZMP constraints and solves one convex QP:
+//! Each iteration linearises the frame, ZMP and torque constraints and solves one convex QP:
 //! the Gauss-Newton model of the cost (eq 20 is a weighted sum of squared torques, so
 //! `H = 2 J_r' J_r` is positive semidefinite by construction), the linearised constraints made
 //! elastic with l1 penalty slacks (so the QP is always feasible, even when the linearisation is
@@ -457,6 +457,28 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
                     } else {
                         self.model.zmp(&q, &qd, &qdd)[axis]
                     }
+                }
+                Quantity::Torque(j) => {
+                    if derivs {
+                        let d = self.model.rnea_derivatives(&q, &qd, &qdd);
+                        let dj = [&d.dtau_dq[j], &d.dtau_dqd[j], &d.dtau_dqdd[j]];
+                        self.chain(space, At::Row(k), dj, &mut row);
+                        d.tau[j]
+                    } else {
+                        self.model.rnea(&q, &qd, &qdd)[j]
+                    }
+                }
+                Quantity::FrameRotation { frame, row: r, col } => {
+                    let rot = self.model.frame_rotation(frame, &q);
+                    if derivs {
+                        // d R / d q_j = [omega_j]x R, omega_j the angular Jacobian's column j.
+                        let w = self.model.frame_angular_jacobian(frame, &q);
+                        let (a, b) = ((r + 1) % 3, (r + 2) % 3);
+                        let d: [f64; N] =
+                            std::array::from_fn(|j| w[a][j] * rot[b][col] - w[b][j] * rot[a][col]);
+                        self.chain(space, At::Row(k), [&d, &zero, &zero], &mut row);
+                    }
+                    rot[r][col]
                 }
                 Quantity::Joint(_) | Quantity::JointCombination(_) => {
                     unreachable!("linear rows are eliminated")

@@ -147,19 +147,18 @@ pub fn frame_rotation(tree: &TreeModel, frame: usize, q: &[f64]) -> [[f64; 3]; 3
 pub fn frame_angular_jacobian(tree: &TreeModel, frame: usize, q: &[f64]) -> Vec<Vec<f64>> {
     let zero = vec![0.0; q.len()];
     let r = frame_rotation(tree, frame, q);
-    let mut jac = vec![vec![0.0; q.len()]; 3];
-    for j in 0..q.len() {
-        let dr = seeded(q, &zero, &zero, Input::Q, j, |q, _, _| {
-            kinematics::frame_rotation(tree, frame, q)
+    let columns: Vec<[f64; 3]> = (0..q.len())
+        .map(|j| {
+            let dr = seeded(q, &zero, &zero, Input::Q, j, |q, _, _| {
+                kinematics::frame_rotation(tree, frame, q)
+            })
+            .map(|row| row.map(|x| x.d));
+            // W = dR R^T is skew: omega = (W21, W02, W10).
+            let w = |a: usize, b: usize| (0..3).map(|k| dr[a][k] * r[b][k]).sum::<f64>();
+            [w(2, 1), w(0, 2), w(1, 0)]
         })
-        .map(|row| row.map(|x| x.d));
-        // W = dR R^T is skew: omega = (W21, W02, W10).
-        let w = |a: usize, b: usize| (0..3).map(|k| dr[a][k] * r[b][k]).sum::<f64>();
-        jac[0][j] = w(2, 1);
-        jac[1][j] = w(0, 2);
-        jac[2][j] = w(1, 0);
-    }
-    jac
+        .collect();
+    (0..3).map(|a| columns.iter().map(|c| c[a]).collect()).collect()
 }
 
 /// Centre of mass of the moving bodies.

@@ -1,0 +1,623 @@
+//! Gait specifications: the gait problem of eqs 18-28 for any compiled model, from a TOML file
+//! that names frames and joints.
+//!
+//! One step of single support on `[-T, T]`, `T = step_length / (2 speed)` (eq 8), standing on the
+//! model's root (the stance foot; compile a pelvis-rooted URDF with `root = "sole"`). Axes are
+//! the root frame's: x forward, the vertical the axis gravity is along, and the remaining one
+//! lateral. `models/biped4.gait.toml` is the paper's problem; `models/human.gait.toml` a 3D
+//! step of the bundled human. Every key:
+//!
+//! ```toml
+//! speed = 1.53              # v (m/s)
+//! step_length = 0.5         # sl (m): the swing foot goes from x = -sl to x = sl
+//! step_height = 0.1         # sh (m): swing-foot height at t = 0, within +- step_height_tol
+//! step_height_tol = 0.01    # eps (m), default 0.01
+//! initial_height = 0.07     # swing-foot height at -T (m), default 0 (mhi in the paper)
+//! step_width = -0.18        # lateral position of the swing foot at both ends (m), optional
+//! degree = 3                # polynomial degree of each joint (eq 19), default 3
+//! grid = 11                 # points of the constraint grid t_i, default 11
+//! quadrature = "gauss:24"   # rule of the cost integral, default gauss:24
+//! joint_limits = false      # the model's position limits on the grid, default true
+//! torque_limits = false     # |tau_i| <= the model's effort limit on the grid, default true
+//!
+//! [swing_foot]
+//! frame = "swing_ankle"     # the frame placed at the ends of the step
+//! flat = false              # sole level and pointing forward at -T and T, default false
+//!
+//! [support]                 # the stance sole's rectangle, root frame: x in [-a, b], y in [-c, d]
+//! heel = 0.10               # a
+//! toe = 0.20                # b
+//! right = 0.05              # c, optional (3D)
+//! left = 0.05               # d, optional (3D)
+//! zmp = true                # the ZMP inside it on the grid, default true
+//!
+//! [[equal]]                 # sum_j c_j q_j = value on the grid (eq 28: theta1 = -theta2)
+//! joints = { stance_ankle = 1.0, stance_hip = 1.0 }
+//! value = 0.0               # default 0
+//!
+//! [[joint]]                 # a bound on one joint: when = start | mid | end | grid | a time (s)
+//! name = "swing_knee"
+//! when = "grid"
+//! max = 0.0                 # and/or min = ..., or equal = ...
+//!
+//! [upright]                 # a frame's z axis within max_tilt (rad) of the vertical, on the grid
+//! frame = "trunk"
+//! max_tilt = 0.2
+//!
+//! [posture]                 # the standing pose the start is sought near (default q = 0)
+//! stance_ankle = 1.5708
+//!
+//! [weights]                 # cost weights w_i of eq 20; exactly one of:
+//! passivity = true          # eq 21 with tau_max from the model's effort limits (the default)
+//! # tau_max = { stance_ankle = 1.0, ... }  eq 21 with these tau_max (every joint)
+//! # values = { stance_ankle = 0.5, ... }   the w_i themselves (joints not named: 0)
+//! ```
+//!
+//! The start is [`start::initial_guess`]: inverse kinematics at `-T`, `0` and `T`.
+
+pub mod start;
+
+use crate::model::GaitModel;
+use crate::paper::{passivity_weights, vertical_axis};
+use crate::problem::{Bound, Constraint, GaitProblem, Quantity, When};
+use crate::quadrature::Quadrature;
+use crate::sqp::GaitError;
+use serde::Deserialize;
+use std::collections::BTreeMap;
+
+/// A gait specification, as read from TOML (see the module documentation for the format).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GaitSpec {
+    /// Walking speed `v` (m/s).
+    pub speed: f64,
+    /// Step length `sl` (m).
+    pub step_length: f64,
+    /// Swing-foot height at mid-stance `sh` (m).
+    pub step_height: f64,
+    /// Its tolerance `eps` (m).
+    #[serde(default = "default_tol")]
+    pub step_height_tol: f64,
+    /// Swing-foot height at `-T` (m).
+    #[serde(default)]
+    pub initial_height: f64,
+    /// Lateral position of the swing foot at both ends (m); unconstrained when absent.
+    #[serde(default)]
+    pub step_width: Option<f64>,
+    /// Polynomial degree.
+    #[serde(default = "default_degree")]
+    pub degree: usize,
+    /// Points of the constraint grid.
+    #[serde(default = "default_grid")]
+    pub grid: usize,
+    /// Cost quadrature, as `gauss:N`, `simpson:N`... (see [`Quadrature`]).
+    #[serde(default)]
+    pub quadrature: Option<String>,
+    /// The model's joint position limits on the grid.
+    #[serde(default = "yes")]
+    pub joint_limits: bool,
+    /// `|tau_i| <= EFFORT_LIMITS[i]` on the grid (the paper's actuation capacities).
+    #[serde(default = "yes")]
+    pub torque_limits: bool,
+    /// The swing foot.
+    pub swing_foot: SwingFoot,
+    /// The stance foot's support rectangle.
+    #[serde(default)]
+    pub support: Option<Support>,
+    /// Linear joint equalities on the grid.
+    #[serde(default)]
+    pub equal: Vec<JointSum>,
+    /// Bounds on single joints.
+    #[serde(default)]
+    pub joint: Vec<JointBound>,
+    /// An upright frame (the torso).
+    #[serde(default)]
+    pub upright: Option<Upright>,
+    /// Cost weights.
+    #[serde(default)]
+    pub weights: Weights,
+    /// The standing posture the start is sought near, by joint name (rad or m); joints not
+    /// named stand at 0 (a URDF humanoid stands at `q = 0`).
+    #[serde(default)]
+    pub posture: BTreeMap<String, f64>,
+}
+
+fn default_tol() -> f64 {
+    crate::paper::DEFAULT_STEP_HEIGHT_TOL
+}
+fn default_degree() -> usize {
+    3
+}
+fn default_grid() -> usize {
+    11
+}
+fn yes() -> bool {
+    true
+}
+
+/// The swing foot.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SwingFoot {
+    /// The frame placed at the ends of the step.
+    pub frame: String,
+    /// Level and pointing forward at both ends.
+    #[serde(default)]
+    pub flat: bool,
+}
+
+/// The stance sole's rectangle, `x in [-heel, toe]`, `y in [-right, left]` (m).
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Support {
+    /// `a`: behind the root origin.
+    pub heel: f64,
+    /// `b`: ahead of it.
+    pub toe: f64,
+    /// `c`: to its right (3D models).
+    #[serde(default)]
+    pub right: Option<f64>,
+    /// `d`: to its left (3D models).
+    #[serde(default)]
+    pub left: Option<f64>,
+    /// Keep the ZMP inside on the grid.
+    #[serde(default = "yes")]
+    pub zmp: bool,
+}
+
+/// `sum_j c_j q_j = value` on the grid.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointSum {
+    /// Coefficients by joint name.
+    pub joints: BTreeMap<String, f64>,
+    /// The sum.
+    #[serde(default)]
+    pub value: f64,
+}
+
+/// When a joint bound applies.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum WhenSpec {
+    /// `start`, `mid`, `end` or `grid`.
+    Named(String),
+    /// A time (s).
+    Time(f64),
+}
+
+/// A bound on one joint.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointBound {
+    /// Joint name.
+    pub name: String,
+    /// When.
+    pub when: WhenSpec,
+    /// Lower bound.
+    #[serde(default)]
+    pub min: Option<f64>,
+    /// Upper bound.
+    #[serde(default)]
+    pub max: Option<f64>,
+    /// Value.
+    #[serde(default)]
+    pub equal: Option<f64>,
+}
+
+/// A frame kept upright.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Upright {
+    /// Frame name.
+    pub frame: String,
+    /// Largest angle of its z axis from the vertical (rad).
+    pub max_tilt: f64,
+}
+
+/// The cost weights `w_i` of eq 20.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Weights {
+    /// Eq 21 with `tau_max` from the model's effort limits.
+    #[serde(default)]
+    pub passivity: Option<bool>,
+    /// Eq 21 with these `tau_max`, by joint name.
+    #[serde(default)]
+    pub tau_max: Option<BTreeMap<String, f64>>,
+    /// The weights themselves, by joint name.
+    #[serde(default)]
+    pub values: Option<BTreeMap<String, f64>>,
+}
+
+impl Default for Weights {
+    fn default() -> Self {
+        Weights {
+            passivity: Some(true),
+            tau_max: None,
+            values: None,
+        }
+    }
+}
+
+fn invalid(msg: impl Into<String>) -> GaitError {
+    GaitError::InvalidProblem(msg.into())
+}
+
+impl GaitSpec {
+    /// Reads a specification from TOML text.
+    pub fn from_toml(text: &str) -> Result<GaitSpec, GaitError> {
+        toml::from_str(text).map_err(|e| invalid(format!("gait specification: {e}")))
+    }
+
+    /// Reads a specification file.
+    pub fn read(path: &std::path::Path) -> Result<GaitSpec, GaitError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| invalid(format!("cannot read {}: {e}", path.display())))?;
+        GaitSpec::from_toml(&text).map_err(|e| match e {
+            GaitError::InvalidProblem(m) => invalid(format!("{}: {m}", path.display())),
+            e => e,
+        })
+    }
+
+    /// `T = sl / (2 v)` (eq 8).
+    pub fn half_period(&self) -> f64 {
+        self.step_length / (2.0 * self.speed)
+    }
+
+    fn validate(&self) -> Result<(), GaitError> {
+        let checks = [
+            ("speed", self.speed, true),
+            ("step_length", self.step_length, true),
+            ("step_height", self.step_height, false),
+            ("step_height_tol", self.step_height_tol, false),
+            ("initial_height", self.initial_height, false),
+        ];
+        for (what, v, strictly) in checks {
+            if !v.is_finite() || v < 0.0 || (strictly && v == 0.0) {
+                return Err(invalid(format!(
+                    "{what} must be a {} number, got {v}",
+                    if strictly { "positive" } else { "non-negative" }
+                )));
+            }
+        }
+        if let Some(s) = &self.support {
+            let sides = [Some(s.heel), Some(s.toe), s.right, s.left];
+            if sides.iter().flatten().any(|x| !x.is_finite() || *x < -0.0) {
+                return Err(invalid(format!(
+                    "support: every side must be a non-negative number, got {s:?}"
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// The gait problem for model `M`, its frames and joints resolved by name, with the
+    /// inverse-kinematics start of [`start::initial_guess`].
+    pub fn problem<M: GaitModel<N>, const N: usize>(
+        &self,
+        model: &M,
+    ) -> Result<GaitProblem<N>, GaitError> {
+        self.validate()?;
+        let mut problem = self.constraints::<M, N>()?;
+        problem.initial = start::initial_guess(model, self, &problem)?;
+        Ok(problem)
+    }
+
+    /// The standing posture, every joint (0 where not named).
+    pub fn posture<M: GaitModel<N>, const N: usize>(&self) -> Result<[f64; N], GaitError> {
+        let mut q = [0.0; N];
+        for (name, &v) in &self.posture {
+            let j = M::joint_index(name).ok_or_else(|| {
+                invalid(format!(
+                    "posture: the model `{}` has no joint `{name}`",
+                    M::NAME
+                ))
+            })?;
+            if !v.is_finite() {
+                return Err(invalid(format!("posture: `{name}` = {v} is not finite")));
+            }
+            q[j] = v;
+        }
+        Ok(q)
+    }
+
+    /// The axes of the root frame: (forward, lateral, vertical).
+    pub fn axes<M: GaitModel<N>, const N: usize>() -> (usize, usize, usize) {
+        let up = vertical_axis(M::GRAVITY);
+        let lateral = (0..3).find(|&a| a != 0 && a != up).unwrap_or(1);
+        (0, lateral, up)
+    }
+
+    /// The problem without its start (`initial` zero).
+    fn constraints<M: GaitModel<N>, const N: usize>(&self) -> Result<GaitProblem<N>, GaitError> {
+        let frame = |name: &str, what: &str| {
+            M::frame_index(name).ok_or_else(|| {
+                invalid(format!(
+                    "{what}: the model `{}` has no frame `{name}` (its frames: {})",
+                    M::NAME,
+                    M::FRAME_NAMES.join(", ")
+                ))
+            })
+        };
+        let joint = |name: &str, what: &str| {
+            M::joint_index(name).ok_or_else(|| {
+                invalid(format!(
+                    "{what}: the model `{}` has no joint `{name}` (its joints: {})",
+                    M::NAME,
+                    M::JOINT_NAMES.join(", ")
+                ))
+            })
+        };
+        let (fwd, lat, up) = Self::axes::<M, N>();
+        let swing = frame(&self.swing_foot.frame, "swing_foot.frame")?;
+        let (sl, sh, eps) = (self.step_length, self.step_height, self.step_height_tol);
+        let mut out = Vec::new();
+        let mut c = |name: String, quantity: Quantity, when: When, bound: Bound| {
+            out.push(Constraint {
+                name,
+                quantity,
+                when,
+                bound,
+            })
+        };
+        let pos = |axis| Quantity::Frame { frame: swing, axis };
+        let f = &self.swing_foot.frame;
+        c(
+            format!("{f} x(-T) = -sl"),
+            pos(fwd),
+            When::Start,
+            Bound::Eq(-sl),
+        );
+        c(format!("{f} x(T) = sl"), pos(fwd), When::End, Bound::Eq(sl));
+        c(
+            format!("{f} height(-T) = {}", self.initial_height),
+            pos(up),
+            When::Start,
+            Bound::Eq(self.initial_height),
+        );
+        c(
+            format!("{f} height(T) = 0"),
+            pos(up),
+            When::End,
+            Bound::Eq(0.0),
+        );
+        c(
+            format!("{f} height >= 0"),
+            pos(up),
+            When::Grid,
+            Bound::Ge(0.0),
+        );
+        c(
+            format!("{f} height(0) = sh +- eps"),
+            pos(up),
+            When::Mid,
+            Bound::Range(sh - eps, sh + eps),
+        );
+        if let Some(w) = self.step_width {
+            c(
+                format!("{f} y(-T) = {w}"),
+                pos(lat),
+                When::Start,
+                Bound::Eq(w),
+            );
+            c(format!("{f} y(T) = {w}"), pos(lat), When::End, Bound::Eq(w));
+        }
+        if self.swing_foot.flat {
+            // The sole's z axis vertical and its x axis in the forward-vertical plane.
+            let entries = [("z_x", fwd, 2), ("z_y", lat, 2), ("x_y", lat, 0)];
+            for (when, at) in [(When::Start, "-T"), (When::End, "T")] {
+                for (label, row, col) in entries {
+                    c(
+                        format!("{f} flat ({label}({at}) = 0)"),
+                        Quantity::FrameRotation {
+                            frame: swing,
+                            row,
+                            col,
+                        },
+                        when,
+                        Bound::Eq(0.0),
+                    );
+                }
+            }
+        }
+        if let Some(s) = self.support.filter(|s| s.zmp) {
+            c(
+                "ZMP x in [-heel, toe]".into(),
+                Quantity::Zmp { axis: fwd },
+                When::Grid,
+                Bound::Range(-s.heel, s.toe),
+            );
+            if s.right.is_some() || s.left.is_some() {
+                let (r, l) = (
+                    s.right.unwrap_or(f64::INFINITY),
+                    s.left.unwrap_or(f64::INFINITY),
+                );
+                let bound = match (r.is_finite(), l.is_finite()) {
+                    (true, true) => Bound::Range(-r, l),
+                    (true, false) => Bound::Ge(-r),
+                    _ => Bound::Le(l),
+                };
+                c(
+                    "ZMP y in [-right, left]".into(),
+                    Quantity::Zmp { axis: lat },
+                    When::Grid,
+                    bound,
+                );
+            }
+        }
+        for (j, name) in M::JOINT_NAMES.iter().enumerate() {
+            if self.joint_limits {
+                let [lo, hi] = M::POSITION_LIMITS[j];
+                let bound = match (lo.is_finite(), hi.is_finite()) {
+                    (true, true) => Some(Bound::Range(lo, hi)),
+                    (true, false) => Some(Bound::Ge(lo)),
+                    (false, true) => Some(Bound::Le(hi)),
+                    (false, false) => None,
+                };
+                if let Some(b) = bound {
+                    c(
+                        format!("{name} within its limits"),
+                        Quantity::Joint(j),
+                        When::Grid,
+                        b,
+                    );
+                }
+            }
+            let e = M::EFFORT_LIMITS[j];
+            if self.torque_limits && e.is_finite() {
+                c(
+                    format!("|tau({name})| <= {e}"),
+                    Quantity::Torque(j),
+                    When::Grid,
+                    Bound::Range(-e, e),
+                );
+            }
+        }
+        for (k, sum) in self.equal.iter().enumerate() {
+            let what = format!("equal[{k}]");
+            let terms = sum
+                .joints
+                .iter()
+                .map(|(n, &w)| Ok((joint(n, &what)?, w)))
+                .collect::<Result<Vec<_>, GaitError>>()?;
+            let label = sum
+                .joints
+                .iter()
+                .map(|(n, w)| format!("{w} {n}"))
+                .collect::<Vec<_>>()
+                .join(" + ");
+            c(
+                format!("{label} = {}", sum.value),
+                Quantity::JointCombination(terms),
+                When::Grid,
+                Bound::Eq(sum.value),
+            );
+        }
+        for b in &self.joint {
+            let what = format!("joint `{}`", b.name);
+            let j = joint(&b.name, &what)?;
+            let (when, at) = match &b.when {
+                WhenSpec::Named(w) => match w.as_str() {
+                    "start" => (When::Start, "(-T)".to_string()),
+                    "mid" => (When::Mid, "(0)".into()),
+                    "end" => (When::End, "(T)".into()),
+                    "grid" => (When::Grid, String::new()),
+                    other => {
+                        return Err(invalid(format!(
+                            "{what}: when = \"{other}\" (expected start, mid, end, grid or a \
+                             time in seconds)"
+                        )))
+                    }
+                },
+                WhenSpec::Time(t) => (When::At(*t), format!("({t} s)")),
+            };
+            let bound = match (b.min, b.max, b.equal) {
+                (None, None, Some(v)) => Bound::Eq(v),
+                (Some(l), Some(h), None) => Bound::Range(l, h),
+                (Some(l), None, None) => Bound::Ge(l),
+                (None, Some(h), None) => Bound::Le(h),
+                _ => {
+                    return Err(invalid(format!(
+                        "{what}: give `equal`, or `min` and/or `max`"
+                    )))
+                }
+            };
+            let label = match bound {
+                Bound::Eq(v) => format!("= {v}"),
+                Bound::Le(v) => format!("<= {v}"),
+                Bound::Ge(v) => format!(">= {v}"),
+                Bound::Range(l, h) => format!("in [{l}, {h}]"),
+            };
+            c(
+                format!("{}{at} {label}", b.name),
+                Quantity::Joint(j),
+                when,
+                bound,
+            );
+        }
+        if let Some(u) = &self.upright {
+            let fr = frame(&u.frame, "upright.frame")?;
+            if !(u.max_tilt.is_finite() && u.max_tilt >= 0.0) {
+                return Err(invalid(format!(
+                    "upright.max_tilt must be a non-negative angle, got {}",
+                    u.max_tilt
+                )));
+            }
+            c(
+                format!("{} tilt <= {}", u.frame, u.max_tilt),
+                Quantity::FrameRotation {
+                    frame: fr,
+                    row: up,
+                    col: 2,
+                },
+                When::Grid,
+                Bound::Ge(u.max_tilt.cos()),
+            );
+        }
+        let weights = self.weights::<M, N>(&joint)?;
+        let quadrature = match &self.quadrature {
+            None => Quadrature::default(),
+            Some(q) => q.parse().map_err(|e| invalid(format!("quadrature: {e}")))?,
+        };
+        Ok(GaitProblem {
+            half_period: self.half_period(),
+            degree: self.degree,
+            weights,
+            quadrature,
+            grid: self.grid,
+            constraints: out,
+            initial: std::array::from_fn(|_| Vec::new()),
+        })
+    }
+
+    /// The weights `w_i` of eq 20.
+    fn weights<M: GaitModel<N>, const N: usize>(
+        &self,
+        joint: &dyn Fn(&str, &str) -> Result<usize, GaitError>,
+    ) -> Result<[f64; N], GaitError> {
+        let w = &self.weights;
+        let given = [
+            w.passivity == Some(true),
+            w.tau_max.is_some(),
+            w.values.is_some(),
+        ];
+        if given.iter().filter(|&&g| g).count() != 1 {
+            return Err(invalid(
+                "weights: give exactly one of passivity = true, tau_max or values",
+            ));
+        }
+        if let Some(values) = &w.values {
+            let mut out = [0.0; N];
+            for (name, &v) in values {
+                out[joint(name, "weights.values")?] = v;
+            }
+            return Ok(out);
+        }
+        let tau_max: [f64; N] = match &w.tau_max {
+            Some(map) => {
+                let mut t = [f64::NAN; N];
+                for (name, &v) in map {
+                    t[joint(name, "weights.tau_max")?] = v;
+                }
+                t
+            }
+            None => M::EFFORT_LIMITS,
+        };
+        for (j, t) in tau_max.iter().enumerate() {
+            if !(t.is_finite() && *t > 0.0) {
+                let source = if w.tau_max.is_some() {
+                    "weights.tau_max"
+                } else {
+                    "the model's effort limit (<limit effort>)"
+                };
+                return Err(invalid(format!(
+                    "passivity weights (eq 21) need tau_max of every joint: {source} of `{}` \
+                     is {t}",
+                    M::JOINT_NAMES[j]
+                )));
+            }
+        }
+        Ok(passivity_weights(tau_max))
+    }
+}

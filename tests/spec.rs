@@ -1,0 +1,125 @@
+//! Gait specifications (TOML): the paper's problem written as `models/biped4.gait.toml` gives
+//! the optimum of the built-in preset; bad specifications are errors naming the key.
+
+use gaitgen::paper::{self, PaperOptions};
+use gaitgen::spec::GaitSpec;
+use gaitgen::{gait_model, sqp, GaitError, SqpOptions};
+
+gait_model!("models/biped4.urdf");
+
+fn spec() -> GaitSpec {
+    GaitSpec::read(std::path::Path::new("models/biped4.gait.toml")).expect("spec reads")
+}
+
+/// Largest difference of two gaits' joint angles over the step (rad): the coefficients of powers
+/// of t in seconds are scaled too unevenly to compare one by one.
+fn angle_gap(a: &gaitgen::Trajectory<4>, b: &gaitgen::Trajectory<4>) -> f64 {
+    let mut worst = 0.0f64;
+    for t in a.grid(101) {
+        let (qa, qb) = (a.state(t).0, b.state(t).0);
+        for (x, y) in qa.iter().zip(&qb) {
+            worst = worst.max((x - y).abs());
+        }
+    }
+    worst
+}
+
+/// The file's problem is the preset's, for both gaits of Table IV: from the preset's start it
+/// reaches the preset's optimum to 1e-9; from its own inverse-kinematics start, the same optimum
+/// to the KKT tolerance.
+#[test]
+fn biped4_spec_file_gives_the_papers_optimum() {
+    let opts = SqpOptions::default();
+    for params in [paper::HUMAN_LIKE, paper::ROBOTIC] {
+        let mut s = spec();
+        s.speed = params.speed;
+        s.step_length = params.step_length;
+        let own_start = s.problem(&Biped4).expect("problem");
+        let preset = paper::biped4_problem::<Biped4>(&params, &PaperOptions::default()).unwrap();
+        // Eq 21 from efforts 1000, 2000, ... and from 1, 2, ...: equal to rounding.
+        for (a, b) in own_start.weights.iter().zip(&preset.weights) {
+            assert!((a - b).abs() <= 1e-15, "weights {a} vs {b}");
+        }
+        let reference = sqp::solve(&Biped4, &preset, &opts).expect("preset solves");
+        let same_start = gaitgen::GaitProblem {
+            initial: preset.initial.clone(),
+            ..own_start.clone()
+        };
+        let a = sqp::solve(&Biped4, &same_start, &opts).expect("spec solves");
+        assert!(a.converged && reference.converged);
+        let rel = (a.cost - reference.cost).abs() / reference.cost;
+        assert!(
+            rel <= 1e-9,
+            "cost {} vs {} ({rel:e})",
+            a.cost,
+            reference.cost
+        );
+        let gap = angle_gap(&a.trajectory, &reference.trajectory);
+        assert!(gap <= 1e-9, "joint angles differ by {gap:e} rad");
+        let b = sqp::solve(&Biped4, &own_start, &opts).expect("spec solves from its start");
+        assert!(b.converged, "KKT {:e}", b.kkt_residual);
+        let rel = (b.cost - reference.cost).abs() / reference.cost;
+        assert!(
+            rel <= 1e-6,
+            "own start: cost {} vs {} ({rel:e})",
+            b.cost,
+            reference.cost
+        );
+        eprintln!(
+            "v = {}: cost {} (preset {}); from its own start {} ({rel:e}) in {} iterations",
+            params.speed, a.cost, reference.cost, b.cost, b.iterations
+        );
+    }
+}
+
+#[test]
+fn bad_specifications_are_errors_naming_the_key() {
+    let text = std::fs::read_to_string("models/biped4.gait.toml").unwrap();
+    let cases = [
+        (
+            text.replace("swing_ankle", "left_foot"),
+            "no frame `left_foot`",
+        ),
+        (
+            text.replace("name = \"swing_hip\"", "name = \"hip\""),
+            "no joint `hip`",
+        ),
+        (
+            text.replace("speed = 1.53", "speed = -1.0"),
+            "speed must be a positive",
+        ),
+        (
+            text.replace("when = \"end\"", "when = \"later\""),
+            "when = \"later\"",
+        ),
+        (format!("colour = 3\n{text}"), "unknown field `colour`"),
+        (
+            text.replace(
+                "passivity = true",
+                "passivity = true\nvalues = { swing_hip = 1.0 }",
+            ),
+            "exactly one of",
+        ),
+    ];
+    for (t, expected) in cases {
+        let err = GaitSpec::from_toml(&t).and_then(|s| s.problem(&Biped4).map(|_| ()));
+        match err {
+            Err(GaitError::InvalidProblem(m)) => assert!(m.contains(expected), "{m}"),
+            other => panic!("expected an error with `{expected}`, got {other:?}"),
+        }
+    }
+}
+
+/// A step the legs cannot reach is an `Err` naming the constraint, not a wrong gait.
+#[test]
+fn an_unreachable_step_names_its_constraint() {
+    let mut s = spec();
+    s.step_length = 2.5;
+    let problem = s.problem(&Biped4).expect("problem builds");
+    match sqp::solve(&Biped4, &problem, &SqpOptions::default()) {
+        Err(GaitError::Infeasible { constraint, .. }) => {
+            assert!(constraint.contains("swing_ankle"), "{constraint}")
+        }
+        other => panic!("expected infeasible, got {other:?}"),
+    }
+}
