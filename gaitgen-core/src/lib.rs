@@ -19,7 +19,6 @@ pub mod oracle;
 pub mod paper;
 pub mod plot;
 pub mod problem;
-mod qp;
 pub mod quadrature;
 pub mod report;
 mod rng;

@@ -158,7 +158,9 @@ pub fn frame_angular_jacobian(tree: &TreeModel, frame: usize, q: &[f64]) -> Vec<
             [w(2, 1), w(0, 2), w(1, 0)]
         })
         .collect();
-    (0..3).map(|a| columns.iter().map(|c| c[a]).collect()).collect()
+    (0..3)
+        .map(|a| columns.iter().map(|c| c[a]).collect())
+        .collect()
 }
 
 /// Centre of mass of the moving bodies.

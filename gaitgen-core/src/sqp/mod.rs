@@ -1,0 +1,307 @@
+//! Sequential quadratic programming on Clarabel: Fletcher's S-l1-QP with a trust region.
+//!
+//! Variables are the polynomial coefficients in normalised time `s = t / T` (so that every
+//! variable is an angle, well scaled). Linear equalities (joint constraints such as
+//! `theta_1 = -theta_2`, eq 28) are eliminated once through a null-space basis `x = x_p + Z y`,
+//! which also removes their redundancy (eleven grid samples of a cubic identity have rank four);
+//! linear inequalities stay hard rows of every QP and hold exactly from the (projected) start on.
+//!
+//! Each iteration linearises the frame, ZMP and torque constraints and solves one convex QP:
+//! the Gauss-Newton model of the cost (eq 20 is a weighted sum of squared torques, so
+//! `H = 2 J_r' J_r` is positive semidefinite by construction), the linearised constraints made
+//! elastic with l1 penalty slacks (so the QP is always feasible, even when the linearisation is
+//! not), and a box trust region. Steps are accepted on the l1 merit function
+//! `phi = J + rho * sum(violations)` by the ratio of actual to predicted reduction; the penalty
+//! `rho` grows while the QP keeps it binding. Iterations stop on the KKT residual, not on a count.
+
+//!
+//! One module per piece: [`nlp`] (the problem in reduced variables: values, Jacobians, the
+//! null space of the linear equalities, the projection of a start), [`elastic`] (the QP of an
+//! iteration), [`run`] (one start: the trust-region, penalty and merit rules),
+//! [`certificate`] (the Lagrangian's curvature and the KKT residual that stops the iteration),
+//! and [`qp`] (Clarabel with a fixed sparsity pattern).
+
+mod certificate;
+mod elastic;
+mod nlp;
+mod qp;
+mod run;
+
+use crate::model::GaitModel;
+use crate::problem::{Bound, GaitProblem};
+use crate::rng::SplitMix64;
+use crate::trajectory::Trajectory;
+use nalgebra::DVector;
+use nlp::{Nlp, Sense, Space};
+use run::Run;
+use std::fmt;
+
+/// A multiplier counts as binding above this fraction of the largest one.
+const BINDING: f64 = 1e-9;
+
+/// Largest penalty on the constraint violation, against the cost scaled to O(1).
+const RHO_MAX: f64 = 1e6;
+
+/// Settings of the SQP.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SqpOptions {
+    /// Iteration limit per start (a safeguard: convergence is judged by the KKT residual).
+    pub max_iterations: usize,
+    /// Tolerance on the relative KKT residual (stationarity and complementarity).
+    pub kkt_tolerance: f64,
+    /// Tolerance on the constraint violation (m or rad).
+    pub feasibility_tolerance: f64,
+    /// Initial trust-region radius (rad, on the normalised coefficients).
+    pub initial_radius: f64,
+    /// Number of starts: the first is the problem's initial guess, the others are seeded
+    /// perturbations of it.
+    pub starts: usize,
+    /// Seed of the perturbations.
+    pub seed: u64,
+    /// Size of the perturbations (rad, on each normalised coefficient).
+    pub perturbation: f64,
+}
+
+impl Default for SqpOptions {
+    fn default() -> Self {
+        SqpOptions {
+            max_iterations: 200,
+            kkt_tolerance: 1e-6,
+            feasibility_tolerance: 1e-8,
+            initial_radius: 0.5,
+            starts: 1,
+            seed: 1,
+            perturbation: 0.15,
+        }
+    }
+}
+
+/// Why a gait could not be generated.
+#[derive(Clone, Debug, PartialEq)]
+pub enum GaitError {
+    /// The problem's data are invalid (a negative duration, a NaN, an unknown frame...).
+    InvalidProblem(String),
+    /// No start reached a point satisfying the constraints: the worst-violated one, by how much.
+    Infeasible {
+        /// Name of the constraint (with its time for grid constraints).
+        constraint: String,
+        /// Its violation at the best point found (m or rad).
+        violation: f64,
+    },
+    /// The QP solver failed in a way the SQP cannot recover from.
+    Solver(String),
+}
+
+impl fmt::Display for GaitError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            GaitError::InvalidProblem(m) => write!(f, "invalid gait problem: {m}"),
+            GaitError::Infeasible {
+                constraint,
+                violation,
+            } => write!(
+                f,
+                "no feasible gait: constraint `{constraint}` is violated by {violation:.6}"
+            ),
+            GaitError::Solver(m) => write!(f, "QP solver failure: {m}"),
+        }
+    }
+}
+
+impl std::error::Error for GaitError {}
+
+/// What one start of the multi-start reached.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StartReport {
+    /// Cost J at its final point.
+    pub cost: f64,
+    /// Largest constraint violation there.
+    pub max_violation: f64,
+    /// Whether it met the KKT and feasibility tolerances.
+    pub converged: bool,
+    /// SQP iterations (QP solves).
+    pub iterations: usize,
+}
+
+/// An optimal gait.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GaitSolution<const N: usize> {
+    /// The joint trajectories (coefficients in powers of t in seconds).
+    pub trajectory: Trajectory<N>,
+    /// The cost J (eq 20) with the problem's quadrature.
+    pub cost: f64,
+    /// SQP iterations of the returned start.
+    pub iterations: usize,
+    /// QP solves over all starts.
+    pub qp_solves: usize,
+    /// Whether the returned start met the tolerances.
+    pub converged: bool,
+    /// Relative KKT residual at the returned point: the residual of multipliers that certify
+    /// it (the QP's, or the least-squares ones on the active set), an upper bound on the least
+    /// residual over all sign-feasible multipliers.
+    pub kkt_residual: f64,
+    /// Largest constraint violation at the returned point.
+    pub max_violation: f64,
+    /// Every start, in order.
+    pub starts: Vec<StartReport>,
+}
+
+/// One scalar constraint of the NLP at a point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConstraintRow {
+    /// Name, with its time for grid constraints.
+    pub name: String,
+    /// Value at the point.
+    pub value: f64,
+    /// Its bound (one-sided or an equality).
+    pub bound: Bound,
+    /// Gradient w.r.t. the coefficients.
+    pub gradient: Vec<f64>,
+}
+
+/// The gait NLP in the problem's own variables: coefficients `c[i][k]` of `t^k` (t in s),
+/// flattened as `i * (degree + 1) + k`. For checking the derivatives the SQP uses, and for users
+/// who bring their own optimiser.
+pub struct GaitNlp<'a, M, const N: usize>(Nlp<'a, M, N>);
+
+impl<'a, M: GaitModel<N>, const N: usize> GaitNlp<'a, M, N> {
+    /// Builds the NLP (validating the problem).
+    pub fn new(model: &'a M, problem: &'a GaitProblem<N>) -> Result<Self, GaitError> {
+        Nlp::new(model, problem).map(GaitNlp)
+    }
+
+    /// Number of variables, `N * (degree + 1)`.
+    pub fn variables(&self) -> usize {
+        N * self.0.d1
+    }
+
+    /// Seconds-basis coefficients to the internal normalised-time ones.
+    fn to_internal(&self, c: &[f64]) -> DVector<f64> {
+        DVector::from_fn(self.variables(), |r, _| c[r] * self.chain_factor(r))
+    }
+
+    /// `T^k` for variable `r` (coefficient of `t^k`): `d a_k / d c_k` of `a_k = c_k T^k`.
+    fn chain_factor(&self, r: usize) -> f64 {
+        self.0.problem.half_period.powi((r % self.0.d1) as i32)
+    }
+
+    /// The cost J (eq 20) and its gradient.
+    pub fn cost(&self, c: &[f64]) -> (f64, Vec<f64>) {
+        let e = self.0.eval_x(&self.to_internal(c), true, Space::Full);
+        let g = e.jx.transpose() * &e.r * 2.0;
+        (
+            e.r.norm_squared(),
+            (0..self.variables())
+                .map(|r| g[r] * self.chain_factor(r))
+                .collect(),
+        )
+    }
+
+    /// Every scalar constraint row with its value and gradient: linear joint rows first, then
+    /// frame and ZMP rows.
+    pub fn constraints(&self, c: &[f64]) -> Vec<ConstraintRow> {
+        let x = self.to_internal(c);
+        let e = self.0.eval_x(&x, true, Space::Full);
+        let bound = |sense: Sense, t: f64| match sense {
+            Sense::Eq => Bound::Eq(t),
+            Sense::Le => Bound::Le(t),
+            Sense::Ge => Bound::Ge(t),
+        };
+        let scale = |v: Vec<f64>| -> Vec<f64> {
+            v.into_iter()
+                .enumerate()
+                .map(|(r, g)| g * self.chain_factor(r))
+                .collect()
+        };
+        let mut out = Vec::new();
+        for (name, a, sense, t) in &self.0.lin_full {
+            out.push(ConstraintRow {
+                name: name.clone(),
+                value: a.dot(&x),
+                bound: bound(*sense, *t),
+                gradient: scale(a.iter().copied().collect()),
+            });
+        }
+        for (k, rw) in self.0.rows.iter().enumerate() {
+            out.push(ConstraintRow {
+                name: rw.name.clone(),
+                value: e.g[k],
+                bound: bound(rw.sense, rw.target),
+                gradient: scale(e.gx.row(k).iter().copied().collect()),
+            });
+        }
+        out
+    }
+}
+
+/// Optimises the gait: one SQP run per start, the best feasible result returned.
+pub fn solve<M: GaitModel<N>, const N: usize>(
+    model: &M,
+    problem: &GaitProblem<N>,
+    opts: &SqpOptions,
+) -> Result<GaitSolution<N>, GaitError> {
+    let nlp = Nlp::new(model, problem)?;
+    let y_init = nlp.initial_y();
+    let mut rng = SplitMix64::new(opts.seed);
+    let mut best: Option<Run> = None;
+    let mut least_infeasible: Option<Run> = None;
+    let mut starts = Vec::new();
+    let mut qp_solves = 0;
+    for s in 0..opts.starts.max(1) {
+        let y0 = if s == 0 {
+            y_init.clone()
+        } else {
+            y_init.map(|v| v + rng.uniform(-opts.perturbation, opts.perturbation))
+        };
+        let run = match nlp.run(y0, opts) {
+            Ok(r) => r,
+            // A perturbed start whose torques are not finite is skipped; the first is an error.
+            Err(GaitError::InvalidProblem(_)) if s > 0 => continue,
+            Err(e) => return Err(e),
+        };
+        qp_solves += run.qp_solves;
+        starts.push(run.report.clone());
+        let feasible = run.eval.max_viol <= opts.feasibility_tolerance;
+        if feasible {
+            // The lowest cost wins; between costs equal to 1e-9 (the same optimum reached
+            // twice), a converged run wins over one that stalled.
+            let better = |b: &Run| {
+                let tie = (run.eval.cost - b.eval.cost).abs() <= 1e-9 * b.eval.cost;
+                if tie {
+                    run.report.converged && !b.report.converged
+                } else {
+                    run.eval.cost < b.eval.cost
+                }
+            };
+            if best.as_ref().is_none_or(better) {
+                best = Some(run);
+            }
+        } else if least_infeasible
+            .as_ref()
+            .is_none_or(|b| run.eval.max_viol < b.eval.max_viol)
+        {
+            least_infeasible = Some(run);
+        }
+    }
+    match best {
+        Some(run) => Ok(GaitSolution {
+            trajectory: nlp.trajectory(&run.y),
+            cost: run.eval.cost,
+            iterations: run.report.iterations,
+            qp_solves,
+            converged: run.report.converged,
+            kkt_residual: run.kkt,
+            max_violation: run.eval.max_viol,
+            starts,
+        }),
+        None => {
+            let run = least_infeasible.ok_or_else(|| {
+                GaitError::InvalidProblem("no start gave finite torques and constraints".into())
+            })?;
+            Err(GaitError::Infeasible {
+                constraint: nlp.worst_name(&run.eval),
+                violation: run.eval.max_viol,
+            })
+        }
+    }
+}

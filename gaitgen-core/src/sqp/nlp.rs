@@ -1,0 +1,618 @@
+//! The gait problem as the SQP sees it: reduced variables `y` (`x = x_p + Z y`, the null space
+//! of the linear equalities), the residuals of the cost and the nonlinear rows with their
+//! Jacobians, and the projection of a start onto the linear inequalities.
+
+use super::qp::Qp;
+use super::GaitError;
+use crate::model::GaitModel;
+use crate::problem::{Bound, GaitProblem, Quantity};
+use crate::trajectory::Trajectory;
+use clarabel::solver::SolverStatus;
+use nalgebra::{DMatrix, DVector};
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum Sense {
+    Eq,
+    Le,
+    Ge,
+}
+
+/// One scalar constraint at one time.
+#[derive(Clone, Debug)]
+pub(super) struct Row {
+    pub(super) name: String,
+    pub(super) quantity: Quantity,
+    pub(super) t: f64,
+    pub(super) sense: Sense,
+    pub(super) target: f64,
+}
+
+impl Row {
+    pub(super) fn violation(&self, v: f64) -> f64 {
+        match self.sense {
+            Sense::Eq => (v - self.target).abs(),
+            Sense::Le => (v - self.target).max(0.0),
+            Sense::Ge => (self.target - v).max(0.0),
+        }
+    }
+}
+
+/// The problem in reduced variables.
+pub(super) struct Nlp<'a, M, const N: usize> {
+    pub(super) model: &'a M,
+    pub(super) problem: &'a GaitProblem<N>,
+    /// Coefficients per joint.
+    pub(super) d1: usize,
+    /// `x = xp + Z y`.
+    pub(super) xp: DVector<f64>,
+    pub(super) z: DMatrix<f64>,
+    /// Linear inequalities `a y <= b` (reduced), with names.
+    pub(super) lin: Vec<(String, DVector<f64>, f64)>,
+    /// Nonlinear rows.
+    pub(super) rows: Vec<Row>,
+    /// Every linear row in full coefficient space: name, gradient, sense, target.
+    pub(super) lin_full: Vec<(String, DVector<f64>, Sense, f64)>,
+    /// Quadrature weights.
+    pub(super) weights: Vec<f64>,
+    /// The basis at each node and at each nonlinear row's time.
+    pub(super) node_basis: Vec<Vec<[f64; 3]>>,
+    pub(super) row_basis: Vec<Vec<[f64; 3]>>,
+    /// The same, chained through `Z`: `d (q, qd, qdd) / dy` (3N x ny) at each node and row.
+    pub(super) node_dy: Vec<DMatrix<f64>>,
+    pub(super) row_dy: Vec<DMatrix<f64>>,
+}
+
+/// Which coordinates a Jacobian is taken in: the full coefficients `x`, or the reduced `y`
+/// of `x = xp + Z y`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum Space {
+    Full,
+    Reduced,
+}
+
+/// A quadrature node, or the time of a nonlinear row.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum At {
+    Node(usize),
+    Row(usize),
+}
+
+/// Values and Jacobians at one point.
+pub(super) struct EvalX {
+    pub(super) r: DVector<f64>,
+    pub(super) jx: DMatrix<f64>,
+    pub(super) g: Vec<f64>,
+    pub(super) gx: DMatrix<f64>,
+}
+
+/// Values (and derivatives) at one point.
+#[derive(Clone, Debug)]
+pub(super) struct Eval {
+    pub(super) cost: f64,
+    /// Residuals `sqrt(W_m w_i) tau_i(t_m)` and their Jacobian (reduced).
+    pub(super) r: DVector<f64>,
+    pub(super) jr: DMatrix<f64>,
+    /// Nonlinear row values and gradients (reduced).
+    pub(super) g: Vec<f64>,
+    pub(super) ga: DMatrix<f64>,
+    /// Largest violation, and the worst row.
+    pub(super) max_viol: f64,
+    pub(super) worst: usize,
+}
+
+impl Eval {
+    /// The cost's gradient `2 Jr' r`.
+    pub(super) fn cost_gradient(&self) -> DVector<f64> {
+        self.jr.transpose() * &self.r * 2.0
+    }
+
+    /// The cost's Gauss-Newton Hessian `2 Jr' Jr`.
+    pub(super) fn gauss_newton(&self) -> DMatrix<f64> {
+        self.jr.transpose() * &self.jr * 2.0
+    }
+}
+
+impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
+    pub(super) fn new(model: &'a M, problem: &'a GaitProblem<N>) -> Result<Self, GaitError> {
+        problem
+            .validate(M::FRAME_NAMES.len())
+            .map_err(GaitError::InvalidProblem)?;
+        let d1 = problem.degree + 1;
+        let nx = N * d1;
+        let mut rows = Vec::new();
+        let mut lin_full = Vec::new();
+        let mut lin_eq: Vec<(String, DVector<f64>, f64)> = Vec::new();
+        let mut lin_le: Vec<(String, DVector<f64>, f64)> = Vec::new();
+        for c in &problem.constraints {
+            let times = problem.times(c.when);
+            let many = times.len() > 1;
+            for &t in &times {
+                let name = if many {
+                    format!("{} at t = {:+.4} s", c.name, t)
+                } else {
+                    c.name.clone()
+                };
+                let senses: Vec<(Sense, f64)> = match c.bound {
+                    Bound::Eq(v) => vec![(Sense::Eq, v)],
+                    Bound::Le(v) => vec![(Sense::Le, v)],
+                    Bound::Ge(v) => vec![(Sense::Ge, v)],
+                    Bound::Range(l, h) => vec![(Sense::Ge, l), (Sense::Le, h)],
+                };
+                for (sense, target) in senses {
+                    if c.quantity.is_linear() {
+                        let a = linear_row(&c.quantity, t, problem.half_period, d1, nx);
+                        lin_full.push((name.clone(), a.clone(), sense, target));
+                        match sense {
+                            Sense::Eq => lin_eq.push((name.clone(), a, target)),
+                            Sense::Le => lin_le.push((name.clone(), a, target)),
+                            Sense::Ge => lin_le.push((name.clone(), -a, -target)),
+                        }
+                    } else {
+                        rows.push(Row {
+                            name: name.clone(),
+                            quantity: c.quantity.clone(),
+                            t,
+                            sense,
+                            target,
+                        });
+                    }
+                }
+            }
+        }
+        let (xp, z) = null_space(&lin_eq, nx)?;
+        let lin = lin_le
+            .into_iter()
+            .map(|(name, a, b)| {
+                let b = b - a.dot(&xp);
+                (name, z.transpose() * a, b)
+            })
+            .collect();
+        let rule = problem
+            .quadrature
+            .rule(-problem.half_period, problem.half_period);
+        let half = problem.half_period;
+        let node_basis: Vec<_> = rule.nodes.iter().map(|&t| basis(t, half, d1)).collect();
+        let row_basis: Vec<_> = rows.iter().map(|rw| basis(rw.t, half, d1)).collect();
+        let dy = |b: &Vec<[f64; 3]>| {
+            DMatrix::from_fn(3 * N, z.ncols(), |r, c| {
+                let (d, j) = (r / N, r % N);
+                (0..d1).map(|k| b[k][d] * z[(j * d1 + k, c)]).sum()
+            })
+        };
+        let node_dy = node_basis.iter().map(dy).collect();
+        let row_dy = row_basis.iter().map(dy).collect();
+        Ok(Nlp {
+            model,
+            problem,
+            d1,
+            xp,
+            z,
+            lin,
+            rows,
+            lin_full,
+            weights: rule.weights,
+            node_basis,
+            row_basis,
+            node_dy,
+            row_dy,
+        })
+    }
+
+    pub(super) fn ny(&self) -> usize {
+        self.z.ncols()
+    }
+
+    pub(super) fn x_of(&self, y: &DVector<f64>) -> DVector<f64> {
+        &self.xp + &self.z * y
+    }
+
+    pub(super) fn state(&self, x: &DVector<f64>, b: &[[f64; 3]]) -> ([f64; N], [f64; N], [f64; N]) {
+        let mut s = ([0.0; N], [0.0; N], [0.0; N]);
+        for i in 0..N {
+            for (k, bk) in b.iter().enumerate() {
+                let c = x[i * self.d1 + k];
+                s.0[i] += c * bk[0];
+                s.1[i] += c * bk[1];
+                s.2[i] += c * bk[2];
+            }
+        }
+        s
+    }
+
+    /// Chains `[d/dq, d/dqd, d/dqdd]` rows (per joint) at quadrature node `at` (or nonlinear
+    /// row `at`) through the basis into `space`.
+    pub(super) fn chain(&self, space: Space, at: At, d: [&[f64; N]; 3], out: &mut [f64]) {
+        match space {
+            Space::Full => {
+                let b = match at {
+                    At::Node(m) => &self.node_basis[m],
+                    At::Row(k) => &self.row_basis[k],
+                };
+                for j in 0..N {
+                    for (k, bk) in b.iter().enumerate() {
+                        out[j * self.d1 + k] = d[0][j] * bk[0] + d[1][j] * bk[1] + d[2][j] * bk[2];
+                    }
+                }
+            }
+            Space::Reduced => {
+                let dy = match at {
+                    At::Node(m) => &self.node_dy[m],
+                    At::Row(k) => &self.row_dy[k],
+                };
+                for (c, col) in dy.column_iter().enumerate() {
+                    let mut acc = 0.0;
+                    for (w, dw) in d.iter().enumerate() {
+                        for j in 0..N {
+                            acc += dw[j] * col[w * N + j];
+                        }
+                    }
+                    out[c] = acc;
+                }
+            }
+        }
+    }
+
+    pub(super) fn eval(&self, y: &DVector<f64>, derivs: bool) -> Option<Eval> {
+        let x = self.x_of(y);
+        let EvalX { r, jx, g, gx } = self.eval_x(&x, derivs, Space::Reduced);
+        let (mut max_viol, mut worst) = (0.0, 0);
+        for (k, (rw, &v)) in self.rows.iter().zip(&g).enumerate() {
+            let vi = rw.violation(v);
+            if vi > max_viol {
+                max_viol = vi;
+                worst = k;
+            }
+        }
+        // Linear inequalities hold by construction; count round-off all the same.
+        for (_, a, b) in &self.lin {
+            max_viol = f64::max(max_viol, (a.dot(y) - b).max(0.0));
+        }
+        let cost = r.norm_squared();
+        if !(cost.is_finite() && g.iter().all(|v| v.is_finite())) {
+            return None;
+        }
+        Some(Eval {
+            cost,
+            r,
+            jr: jx,
+            g,
+            ga: gx,
+            max_viol,
+            worst,
+        })
+    }
+
+    /// Residuals, nonlinear constraint values and their Jacobians (in `space`) at `x`.
+    pub(super) fn eval_x(&self, x: &DVector<f64>, derivs: bool, space: Space) -> EvalX {
+        let cols = match space {
+            Space::Full => x.len(),
+            Space::Reduced => self.ny(),
+        };
+        let nres = self.weights.len() * N;
+        let mut r = DVector::zeros(nres);
+        let mut jx = DMatrix::zeros(if derivs { nres } else { 0 }, cols);
+        let mut row = vec![0.0; cols];
+        for (m, &w) in self.weights.iter().enumerate() {
+            let (q, qd, qdd) = self.state(x, &self.node_basis[m]);
+            if derivs {
+                let d = self.model.rnea_derivatives(&q, &qd, &qdd);
+                for i in 0..N {
+                    let s = (w * self.problem.weights[i]).sqrt();
+                    r[m * N + i] = s * d.tau[i];
+                    let di = [&d.dtau_dq[i], &d.dtau_dqd[i], &d.dtau_dqdd[i]];
+                    self.chain(space, At::Node(m), di, &mut row);
+                    for (c, v) in row.iter().enumerate() {
+                        jx[(m * N + i, c)] = s * v;
+                    }
+                }
+            } else {
+                let tau = self.model.rnea(&q, &qd, &qdd);
+                for i in 0..N {
+                    r[m * N + i] = (w * self.problem.weights[i]).sqrt() * tau[i];
+                }
+            }
+        }
+        let mut g = Vec::with_capacity(self.rows.len());
+        let mut gx = DMatrix::zeros(if derivs { self.rows.len() } else { 0 }, cols);
+        for (k, rw) in self.rows.iter().enumerate() {
+            let (q, qd, qdd) = self.state(x, &self.row_basis[k]);
+            let zero = [0.0; N];
+            let v = match rw.quantity {
+                Quantity::Frame { frame, axis } => {
+                    if derivs {
+                        let jac = self.model.frame_jacobian(frame, &q);
+                        self.chain(space, At::Row(k), [&jac[axis], &zero, &zero], &mut row);
+                    }
+                    self.model.frame_position(frame, &q)[axis]
+                }
+                Quantity::Zmp { axis } => {
+                    if derivs {
+                        let d = self.model.zmp_derivatives(&q, &qd, &qdd);
+                        let da = [&d.dzmp_dq[axis], &d.dzmp_dqd[axis], &d.dzmp_dqdd[axis]];
+                        self.chain(space, At::Row(k), da, &mut row);
+                        d.zmp[axis]
+                    } else {
+                        self.model.zmp(&q, &qd, &qdd)[axis]
+                    }
+                }
+                Quantity::Torque(j) => {
+                    if derivs {
+                        let d = self.model.rnea_derivatives(&q, &qd, &qdd);
+                        let dj = [&d.dtau_dq[j], &d.dtau_dqd[j], &d.dtau_dqdd[j]];
+                        self.chain(space, At::Row(k), dj, &mut row);
+                        d.tau[j]
+                    } else {
+                        self.model.rnea(&q, &qd, &qdd)[j]
+                    }
+                }
+                Quantity::FrameRotation { frame, row: r, col } => {
+                    let rot = self.model.frame_rotation(frame, &q);
+                    if derivs {
+                        // d R / d q_j = [omega_j]x R, omega_j the angular Jacobian's column j.
+                        let w = self.model.frame_angular_jacobian(frame, &q);
+                        let (a, b) = ((r + 1) % 3, (r + 2) % 3);
+                        let d: [f64; N] =
+                            std::array::from_fn(|j| w[a][j] * rot[b][col] - w[b][j] * rot[a][col]);
+                        self.chain(space, At::Row(k), [&d, &zero, &zero], &mut row);
+                    }
+                    rot[r][col]
+                }
+                Quantity::Joint(_) | Quantity::JointCombination(_) => {
+                    unreachable!("linear rows are eliminated")
+                }
+            };
+            if derivs {
+                for (c, v) in row.iter().enumerate() {
+                    gx[(k, c)] = *v;
+                }
+            }
+            g.push(v);
+        }
+        EvalX { r, jx, g, gx }
+    }
+
+    /// The problem's initial guess, in reduced variables.
+    pub(super) fn initial_y(&self) -> DVector<f64> {
+        let t = self.problem.half_period;
+        let mut x = DVector::zeros(N * self.d1);
+        for i in 0..N {
+            for (k, c) in self.problem.initial[i].iter().enumerate().take(self.d1) {
+                x[i * self.d1 + k] = c * t.powi(k as i32);
+            }
+        }
+        self.z.transpose() * (x - &self.xp)
+    }
+
+    /// The point of the linear inequalities nearest to `y` (a QP), or which of them conflict.
+    pub(super) fn project(&self, y: &DVector<f64>) -> Result<DVector<f64>, GaitError> {
+        if self.lin.iter().all(|(_, a, b)| a.dot(y) <= *b) {
+            return Ok(y.clone());
+        }
+        if let Some(x) = project_on_violated(&self.lin, y) {
+            return Ok(x);
+        }
+        let ny = self.ny();
+        let m = self.lin.len();
+        let a = DMatrix::from_fn(m, ny, |r, c| self.lin[r].1[c]);
+        let b = DVector::from_fn(m, |r, _| self.lin[r].2);
+        let mut qp = Qp::new(ny, m, 0, |r, c| r == c, |_, _| true);
+        let sol = qp
+            .solve(&DMatrix::identity(ny, ny), &(-y), &a, &b)
+            .map_err(GaitError::Solver)?;
+        if matches!(
+            sol.status,
+            SolverStatus::Solved | SolverStatus::AlmostSolved
+        ) {
+            return Ok(sol.x);
+        }
+        // Phase 1: minimise the total violation to name the conflicting constraints.
+        let mut lp = Qp::new(
+            ny + m,
+            2 * m,
+            0,
+            |_, _| false,
+            |r, c| {
+                if r < m {
+                    c < ny || c == ny + r
+                } else {
+                    c == ny + (r - m)
+                }
+            },
+        );
+        let mut a1 = DMatrix::zeros(2 * m, ny + m);
+        for r in 0..m {
+            for c in 0..ny {
+                a1[(r, c)] = a[(r, c)];
+            }
+            a1[(r, ny + r)] = -1.0;
+            a1[(m + r, ny + r)] = -1.0;
+        }
+        let mut b1 = DVector::zeros(2 * m);
+        b1.rows_mut(0, m).copy_from(&b);
+        let mut q1 = DVector::zeros(ny + m);
+        q1.rows_mut(ny, m).fill(1.0);
+        let sol = lp
+            .solve(&DMatrix::zeros(ny + m, ny + m), &q1, &a1, &b1)
+            .map_err(GaitError::Solver)?;
+        let (worst, v) = (0..m)
+            .map(|r| (r, sol.x[ny + r]))
+            .fold((0, 0.0), |acc, (r, v)| if v > acc.1 { (r, v) } else { acc });
+        Err(GaitError::Infeasible {
+            constraint: self.lin[worst].0.clone(),
+            violation: v,
+        })
+    }
+}
+
+/// The projection of `y` onto the linear inequalities `a' x <= b` in closed form, for the usual case
+/// of a few violated rows: rows are added to a working set `W`, most violated first, and
+/// `x = y - A_W' lambda` solves `A_W x = b_W`. Accepted only when `lambda >= 0` and `x`
+/// satisfies every row (the projection QP's KKT conditions, so `x` is exactly its
+/// solution); `None` otherwise, and the QP decides.
+pub(super) fn project_on_violated(
+    lin: &[(String, DVector<f64>, f64)],
+    y: &DVector<f64>,
+) -> Option<DVector<f64>> {
+    let slack = 1e-12 * (1.0 + y.amax());
+    let mut working: Vec<usize> = Vec::new();
+    let mut x = y.clone();
+    loop {
+        let worst = lin
+            .iter()
+            .enumerate()
+            .map(|(k, (_, a, b))| (k, a.dot(&x) - b))
+            .filter(|(k, v)| *v > slack && !working.contains(k))
+            .max_by(|p, q| p.1.total_cmp(&q.1));
+        let Some((k, _)) = worst else {
+            return Some(x);
+        };
+        if working.len() == y.len() {
+            return None;
+        }
+        working.push(k);
+        let a = DMatrix::from_fn(working.len(), y.len(), |r, c| lin[working[r]].1[c]);
+        let excess = DVector::from_fn(working.len(), |r, _| {
+            let (_, ar, br) = &lin[working[r]];
+            ar.dot(y) - br
+        });
+        let lambda = (&a * a.transpose()).cholesky()?.solve(&excess);
+        // Negative or NaN multipliers: not this active set.
+        if !lambda.iter().all(|l| *l >= 0.0) {
+            return None;
+        }
+        x = y - a.transpose() * lambda;
+        // Dependent working rows would give a meaningless lambda: insist that they hold.
+        if (&a * &x - DVector::from_fn(working.len(), |r, _| lin[working[r]].2)).amax() > slack {
+            return None;
+        }
+    }
+}
+
+/// `[s^k, d/dt s^k, d2/dt2 s^k]` with `s = t / T`, for `k < d1`.
+pub(super) fn basis(t: f64, half: f64, d1: usize) -> Vec<[f64; 3]> {
+    let s = t / half;
+    (0..d1)
+        .map(|k| {
+            let kf = k as f64;
+            let p = |e: i32| if e < 0 { 0.0 } else { s.powi(e) };
+            [
+                p(k as i32),
+                kf * p(k as i32 - 1) / half,
+                kf * (kf - 1.0) * p(k as i32 - 2) / (half * half),
+            ]
+        })
+        .collect()
+}
+
+/// The coefficient row of a linear quantity at time `t`.
+pub(super) fn linear_row(q: &Quantity, t: f64, half: f64, d1: usize, nx: usize) -> DVector<f64> {
+    let b = basis(t, half, d1);
+    let mut a = DVector::zeros(nx);
+    let terms: Vec<(usize, f64)> = match q {
+        Quantity::Joint(j) => vec![(*j, 1.0)],
+        Quantity::JointCombination(v) => v.clone(),
+        _ => Vec::new(),
+    };
+    for (j, c) in terms {
+        for (k, bk) in b.iter().enumerate() {
+            a[j * d1 + k] += c * bk[0];
+        }
+    }
+    a
+}
+
+/// `x = xp + Z y` spans `{x : E x = e}`; redundant rows are dropped by the rank test.
+pub(super) fn null_space(
+    eq: &[(String, DVector<f64>, f64)],
+    nx: usize,
+) -> Result<(DVector<f64>, DMatrix<f64>), GaitError> {
+    if eq.is_empty() {
+        return Ok((DVector::zeros(nx), DMatrix::identity(nx, nx)));
+    }
+    let e = DMatrix::from_fn(eq.len(), nx, |r, c| eq[r].1[c]);
+    let rhs = DVector::from_fn(eq.len(), |r, _| eq[r].2);
+    let gram = e.transpose() * &e;
+    let eig = gram.symmetric_eigen();
+    let top = eig.eigenvalues.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let null: Vec<usize> = (0..nx)
+        .filter(|&i| eig.eigenvalues[i] <= 1e-12 * top)
+        .collect();
+    let z = DMatrix::from_fn(nx, null.len(), |r, c| eig.eigenvectors[(r, null[c])]);
+    let xp = e
+        .clone()
+        .svd(true, true)
+        .solve(&rhs, 1e-12)
+        .map_err(|m| GaitError::Solver(m.to_string()))?;
+    let resid = &e * &xp - &rhs;
+    if let Some((r, v)) = resid
+        .iter()
+        .enumerate()
+        .map(|(r, v)| (r, v.abs()))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+    {
+        if v > 1e-9 {
+            return Err(GaitError::Infeasible {
+                constraint: eq[r].0.clone(),
+                violation: v,
+            });
+        }
+    }
+    Ok((xp, z))
+}
+
+impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
+    pub(super) fn trajectory(&self, y: &DVector<f64>) -> Trajectory<N> {
+        let x = self.x_of(y);
+        let t = self.problem.half_period;
+        Trajectory {
+            half_period: t,
+            coefficients: std::array::from_fn(|i| {
+                (0..self.d1)
+                    .map(|k| x[i * self.d1 + k] / t.powi(k as i32))
+                    .collect()
+            }),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    pub(super) fn row(a: &[f64], b: f64) -> (String, DVector<f64>, f64) {
+        ("row".into(), DVector::from_column_slice(a), b)
+    }
+
+    #[test]
+    pub(super) fn closed_form_projection_is_the_nearest_feasible_point() {
+        // Two violated bounds: the corner.
+        let lin = [row(&[1.0, 0.0], 1.0), row(&[0.0, 1.0], 1.0)];
+        let x = project_on_violated(&lin, &DVector::from_column_slice(&[2.0, 3.0])).unwrap();
+        assert_eq!(x.as_slice(), &[1.0, 1.0]);
+        // One violated half-plane x + y <= 1 from (1, 1): the foot of the perpendicular.
+        let lin = [row(&[1.0, 1.0], 1.0), row(&[-1.0, 0.0], 0.0)];
+        let x = project_on_violated(&lin, &DVector::from_column_slice(&[1.0, 1.0])).unwrap();
+        assert!((x - DVector::from_column_slice(&[0.5, 0.5])).amax() < 1e-15);
+        // A feasible point is its own projection.
+        let y = DVector::from_column_slice(&[0.25, 0.5]);
+        assert_eq!(project_on_violated(&lin, &y), Some(y));
+    }
+
+    #[test]
+    pub(super) fn closed_form_projection_finds_a_corner_and_declines_a_wrong_active_set() {
+        let lin = [row(&[1.0, 0.0], 1.0), row(&[1.0, 1.0], -1.0)];
+        // From (5, 0.5) both rows are violated. The most violated, x + y <= -1, projects to
+        // (1.75, -2.75), beyond x <= 1; on both rows the point is (1, -2), with multipliers
+        // (A A')^-1 (A y - b) = (2.5, 1.5), both positive: the corner is the projection.
+        let x = project_on_violated(&lin, &DVector::from_column_slice(&[5.0, 0.5])).unwrap();
+        assert!((x - DVector::from_column_slice(&[1.0, -2.0])).amax() < 1e-14);
+        // {x <= 0, 2x - y <= 0} from (1, 0.5): the second row is the more violated (1.5 against
+        // 1) and projects to (0.4, 0.8), beyond x <= 0; on both rows its multiplier is -0.5.
+        // The true projection, (0, 0.5), lies on the first row alone: declined, the QP decides.
+        let lin = [row(&[1.0, 0.0], 0.0), row(&[2.0, -1.0], 0.0)];
+        assert_eq!(
+            project_on_violated(&lin, &DVector::from_column_slice(&[1.0, 0.5])),
+            None
+        );
+    }
+}

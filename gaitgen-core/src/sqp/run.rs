@@ -1,0 +1,211 @@
+//! One start of the SQP: the trust-region, penalty and merit rules that take or reject each
+//! QP's step, and the stopping test on the KKT residual.
+
+use super::elastic::{Elastic, Step};
+use super::nlp::{Eval, Nlp};
+use super::{GaitError, SqpOptions, StartReport, RHO_MAX};
+use crate::model::GaitModel;
+use nalgebra::{DMatrix, DVector};
+
+/// The outcome of one start.
+pub(super) struct Run {
+    pub(super) y: DVector<f64>,
+    pub(super) eval: Eval,
+    pub(super) report: StartReport,
+    pub(super) kkt: f64,
+    pub(super) qp_solves: usize,
+}
+
+impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
+    /// One SQP run from `y0`.
+    pub(super) fn run(&self, y0: DVector<f64>, opts: &SqpOptions) -> Result<Run, GaitError> {
+        let trace = std::env::var_os("GAITGEN_TRACE").is_some();
+        let ny = self.ny();
+        let mut y = self.project(&y0)?;
+        let mut e = self.eval(&y, true).ok_or_else(|| {
+            GaitError::InvalidProblem(
+                "the initial guess gives non-finite torques or constraints".into(),
+            )
+        })?;
+        let mut qp = Elastic::new(self, ny);
+        // The cost is scaled to O(1) so that the penalty and the QP tolerances are relative.
+        let mut sigma = 1.0 / e.cost.max(1e-12);
+        let mut rho = 10.0;
+        let mut radius = opts.initial_radius;
+        let mut kkt = f64::INFINITY;
+        let mut iterations = 0;
+        let mut qp_solves = 0;
+        let mut converged = false;
+        let mut failures = 0;
+        // The elastic variable of the last QP at this same point, while the penalty is raised.
+        let mut elastic_before: Option<f64> = None;
+        // The Lagrangian's curvature beyond Gauss-Newton, computed once close to a solution
+        // and kept while steps succeed.
+        let mut curvature: Option<DMatrix<f64>> = None;
+        // The last QP's step, and whether it was taken: accepted steps that shrink tenfold at
+        // a time are converging, not stalled.
+        let mut last_step = f64::INFINITY;
+        let mut last_taken = false;
+        // Close to a solution: a short step from a feasible point.
+        let near = |step: f64, e: &Eval| step <= 1e-2 && e.max_viol <= opts.feasibility_tolerance;
+        while iterations < opts.max_iterations {
+            iterations += 1;
+            let sol = qp.solve(self, &e, &y, sigma, rho, radius, curvature.as_ref(), None)?;
+            qp_solves += 1;
+            let Some(Step { x: sol, duals }) = sol else {
+                elastic_before = None;
+                failures += 1;
+                if failures > 8 {
+                    break;
+                }
+                radius *= 0.25;
+                continue;
+            };
+            failures = 0;
+            let p = sol.rows(0, ny).into_owned();
+            let step = p.amax();
+            if trace {
+                eprintln!(
+                    "it {iterations:3} J {:.10} viol {:.2e} radius {:.2e} rho {:.1e} |p| {:.2e}",
+                    e.cost, e.max_viol, radius, rho, step
+                );
+            }
+            // Near a solution, check the first-order conditions themselves, with the QP's
+            // multipliers as the certificate (an upper bound on the residual, so a pass is a
+            // pass); the full search runs only when stalled, and at the end.
+            if near(step, &e) {
+                let active = opts.feasibility_tolerance.sqrt();
+                kkt = self.kkt_certificate(&e, &y, active, &duals);
+                let converging = last_taken && step <= 0.1 * last_step;
+                if kkt > opts.kkt_tolerance && step <= 1e-6 && !converging {
+                    // Stalled without a certificate (small steps, rejected or no longer
+                    // contracting): on a degenerate active set the QP's multipliers can be a
+                    // poor one. Search all sign-feasible multipliers.
+                    kkt = kkt.min(self.kkt_residual(&e, &y, active)?);
+                }
+                if kkt <= opts.kkt_tolerance {
+                    converged = true;
+                    break;
+                }
+            }
+            last_step = step;
+            last_taken = false;
+            let t = sol[ny];
+            if t > 1e-9 && rho < RHO_MAX && elastic_before.is_none_or(|prev| t < 0.9 * prev) {
+                // The elastic variable is positive: the QP violates the linearised constraints.
+                // Raise the penalty and re-solve while that still reduces the violation; when it
+                // no longer does, the trust region (not the penalty) limits the step: take it.
+                elastic_before = Some(t);
+                rho *= 10.0;
+                continue;
+            }
+            elastic_before = None;
+            let phi = sigma * e.cost + rho * e.max_viol;
+            // The model's reduction, evaluated exactly at the step (not from the QP objective,
+            // which carries the interior-point tolerance).
+            let curved = curvature.as_ref().map_or(0.0, |c| 0.5 * p.dot(&(c * &p)));
+            let pred = rho * (e.max_viol - self.linearised_violation(&e, &y, &p))
+                - (sigma * (2.0 * e.r.dot(&(&e.jr * &p)) + (&e.jr * &p).norm_squared() + curved));
+            if pred <= 1e-15 * phi {
+                if step <= 1e-10 {
+                    break; // the model predicts no progress: stationary up to round-off
+                }
+                // A step the model itself does not favour: the QP was solved loosely. A smaller
+                // trust region gives a better-conditioned QP.
+                radius = 0.5 * step;
+                continue;
+            }
+            let merit = |t: &Option<Eval>| match t {
+                Some(t) => sigma * t.cost + rho * t.max_viol,
+                None => f64::INFINITY,
+            };
+            // Round-off of the merit function: the cost to ~1e-13 relative, the constraints to
+            // ~1e-12 m (amplified by the penalty). Reductions below it are noise, not failure.
+            let noise = 1e-13 * sigma * e.cost + rho * 1e-12;
+            let ratio_of = |t: &Option<Eval>| (phi - merit(t) + noise) / pred;
+            let mut y_new = &y + &p;
+            let mut trial = self.eval(&y_new, true);
+            let mut ratio = ratio_of(&trial);
+            if ratio < 0.1 {
+                if let Some(t) = &trial {
+                    // Second-order correction (against the Maratos effect): re-solve with the
+                    // constraints' curvature seen at the trial point.
+                    if let Some(soc) = qp.solve(
+                        self,
+                        &e,
+                        &y,
+                        sigma,
+                        rho,
+                        radius,
+                        curvature.as_ref(),
+                        Some((t, &p)),
+                    )? {
+                        qp_solves += 1;
+                        let y_soc = &y + soc.x.rows(0, ny);
+                        let t_soc = self.eval(&y_soc, true);
+                        let r_soc = ratio_of(&t_soc);
+                        if r_soc >= 0.1 {
+                            y_new = y_soc;
+                            trial = t_soc;
+                            ratio = r_soc;
+                        }
+                    }
+                }
+            }
+            if ratio >= 0.1 {
+                let t = trial.expect("a finite trial point");
+                y = y_new;
+                e = t;
+                last_taken = true;
+                if near(step, &e) {
+                    // The QP's multipliers estimate those at the point it steps to (with the
+                    // curvature, to second order in the step): certify the new point with them
+                    // before paying for another QP there.
+                    let active = opts.feasibility_tolerance.sqrt();
+                    kkt = self.kkt_certificate(&e, &y, active, &duals);
+                    if kkt <= opts.kkt_tolerance {
+                        converged = true;
+                        break;
+                    }
+                    if curvature.is_none() {
+                        curvature = self.curvature(&e, &y, &duals);
+                    }
+                }
+                if sigma * e.cost < 1e-2 {
+                    // Rescale the cost, and the penalty with it: the merit function's balance
+                    // between cost and violation (rho / sigma, in the cost's own units) is
+                    // what the multipliers have been measured against.
+                    let rescaled = 1.0 / e.cost.max(1e-12);
+                    rho = (rho * rescaled / sigma).min(RHO_MAX);
+                    sigma = rescaled;
+                }
+                if ratio >= 0.75 && step >= 0.99 * radius {
+                    radius = (2.0 * radius).min(10.0);
+                }
+            } else {
+                curvature = None;
+                radius = 0.25 * step.min(radius);
+                if radius < 1e-12 {
+                    break;
+                }
+            }
+        }
+        if !converged && e.max_viol <= opts.feasibility_tolerance {
+            kkt = self.kkt_residual(&e, &y, opts.feasibility_tolerance.sqrt())?;
+            converged = kkt <= opts.kkt_tolerance;
+        }
+        let report = StartReport {
+            cost: e.cost,
+            max_violation: e.max_viol,
+            converged,
+            iterations,
+        };
+        Ok(Run {
+            y,
+            eval: e,
+            report,
+            kkt,
+            qp_solves,
+        })
+    }
+}
