@@ -40,7 +40,7 @@
 //! when = "grid"
 //! max = 0.0                 # and/or min = ..., or equal = ...
 //!
-//! [upright]                 # a frame's z axis within max_tilt (rad) of the vertical, on the grid
+//! [upright]                 # a frame's z axis leaning at most max_tilt (rad) forward or sideways
 //! frame = "trunk"
 //! max_tilt = 0.2
 //!
@@ -211,7 +211,7 @@ pub struct JointBound {
 pub struct Upright {
     /// Frame name.
     pub frame: String,
-    /// Largest angle of its z axis from the vertical (rad).
+    /// Largest lean of its z axis from the vertical, forward and sideways (rad).
     pub max_tilt: f64,
 }
 
@@ -544,16 +544,23 @@ impl GaitSpec {
                     u.max_tilt
                 )));
             }
-            c(
-                format!("{} tilt <= {}", u.frame, u.max_tilt),
-                Quantity::FrameRotation {
-                    frame: fr,
-                    row: up,
-                    col: 2,
-                },
-                When::Grid,
-                Bound::Ge(u.max_tilt.cos()),
-            );
+            // The z axis's forward and lateral components within sin(max_tilt): the lean in
+            // each plane bounded. (Bounding its vertical component by cos(max_tilt) instead
+            // would be one row, but one whose gradient vanishes upright: its linearisation
+            // misleads the SQP.)
+            let s = u.max_tilt.min(std::f64::consts::FRAC_PI_2).sin();
+            for (axis, row) in [("forward", fwd), ("lateral", lat)] {
+                c(
+                    format!("{} {axis} lean <= {}", u.frame, u.max_tilt),
+                    Quantity::FrameRotation {
+                        frame: fr,
+                        row,
+                        col: 2,
+                    },
+                    When::Grid,
+                    Bound::Range(-s, s),
+                );
+            }
         }
         let weights = self.weights::<M, N>(&joint)?;
         let quadrature = match &self.quadrature {

@@ -63,8 +63,8 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
         let hc = [1e-4, 1e-2, 1.0, 1e2].iter().find_map(|&c| {
             let hc = &h + &ata * (c * scale);
             hc.clone().cholesky().map(|_| hc)
-        })?;
-        Some(hc - e.gauss_newton())
+        });
+        Some(hc? - e.gauss_newton())
     }
 
     /// The largest violation of the linearised constraints after the step `p` from `y`.
@@ -216,6 +216,11 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
             .collect();
         let best = Self::residual_on(&grad, &rows, &keep).map_or(resid, |p| p.min(resid));
         Ok(best / scale)
+    }
+
+    /// The unit of the worst row's violation (1 for the linear constraints).
+    pub(super) fn worst_unit(&self, e: &Eval) -> f64 {
+        self.rows.get(e.worst).map_or(1.0, |rw| rw.unit)
     }
 
     pub(super) fn worst_name(&self, e: &Eval) -> String {

@@ -2,7 +2,7 @@
 //! elastic, the linear inequalities hard, a box trust region.
 
 use super::nlp::{Eval, Nlp, Sense};
-use super::qp::Qp;
+use super::qp::{Qp, QpSolution};
 use super::GaitError;
 use crate::model::GaitModel;
 use nalgebra::{DMatrix, DVector};
@@ -15,17 +15,41 @@ use nalgebra::{DMatrix, DVector};
 ///
 /// One elastic variable for all rows keeps the QP small (Clarabel's time grows with its size)
 /// and feasible whatever the linearisation; the merit function is `J + rho max(violation)`.
+///
+/// Rows far from their bounds are left out of the QP Clarabel solves, and put back when its
+/// solution violates them (then it is solved again): a working set of the rows near their
+/// bounds and those the last QP found binding, grown until the solution satisfies every row.
+/// Each interior-point iteration factors a matrix whose cost grows with the rows times the
+/// variables squared, and a gait with torque limits on every joint has hundreds of rows that
+/// never bind. Leaving out rows the solution satisfies does not change it (the QP is convex:
+/// a solution of the relaxed QP that is feasible for the full one solves the full one), so the
+/// step and the multipliers are those of the full QP, the left-out rows' multipliers zero.
 pub(super) struct Elastic {
-    pub(super) qp: Qp,
+    /// The Clarabel QP of the current working set, and the rows (of `a`) it holds.
+    qp: Option<(Vec<usize>, Qp)>,
     /// Per A row: the nonlinear row it linearises and the orientation of its gradient.
-    pub(super) oriented: Vec<(usize, f64)>,
-    pub(super) a: DMatrix<f64>,
-    pub(super) p: DMatrix<f64>,
-    pub(super) q: DVector<f64>,
-    pub(super) b: DVector<f64>,
-    pub(super) lin_start: usize,
-    pub(super) tr_start: usize,
+    oriented: Vec<(usize, f64)>,
+    /// Every row: linearised nonlinear rows, linear rows, `t >= 0`, the trust region.
+    a: DMatrix<f64>,
+    /// Where `a` is structurally non-zero.
+    pattern: DMatrix<bool>,
+    p: DMatrix<f64>,
+    q: DVector<f64>,
+    b: DVector<f64>,
+    lin_start: usize,
+    tr_start: usize,
+    /// Whether each linearised or linear row is in the working set.
+    working: Vec<bool>,
+    /// Whether each had a positive multiplier in the last QP.
+    binding: Vec<bool>,
 }
+
+/// A row is in the working set when a step this long (on the normalised coefficients, along its
+/// gradient) would reach its bound; others join when a solution violates them.
+const SCREEN: f64 = 0.01;
+
+/// QPs with more linearised and linear rows than this are solved on a working set.
+const WORKING_SET_ROWS: usize = 300;
 
 impl Elastic {
     pub(super) fn new<M: GaitModel<N>, const N: usize>(nlp: &Nlp<'_, M, N>, ny: usize) -> Elastic {
@@ -59,23 +83,84 @@ impl Elastic {
             a[(tr_start + 2 * j + 1, j)] = -1.0;
         }
         let dense_rows = tr_start - 1;
-        let pattern = a.clone();
-        let qp = Qp::new(
-            nvar,
-            nrow,
-            0,
-            |i, j| i < ny && j < ny,
-            |i, j| (i < dense_rows && j < ny) || pattern[(i, j)] != 0.0,
-        );
+        let pattern = DMatrix::from_fn(nrow, nvar, |i, j| {
+            (i < dense_rows && j < ny) || a[(i, j)] != 0.0
+        });
         Elastic {
-            qp,
+            qp: None,
             oriented,
             a,
+            pattern,
             p: DMatrix::zeros(nvar, nvar),
             q: DVector::zeros(nvar),
             b: DVector::zeros(nrow),
             lin_start,
             tr_start,
+            working: vec![false; dense_rows],
+            binding: vec![false; dense_rows],
+        }
+    }
+
+    /// Solves the QP on the working set, growing it until the solution satisfies every row.
+    fn solve_working(&mut self, ny: usize, radius: f64) -> Result<Option<QpSolution>, GaitError> {
+        let candidates = self.working.len();
+        // Rows near their bounds, and those the last QP found binding (every row of a small
+        // QP: the working set pays for its extra solves only on large ones).
+        let reach = radius.min(SCREEN);
+        let small = candidates <= WORKING_SET_ROWS;
+        for r in 0..candidates {
+            let norm = self.a.row(r).columns(0, ny).norm();
+            self.working[r] = small || self.b[r] <= norm * reach || self.binding[r];
+        }
+        let nrow = self.a.nrows();
+        let nvar = self.a.ncols();
+        loop {
+            let rows: Vec<usize> = (0..candidates)
+                .filter(|&r| self.working[r])
+                .chain(candidates..nrow)
+                .collect();
+            if self.qp.as_ref().is_none_or(|(held, _)| *held != rows) {
+                let pattern = &self.pattern;
+                let qp = Qp::new(
+                    nvar,
+                    rows.len(),
+                    0,
+                    |i, j| i < ny && j < ny,
+                    |i, j| pattern[(rows[i], j)],
+                );
+                self.qp = Some((rows.clone(), qp));
+            }
+            let a = DMatrix::from_fn(rows.len(), nvar, |i, j| self.a[(rows[i], j)]);
+            let b = DVector::from_fn(rows.len(), |i, _| self.b[rows[i]]);
+            let (_, qp) = self.qp.as_mut().expect("set up above");
+            let sol = qp
+                .solve(&self.p, &self.q, &a, &b)
+                .map_err(GaitError::Solver)?;
+            if !sol.usable() {
+                return Ok(None);
+            }
+            let mut grown = false;
+            for r in 0..candidates {
+                if !self.working[r] {
+                    let v = (0..nvar).map(|c| self.a[(r, c)] * sol.x[c]).sum::<f64>();
+                    if v > self.b[r] - 1e-12 * (1.0 + self.b[r].abs()) {
+                        self.working[r] = true;
+                        grown = true;
+                    }
+                }
+            }
+            if !grown {
+                // The multipliers of every row of `a`, zero off the working set.
+                let mut z = DVector::zeros(nrow);
+                for (i, &r) in rows.iter().enumerate() {
+                    z[r] = sol.z[i];
+                }
+                let largest = z.amax();
+                for (r, b) in self.binding.iter_mut().enumerate() {
+                    *b = z[r] > 1e-9 * largest;
+                }
+                return Ok(Some(QpSolution { z, ..sol }));
+            }
         }
     }
 
@@ -122,13 +207,9 @@ impl Elastic {
         }
         self.b[self.tr_start - 1] = 0.0;
         self.b.rows_mut(self.tr_start, 2 * ny).fill(radius);
-        let sol = self
-            .qp
-            .solve(&self.p, &self.q, &self.a, &self.b)
-            .map_err(GaitError::Solver)?;
-        if !sol.usable() {
+        let Some(sol) = self.solve_working(ny, radius)? else {
             return Ok(None);
-        }
+        };
         // Multipliers per constraint, in the cost's units and signed against the constraint's
         // gradient: nonlinear rows first (an equality's two oriented rows can both carry large,
         // nearly cancelling multipliers: their difference counts), then the linear rows. The

@@ -223,11 +223,12 @@ impl<'a, M: GaitModel<N>, const N: usize> GaitNlp<'a, M, N> {
             });
         }
         for (k, rw) in self.0.rows.iter().enumerate() {
+            let u = rw.unit;
             out.push(ConstraintRow {
                 name: rw.name.clone(),
-                value: e.g[k],
-                bound: bound(rw.sense, rw.target),
-                gradient: scale(e.gx.row(k).iter().copied().collect()),
+                value: u * e.g[k],
+                bound: bound(rw.sense, u * rw.target),
+                gradient: scale(e.gx.row(k).iter().map(|g| u * g).collect()),
             });
         }
         out
@@ -300,7 +301,7 @@ pub fn solve<M: GaitModel<N>, const N: usize>(
             })?;
             Err(GaitError::Infeasible {
                 constraint: nlp.worst_name(&run.eval),
-                violation: run.eval.max_viol,
+                violation: run.eval.max_viol * nlp.worst_unit(&run.eval),
             })
         }
     }

@@ -24,7 +24,12 @@ pub(super) struct Row {
     pub(super) quantity: Quantity,
     pub(super) t: f64,
     pub(super) sense: Sense,
+    /// The bound, in `unit`s.
     pub(super) target: f64,
+    /// The row's value is the quantity over this: 1 for lengths and angles, the bound for
+    /// torques (N m), so that every row's violation is on one scale in the merit function and
+    /// the tolerances (an l-infinity penalty adds metres to newton-metres otherwise).
+    pub(super) unit: f64,
 }
 
 impl Row {
@@ -148,12 +153,17 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
                             Sense::Ge => lin_le.push((name.clone(), -a, -target)),
                         }
                     } else {
+                        let unit = match c.quantity {
+                            Quantity::Torque(_) => target.abs().max(1.0),
+                            _ => 1.0,
+                        };
                         rows.push(Row {
                             name: name.clone(),
                             quantity: c.quantity.clone(),
                             t,
                             sense,
-                            target,
+                            target: target / unit,
+                            unit,
                         });
                     }
                 }
@@ -363,10 +373,10 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
             };
             if derivs {
                 for (c, v) in row.iter().enumerate() {
-                    gx[(k, c)] = *v;
+                    gx[(k, c)] = *v / rw.unit;
                 }
             }
-            g.push(v);
+            g.push(v / rw.unit);
         }
         EvalX { r, jx, g, gx }
     }

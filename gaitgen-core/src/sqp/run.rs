@@ -152,6 +152,17 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                     }
                 }
             }
+            if trace {
+                if let Some(t) = &trial {
+                    eprintln!(
+                        "    ratio {ratio:.3}: predicted {pred:.3e}, cost {:.3e}, violation {:.3e}, \
+                         worst `{}`",
+                        sigma * (e.cost - t.cost),
+                        e.max_viol - t.max_viol,
+                        self.worst_name(t)
+                    );
+                }
+            }
             if ratio >= 0.1 {
                 let t = trial.expect("a finite trial point");
                 y = y_new;
