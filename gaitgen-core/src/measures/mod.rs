@@ -1,6 +1,8 @@
 //! The gait measures of the paper: cost (eq 20), RMS torques (eqs 29, 31), PGM (eq 30), RMS
 //! ZMP-GCOM distance (eq 12), its static limit (eqs 13-14), DGM (eq 15) and its bound K (eq 17).
 
+pub mod ground;
+
 use crate::model::GaitModel;
 use crate::quadrature::Quadrature;
 use crate::trajectory::Trajectory;
@@ -57,7 +59,7 @@ impl Default for RmsConvention {
 
 impl RmsConvention {
     /// Times and weights (summing to 1) of the mean over `[-T, T]`.
-    fn mean_rule(&self, half: f64) -> (Vec<f64>, Vec<f64>) {
+    pub(crate) fn mean_rule(&self, half: f64) -> (Vec<f64>, Vec<f64>) {
         match *self {
             RmsConvention::Integral(q) => {
                 let r = q.rule(-half, half);
@@ -81,6 +83,23 @@ pub fn dbar_lim(a: f64, b: f64) -> f64 {
 /// `GCOM_lim,x(t) = (a + b) / 2T (t + T) - a` (eq 14).
 pub fn gcom_lim(a: f64, b: f64, half: f64, t: f64) -> f64 {
     (a + b) / (2.0 * half) * (t + half) - a
+}
+
+/// The RMS of the limiting static GCOM under an RMS convention: eq 13 for the integral, the
+/// sampled RMS of eq 14's `GCOM_lim` for grid samples.
+pub(crate) fn limit_rms(rms: RmsConvention, half: f64, a: f64, b: f64) -> f64 {
+    match rms {
+        RmsConvention::Integral(_) => dbar_lim(a, b),
+        RmsConvention::GridSamples(_) => {
+            let (times, mw) = rms.mean_rule(half);
+            times
+                .iter()
+                .zip(&mw)
+                .map(|(&t, w)| w * gcom_lim(a, b, half, t).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        }
+    }
 }
 
 /// The numerator of eq 17 before the foot term: the horizontal reach of the centre of mass
@@ -193,15 +212,7 @@ pub fn evaluate<M: GaitModel<N>, const N: usize>(
     let feet = feet
         .iter()
         .map(|foot| {
-            let lim = match rms {
-                RmsConvention::Integral(_) => dbar_lim(foot.a, foot.b),
-                RmsConvention::GridSamples(_) => times
-                    .iter()
-                    .zip(&mw)
-                    .map(|(&t, w)| w * gcom_lim(foot.a, foot.b, half, t).powi(2))
-                    .sum::<f64>()
-                    .sqrt(),
-            };
+            let lim = limit_rms(rms, half, foot.a, foot.b);
             let inside = |x: f64| x >= -foot.a && x <= foot.b;
             FootMeasures {
                 foot: *foot,
