@@ -5,3 +5,5 @@ extern crate self as gaitgen;
 
 pub use gaitgen_core::*;
 pub use gaitgen_macros::gait_model;
+
+pub mod cli;

@@ -1,6 +1,7 @@
 //! Re-rooted models (`gait_model!(.., root = "link")`) against the file's tree floating with the
 //! new root link held at rest (`oracle::floating`, computed on the original tree without the
-//! re-rooting): torques, mass matrix, ZMP and frame poses, coordinates matched by joint name.
+//! re-rooting): torques, mass matrix, ZMP, centre of mass and frame poses, coordinates matched
+//! by joint name.
 
 mod common;
 
@@ -97,8 +98,15 @@ where
             &what("mass matrix"),
         );
         assert_close(&model.zmp(&q, &qd, &qdd), &floating.zmp, TOL, &what("zmp"));
+        assert_close(&model.com(&q), &held.com(&qo), TOL, &what("com"));
         for (f, name) in R::FRAME_NAMES.iter().enumerate() {
-            let (_, pos) = held.frame_pose(O::frame_index(name).expect("frame kept"), &qo);
+            let (rot, pos) = held.frame_pose(O::frame_index(name).expect("frame kept"), &qo);
+            assert_close(
+                &flat(&model.frame_rotation(f, &q)),
+                &flat(&rot),
+                TOL,
+                &what(&format!("frame {name} rotation")),
+            );
             assert_close(
                 &model.frame_position(f, &q),
                 &pos,

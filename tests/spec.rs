@@ -132,10 +132,9 @@ fn human_nlp_gradients_match_finite_differences() {
     let s = GaitSpec::read(std::path::Path::new("models/human.gait.toml")).expect("spec");
     let problem = s.problem(&Human).expect("problem");
     let nlp = GaitNlp::new(&Human, &problem).unwrap();
-    let mut c: Vec<f64> = problem.initial.iter().flatten().copied().collect();
     let d1 = problem.degree + 1;
     // The start's coefficients in the flattened layout, missing powers zero.
-    c = (0..15)
+    let c: Vec<f64> = (0..15)
         .flat_map(|i| (0..d1).map(move |k| (i, k)))
         .map(|(i, k)| problem.initial[i].get(k).copied().unwrap_or(0.0))
         .collect();

@@ -391,50 +391,124 @@ pub fn stick_figure<M: GaitModel<N>, const N: usize>(
     n: usize,
     title: &str,
 ) -> String {
+    stick_figure_in(model, traj, (0, up), "x (m)", n, title)
+}
+
+/// A stick-figure strip in the plane of root axes `(across, up)`: the sagittal view with
+/// `across = 0` (x), the frontal view with the lateral axis.
+pub fn stick_figure_in<M: GaitModel<N>, const N: usize>(
+    model: &M,
+    traj: &Trajectory<N>,
+    (across, up): (usize, usize),
+    xlabel: &str,
+    n: usize,
+    title: &str,
+) -> String {
     let tree = &M::TREE;
     let t = traj.grid(n);
     let mut p = Panel {
         title: format!("{n} instants from -T (light) to T (dark)"),
-        xlabel: "x (m)".into(),
+        xlabel: xlabel.into(),
         ylabel: "height (m)".into(),
         equal_aspect: true,
         ..Default::default()
     };
-    // The frame that owns each body (its joint frame).
-    let owner: Vec<usize> = (0..tree.bodies.len())
-        .map(|b| {
-            tree.frames
-                .iter()
-                .position(|f| f.body == b && f.offset.pos == [0.0; 3])
-                .unwrap_or(0)
-        })
+    // A frame on each body, to place the body's origin from (a re-rooted tree's bodies need
+    // not have a frame at their origin).
+    let frame_on: Vec<Option<usize>> = (0..tree.bodies.len())
+        .map(|b| tree.frames.iter().position(|f| f.body == b))
         .collect();
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for (k, &ti) in t.iter().enumerate() {
         let q = traj.state(ti).0;
         let opacity = 0.25 + 0.75 * k as f64 / (n.max(2) - 1) as f64;
-        let pos = |f: usize| {
-            let p = model.frame_position(f, &q);
-            (p[0], p[up])
+        let plane = |p: [f64; 3]| (p[across], p[up]);
+        // Body origin = frame position - R_body * offset, with R_body = R_frame * offset_rot^T.
+        let origin = |b: usize| -> Option<[f64; 3]> {
+            let f = frame_on[b]?;
+            let off = &tree.frames[f].offset;
+            let (p, r) = (model.frame_position(f, &q), model.frame_rotation(f, &q));
+            let local: [f64; 3] =
+                std::array::from_fn(|a| (0..3).map(|c| off.rot[c][a] * off.pos[c]).sum());
+            Some(std::array::from_fn(|i| {
+                p[i] - (0..3).map(|a| r[i][a] * local[a]).sum::<f64>()
+            }))
         };
-        for (b, body) in tree.bodies.iter().enumerate().skip(1) {
-            if let Some(parent) = body.parent {
-                p.segments
-                    .push((pos(owner[parent]), pos(owner[b]), COLORS[0], opacity));
+        let origins: Vec<Option<[f64; 3]>> = (0..tree.bodies.len()).map(origin).collect();
+        for (f, frame) in tree.frames.iter().enumerate() {
+            let at = model.frame_position(f, &q);
+            lo = lo.min(at[across]);
+            hi = hi.max(at[across]);
+            // Links fixed to a body away from its origin (a sole, a hand).
+            if let Some(o) = origins[frame.body].filter(|_| frame.offset.pos != [0.0; 3]) {
+                p.segments.push((plane(o), plane(at), COLORS[0], opacity));
             }
         }
-        for (f, frame) in tree.frames.iter().enumerate() {
-            if f != owner[frame.body] && frame.offset.pos != [0.0; 3] {
-                p.segments
-                    .push((pos(owner[frame.body]), pos(f), COLORS[0], opacity));
+        for (b, body) in tree.bodies.iter().enumerate().skip(1) {
+            if let (Some(parent), Some(o)) = (body.parent, origins[b]) {
+                if let Some(po) = origins[parent] {
+                    p.segments.push((plane(po), plane(o), COLORS[0], opacity));
+                }
             }
         }
     }
+    let margin = 0.1 * (hi - lo).max(0.5);
     p.series.push(Series {
         label: "ground".into(),
-        points: vec![(-0.6, 0.0), (0.6, 0.0)],
+        points: vec![(lo - margin, 0.0), (hi + margin, 0.0)],
         color: "#555",
         width: 1.0,
         dash: Dash::Solid,
     });
     figure(title, &[p], 1, 760.0, 520.0)
+}
+
+/// The ZMP and GCOM paths seen from above, over the stance sole's rectangle
+/// `x in [-heel, toe]`, `y in [-right, left]` (root axes `(fwd, lat)`).
+pub fn footprint_figure<M: GaitModel<N>, const N: usize>(
+    model: &M,
+    traj: &Trajectory<N>,
+    sole: &crate::measures::ground::Sole,
+    (fwd, lat): (usize, usize),
+    title: &str,
+) -> String {
+    let t = traj.grid(201);
+    let mut zmp = Vec::new();
+    let mut gcom = Vec::new();
+    for &ti in &t {
+        let (q, qd, qdd) = traj.state(ti);
+        let z = model.zmp(&q, &qd, &qdd);
+        let g = model.gcom(&q);
+        zmp.push((z[fwd], z[lat]));
+        gcom.push((g[fwd], g[lat]));
+    }
+    let mut p = Panel {
+        title: format!("Seen from above: the {} sole, ZMP and GCOM", sole.name),
+        xlabel: "x (m)".into(),
+        ylabel: "y (m)".into(),
+        equal_aspect: true,
+        ..Default::default()
+    };
+    let finite = |v: f64, fallback: f64| if v.is_finite() { v } else { fallback };
+    let (a, b) = (sole.heel, sole.toe);
+    let (c, d) = (finite(sole.right, 0.05), finite(sole.left, 0.05));
+    let corners = [(-a, -c), (b, -c), (b, d), (-a, d), (-a, -c)];
+    for w in corners.windows(2) {
+        p.segments.push((w[0], w[1], "#555", 1.0));
+    }
+    p.series.push(Series {
+        label: "ZMP".into(),
+        points: zmp,
+        color: COLORS[1],
+        width: 2.0,
+        dash: Dash::Solid,
+    });
+    p.series.push(Series {
+        label: "GCOM".into(),
+        points: gcom,
+        color: COLORS[0],
+        width: 2.0,
+        dash: Dash::Dashed,
+    });
+    figure(title, &[p], 1, 640.0, 520.0)
 }

@@ -252,6 +252,21 @@ impl Held<'_> {
         m
     }
 
+    /// The centre of mass of every body but the held one, in the held frame.
+    pub fn com(&self, q: &[f64]) -> [f64; 3] {
+        let p = poses(self.tree, q);
+        let (held_rot, held_pos) = self.held_pose(&p);
+        let (mut sum, mut mass) = (ZERO, 0.0);
+        for (i, b) in self.tree.bodies.iter().enumerate() {
+            if i != self.body() {
+                let c = add(p.pos[i], mat_vec(&p.rot[i], b.com));
+                sum = add(sum, scale(b.mass, c));
+                mass += b.mass;
+            }
+        }
+        mat_t_vec(&held_rot, sub(scale(1.0 / mass, sum), held_pos))
+    }
+
     /// Rotation and position of `frame` (an index into `tree.frames`) in the held frame.
     pub fn frame_pose(&self, frame: usize, q: &[f64]) -> ([[f64; 3]; 3], [f64; 3]) {
         let p = poses(self.tree, q);
