@@ -1,32 +1,28 @@
-//! Run time of gaitgen.
+//! Run time of gaitgen, one folder per concern:
 //!
-//! - [`GaitModel`], the trait `gait_model!` implements, and [`tree`], the static model
-//!   description it emits beside the code;
-//! - [`oracle`], interpreted loop-based versions of the same algorithms (the independent check
-//!   and the benchmark baseline);
-//! - [`trajectory`] and [`quadrature`]: polynomial joint trajectories (eq 19) and the rules that
-//!   integrate over `[-T, T]`;
-//! - [`problem`] and [`sqp`]: the gait optimisation (eqs 18-28) and its SQP on Clarabel;
-//! - [`measures`]: cost, PGM, RMS ZMP-GCOM distance, DGM and K (eqs 12-17, 29-31);
-//! - [`paper`]: the paper's model, weights and gaits as presets;
-//! - [`report`] and [`plot`]: JSON, CSV and SVG output.
+//! - [`model`]: the [`GaitModel`] trait `gait_model!` implements, with what generated code calls
+//!   ([`arith`], [`trig`]) and the static [`tree`] it emits beside the code;
+//! - [`oracle`]: interpreted loop-based versions of the same algorithms (the independent check
+//!   and the benchmark baseline), and the floating-base check of re-rooted trees;
+//! - [`gait`]: [`trajectory`], [`quadrature`], the [`problem`] (eqs 18-28), its [`spec`]ification
+//!   from a file for any model, and the [`paper`]'s presets;
+//! - [`sqp`]: the optimiser on Clarabel (the NLP, the elastic QP, the step and merit rules, the
+//!   KKT certificate);
+//! - [`measures`]: cost, PGM, RMS ZMP-GCOM distance, DGM and K (eqs 12-17, 29-31), planar and
+//!   in the ground plane;
+//! - [`report`]: JSON, CSV and SVG output ([`plot`]).
 #![deny(missing_docs)]
 
-pub mod arith;
+pub mod gait;
 pub mod measures;
 pub mod model;
 pub mod oracle;
-pub mod paper;
-pub mod plot;
-pub mod problem;
-pub mod quadrature;
 pub mod report;
-mod rng;
-pub mod spec;
 pub mod sqp;
-pub mod trajectory;
-pub mod tree;
-pub mod trig;
+
+pub use gait::{paper, problem, quadrature, spec, trajectory};
+pub use model::{arith, tree, trig};
+pub use report::plot;
 
 pub use model::{GaitModel, RneaDerivatives, ZmpDerivatives};
 pub use problem::{Bound, Constraint, GaitProblem, Quantity, When};

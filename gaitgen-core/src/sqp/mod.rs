@@ -15,24 +15,25 @@
 //! `rho` grows while the QP keeps it binding. Iterations stop on the KKT residual, not on a count.
 
 //!
-//! One module per piece: [`nlp`] (the problem in reduced variables: values, Jacobians, the
-//! null space of the linear equalities, the projection of a start), [`elastic`] (the QP of an
-//! iteration), [`run`] (one start: the trust-region, penalty and merit rules),
-//! [`certificate`] (the Lagrangian's curvature and the KKT residual that stops the iteration),
-//! and [`qp`] (Clarabel with a fixed sparsity pattern).
+//! One module per piece: `nlp` (the problem in reduced variables: values, Jacobians, the
+//! null space of the linear equalities, the projection of a start), `elastic` (the QP of an
+//! iteration), `run` (one start: the trust-region, penalty and merit rules),
+//! `certificate` (the Lagrangian's curvature and the KKT residual that stops the iteration),
+//! and `qp` (Clarabel with a fixed sparsity pattern).
 
 mod certificate;
 mod elastic;
 mod nlp;
 mod qp;
+mod rng;
 mod run;
 
 use crate::model::GaitModel;
 use crate::problem::{Bound, GaitProblem};
-use crate::rng::SplitMix64;
 use crate::trajectory::Trajectory;
 use nalgebra::DVector;
 use nlp::{Nlp, Sense, Space};
+use rng::SplitMix64;
 use run::Run;
 use std::fmt;
 

@@ -1,4 +1,10 @@
-//! The [`GaitModel`] trait: what `gait_model!` generates for every model.
+//! What generated code is: the [`GaitModel`] trait `gait_model!` implements, with what the
+//! generated code calls and carries: [`arith`] (its two arithmetics, portable and fused),
+//! [`trig`] (sines and cosines) and [`tree`] (the static model description for the oracle).
+
+pub mod arith;
+pub mod tree;
+pub mod trig;
 
 use crate::tree::TreeModel;
 

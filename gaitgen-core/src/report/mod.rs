@@ -3,9 +3,11 @@
 
 use crate::measures::{Foot, GaitMeasures};
 use crate::model::GaitModel;
-use crate::plot::{figure, Band, Dash, Panel, Series, COLORS};
+pub mod plot;
+
 use crate::sqp::GaitSolution;
 use crate::trajectory::Trajectory;
+use plot::{figure, Band, Dash, Panel, Series, COLORS};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write;
