@@ -122,24 +122,34 @@ pub fn run<M: GaitModel<N> + Default, const N: usize>() {
 
 /// [`run`] with defaults for absent flags (an example's bundled specification, say).
 pub fn run_with<M: GaitModel<N> + Default, const N: usize>(defaults: Defaults) {
-    let args = match Args::try_parse() {
+    if let Err(msg) = run_from::<M, N, _, _>(std::env::args_os(), &defaults) {
+        eprintln!("{}: {msg}", M::NAME);
+        std::process::exit(2);
+    }
+}
+
+/// [`run_with`] on the given arguments (the program name first), returning the one-line error
+/// that `run` prints before exiting with status 2. `--help` and `--version` print and succeed.
+pub fn run_from<M, const N: usize, I, T>(args: I, defaults: &Defaults) -> Result<(), String>
+where
+    M: GaitModel<N> + Default,
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    let args = match Args::try_parse_from(args) {
         Ok(a) => a,
         Err(e) => {
             use clap::error::ErrorKind;
             if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
                 print!("{e}");
-                std::process::exit(0);
+                return Ok(());
             }
             let text = e.to_string();
             let first = text.lines().next().unwrap_or("bad arguments");
-            eprintln!("{}: {}", M::NAME, first.trim_start_matches("error: "));
-            std::process::exit(2);
+            return Err(first.trim_start_matches("error: ").to_string());
         }
     };
-    if let Err(msg) = step::<M, N>(&args, &defaults) {
-        eprintln!("{}: {msg}", M::NAME);
-        std::process::exit(2);
-    }
+    step::<M, N>(&args, defaults)
 }
 
 /// Optimises, measures and writes one step.

@@ -108,3 +108,77 @@ fn bad_input_exits_non_zero_with_one_line() {
         assert!(err.starts_with("gaitgen: "), "{args:?}: {err}");
     }
 }
+
+mod any_model {
+    //! `gaitgen::cli` on a compiled model, as a user's `main` runs it.
+    use gaitgen::cli::{run_from, Defaults};
+    use gaitgen::gait_model;
+
+    gait_model!("models/biped4.urdf", name = MyRobot);
+
+    #[test]
+    fn a_spec_gives_the_json_keys_and_every_figure() {
+        let dir = std::env::temp_dir().join(format!("gaitgen-cli-any-{}", std::process::id()));
+        let out = dir.to_str().unwrap();
+        let args = [
+            "own_robot",
+            "--spec",
+            "models/biped4.gait.toml",
+            "--out",
+            out,
+        ];
+        run_from::<MyRobot, 4, _, _>(args, &Defaults::default()).expect("runs");
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("step.json")).unwrap()).unwrap();
+        for key in [
+            "converged",
+            "cost",
+            "pgm",
+            "dgm",
+            "k",
+            "solve_ms",
+            "max_violation",
+        ] {
+            assert!(v.get(key).is_some(), "missing `{key}`");
+        }
+        assert_eq!(v["converged"], serde_json::Value::Bool(true));
+        assert!((v["cost"].as_f64().unwrap() - 11.1345).abs() < 1e-3);
+        for f in [
+            "stick_sagittal.svg",
+            "stick_frontal.svg",
+            "footprint.svg",
+            "joints.svg",
+            "torques.svg",
+            "trajectory.csv",
+        ] {
+            let text = std::fs::read_to_string(dir.join(f)).unwrap();
+            assert!(text.len() > 500, "{f} is nearly empty");
+        }
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn bad_flags_and_specs_are_one_line_errors() {
+        let d = Defaults::default();
+        for (args, expected) in [
+            (
+                vec!["x", "--colour", "red"],
+                "unexpected argument '--colour'",
+            ),
+            (vec!["x", "--speed", "fast"], "invalid value 'fast'"),
+            (vec!["x"], "give a gait specification"),
+            (
+                vec!["x", "--spec", "no/such.toml"],
+                "cannot read no/such.toml",
+            ),
+            (
+                vec!["x", "--spec", "models/biped4.gait.toml", "--ankle", "knee"],
+                "--ankle: no joint `knee`",
+            ),
+        ] {
+            let err = run_from::<MyRobot, 4, _, _>(args.clone(), &d).unwrap_err();
+            assert!(err.contains(expected), "{args:?}: {err}");
+            assert!(!err.contains('\n'), "{args:?}: more than one line: {err}");
+        }
+    }
+}

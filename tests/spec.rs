@@ -163,3 +163,28 @@ fn human_nlp_gradients_match_finite_differences() {
         }
     }
 }
+
+/// The working set leaves the SQP's steps unchanged: the human's first iterations with QPs solved
+/// whole and on the working set reach the same point (to the QP tolerance).
+#[test]
+fn the_working_set_gives_the_whole_qps_steps() {
+    let s = GaitSpec::read(std::path::Path::new("models/human.gait.toml")).expect("spec");
+    let problem = s.problem(&Human).expect("problem");
+    let run = |working_set_rows| {
+        let opts = SqpOptions {
+            max_iterations: 3,
+            working_set_rows,
+            ..SqpOptions::default()
+        };
+        match sqp::solve(&Human, &problem, &opts) {
+            Ok(sol) => (sol.cost, sol.max_violation),
+            Err(GaitError::Infeasible { violation, .. }) => (f64::NAN, violation),
+            Err(e) => panic!("{e}"),
+        }
+    };
+    let (whole, working) = (run(usize::MAX), run(300));
+    eprintln!("whole QPs {whole:?}, working set {working:?}");
+    let same =
+        |a: f64, b: f64| (a.is_nan() && b.is_nan()) || (a - b).abs() <= 1e-6 * b.abs().max(1e-3);
+    assert!(same(whole.0, working.0) && same(whole.1, working.1));
+}

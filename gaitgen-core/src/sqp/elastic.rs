@@ -42,17 +42,22 @@ pub(super) struct Elastic {
     working: Vec<bool>,
     /// Whether each had a positive multiplier in the last QP.
     binding: Vec<bool>,
+    /// Whether the QP is large enough for the working set.
+    use_working_set: bool,
 }
 
 /// A row is in the working set when a step this long (on the normalised coefficients, along its
 /// gradient) would reach its bound; others join when a solution violates them.
 const SCREEN: f64 = 0.01;
 
-/// QPs with more linearised and linear rows than this are solved on a working set.
-const WORKING_SET_ROWS: usize = 300;
-
 impl Elastic {
-    pub(super) fn new<M: GaitModel<N>, const N: usize>(nlp: &Nlp<'_, M, N>, ny: usize) -> Elastic {
+    /// The QP of `nlp` in `ny` reduced variables; with more than `working_set_rows` linearised
+    /// and linear rows it is solved on a working set.
+    pub(super) fn new<M: GaitModel<N>, const N: usize>(
+        nlp: &Nlp<'_, M, N>,
+        ny: usize,
+        working_set_rows: usize,
+    ) -> Elastic {
         let mut oriented = Vec::new();
         for (k, rw) in nlp.rows.iter().enumerate() {
             match rw.sense {
@@ -98,6 +103,7 @@ impl Elastic {
             tr_start,
             working: vec![false; dense_rows],
             binding: vec![false; dense_rows],
+            use_working_set: dense_rows > working_set_rows,
         }
     }
 
@@ -107,7 +113,7 @@ impl Elastic {
         // Rows near their bounds, and those the last QP found binding (every row of a small
         // QP: the working set pays for its extra solves only on large ones).
         let reach = radius.min(SCREEN);
-        let small = candidates <= WORKING_SET_ROWS;
+        let small = !self.use_working_set;
         for r in 0..candidates {
             let norm = self.a.row(r).columns(0, ny).norm();
             self.working[r] = small || self.b[r] <= norm * reach || self.binding[r];

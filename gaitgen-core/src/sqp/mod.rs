@@ -61,6 +61,10 @@ pub struct SqpOptions {
     pub seed: u64,
     /// Size of the perturbations (rad, on each normalised coefficient).
     pub perturbation: f64,
+    /// QPs with more linearised and linear rows than this are solved on a working set (the
+    /// rows near their bounds, grown until the solution satisfies every row: the same solution,
+    /// in less time on large problems); `usize::MAX` solves every QP whole.
+    pub working_set_rows: usize,
 }
 
 impl Default for SqpOptions {
@@ -73,6 +77,7 @@ impl Default for SqpOptions {
             starts: 1,
             seed: 1,
             perturbation: 0.15,
+            working_set_rows: 300,
         }
     }
 }

@@ -27,7 +27,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                 "the initial guess gives non-finite torques or constraints".into(),
             )
         })?;
-        let mut qp = Elastic::new(self, ny);
+        let mut qp = Elastic::new(self, ny, opts.working_set_rows);
         // The cost is scaled to O(1) so that the penalty and the QP tolerances are relative.
         let mut sigma = 1.0 / e.cost.max(1e-12);
         let mut rho = 10.0;
