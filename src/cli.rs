@@ -116,12 +116,12 @@ pub struct StepReport {
 }
 
 /// The whole command line for model `M`: parses `std::env::args`, exits with the status.
-pub fn run<M: GaitModel<N> + Default, const N: usize>() {
+pub fn run<M: GaitModel<N> + Default + Sync, const N: usize>() {
     run_with::<M, N>(Defaults::default())
 }
 
 /// [`run`] with defaults for absent flags (an example's bundled specification, say).
-pub fn run_with<M: GaitModel<N> + Default, const N: usize>(defaults: Defaults) {
+pub fn run_with<M: GaitModel<N> + Default + Sync, const N: usize>(defaults: Defaults) {
     if let Err(msg) = run_from::<M, N, _, _>(std::env::args_os(), &defaults) {
         eprintln!("{}: {msg}", M::NAME);
         std::process::exit(2);
@@ -132,7 +132,7 @@ pub fn run_with<M: GaitModel<N> + Default, const N: usize>(defaults: Defaults) {
 /// that `run` prints before exiting with status 2. `--help` and `--version` print and succeed.
 pub fn run_from<M, const N: usize, I, T>(args: I, defaults: &Defaults) -> Result<(), String>
 where
-    M: GaitModel<N> + Default,
+    M: GaitModel<N> + Default + Sync,
     I: IntoIterator<Item = T>,
     T: Into<std::ffi::OsString> + Clone,
 {
@@ -153,7 +153,7 @@ where
 }
 
 /// Optimises, measures and writes one step.
-fn step<M: GaitModel<N> + Default, const N: usize>(
+fn step<M: GaitModel<N> + Default + Sync, const N: usize>(
     args: &Args,
     defaults: &Defaults,
 ) -> Result<(), String> {

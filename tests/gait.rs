@@ -426,3 +426,20 @@ fn the_zmp_constraint_keeps_the_zmp_in_a_small_foot() {
         a.cost
     );
 }
+
+/// The starts run on all cores; the result is the same bit for bit on one thread or several.
+#[test]
+fn the_thread_count_does_not_change_the_gait() {
+    let problem =
+        paper::biped4_problem::<Biped4>(&paper::ROBOTIC, &PaperOptions::default()).unwrap();
+    let solve_on = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| sqp::solve(&Biped4, &problem, &options()).unwrap())
+    };
+    let (one, three) = (solve_on(1), solve_on(3));
+    assert_eq!(one, three);
+    assert_eq!(one.starts.len(), options().starts);
+}

@@ -241,26 +241,38 @@ impl<'a, M: GaitModel<N>, const N: usize> GaitNlp<'a, M, N> {
     }
 }
 
-/// Optimises the gait: one SQP run per start, the best feasible result returned.
-pub fn solve<M: GaitModel<N>, const N: usize>(
+/// Optimises the gait: one SQP run per start, the best feasible result returned. The starts
+/// run on all cores (rayon's global pool: `RAYON_NUM_THREADS` sets its size); each is
+/// deterministic and the best is chosen in start order, so the result does not depend on the
+/// number of threads.
+pub fn solve<M: GaitModel<N> + Sync, const N: usize>(
     model: &M,
     problem: &GaitProblem<N>,
     opts: &SqpOptions,
 ) -> Result<GaitSolution<N>, GaitError> {
+    use rayon::prelude::*;
     let nlp = Nlp::new(model, problem)?;
     let y_init = nlp.initial_y();
     let mut rng = SplitMix64::new(opts.seed);
+    let starts_y: Vec<DVector<f64>> = (0..opts.starts.max(1))
+        .map(|s| {
+            if s == 0 {
+                y_init.clone()
+            } else {
+                y_init.map(|v| v + rng.uniform(-opts.perturbation, opts.perturbation))
+            }
+        })
+        .collect();
+    let runs: Vec<Result<Run, GaitError>> = starts_y
+        .into_par_iter()
+        .map(|y0| nlp.run(y0, opts))
+        .collect();
     let mut best: Option<Run> = None;
     let mut least_infeasible: Option<Run> = None;
     let mut starts = Vec::new();
     let mut qp_solves = 0;
-    for s in 0..opts.starts.max(1) {
-        let y0 = if s == 0 {
-            y_init.clone()
-        } else {
-            y_init.map(|v| v + rng.uniform(-opts.perturbation, opts.perturbation))
-        };
-        let run = match nlp.run(y0, opts) {
+    for (s, run) in runs.into_iter().enumerate() {
+        let run = match run {
             Ok(r) => r,
             // A perturbed start whose torques are not finite is skipped; the first is an error.
             Err(GaitError::InvalidProblem(_)) if s > 0 => continue,
