@@ -32,7 +32,7 @@ use std::time::Instant;
 
 /// Optimise one step of a compiled biped from a gait specification, and measure it.
 #[derive(Parser, Debug)]
-#[command(version, about)]
+#[command(version, about, allow_negative_numbers = true)]
 pub struct Args {
     /// The gait specification (TOML; see `gaitgen::spec`).
     #[arg(long, value_name = "FILE")]
@@ -141,15 +141,25 @@ where
         Err(e) => {
             use clap::error::ErrorKind;
             if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
-                print!("{e}");
+                // A closed stdout (`| head`) is not an error worth a panic.
+                let _ = e.print();
                 return Ok(());
             }
-            let text = e.to_string();
-            let first = text.lines().next().unwrap_or("bad arguments");
-            return Err(first.trim_start_matches("error: ").to_string());
+            return Err(one_line(&e));
         }
     };
     step::<M, N>(&args, defaults)
+}
+
+/// A clap error on one line: its message, with the arguments it lists, without the usage block.
+pub fn one_line(e: &clap::Error) -> String {
+    let text = e.to_string();
+    let message: Vec<&str> = text
+        .lines()
+        .take_while(|l| !l.trim().is_empty())
+        .map(str::trim)
+        .collect();
+    message.join(" ").trim_start_matches("error: ").to_string()
 }
 
 /// Optimises, measures and writes one step.

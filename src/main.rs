@@ -1,5 +1,6 @@
 //! The `gaitgen` command: reproduces the paper (no arguments) or optimises one gait (`optimize`).
 
+use clap::{Args, Parser, Subcommand};
 use gaitgen::measures::{self, Foot, GaitMeasures, RmsConvention, PAPER_FEET};
 use gaitgen::paper::{self, GaitParams, PaperOptions};
 use gaitgen::report::{self, GaitReport};
@@ -10,129 +11,112 @@ use std::time::Instant;
 
 gait_model!("models/biped4.urdf");
 
-const USAGE: &str = "\
-usage:
-  gaitgen [--out DIR] [--starts N]
-      Reproduces the paper: both gaits of Tables II-III, Table IV side by side with the paper,
-      and the figures (SVG), trajectories (CSV) and results (JSON) in DIR (default gaitgen-out).
-  gaitgen optimize --speed V --step-length SL [--malleolus-height MHI] [--step-height SH]
-                   [--step-height-tol EPS] [--grid N] [--degree D] [--quadrature RULE:N]
-                   [--starts N] [--seed S] [--zmp-foot stilt|human|ski] [--rms integral|samples:N]
-                   [--json FILE]
-      Optimises one gait of the bundled biped4 model; prints its JSON (or writes FILE).
-";
+/// Reproduces the PGM/DGM paper on the bundled biped (no subcommand), or optimises one gait.
+///
+/// With no subcommand: both gaits of Tables II-III, Table IV side by side with the paper, and
+/// the figures (SVG), trajectories (CSV) and results (JSON) in --out.
+#[derive(Parser, Debug)]
+#[command(version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+    /// Output folder of the reproduction.
+    #[arg(long, default_value = "gaitgen-out", value_name = "DIR")]
+    out: PathBuf,
+    /// SQP starts per gait.
+    #[arg(long, default_value_t = 16, value_name = "N")]
+    starts: usize,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Optimises one gait of the bundled biped4 model; prints its JSON (or writes --json FILE).
+    Optimize(OptimizeArgs),
+}
+
+/// The gait of `optimize`.
+#[derive(Args, Debug)]
+#[command(allow_negative_numbers = true)]
+struct OptimizeArgs {
+    /// Walking speed v (m/s).
+    #[arg(long, value_name = "V", value_parser = finite)]
+    speed: f64,
+    /// Step length sl (m).
+    #[arg(long, value_name = "SL", value_parser = finite)]
+    step_length: f64,
+    /// Malleolus height of the rear foot at -T, mhi (m).
+    #[arg(long, default_value_t = 0.07, value_name = "MHI", value_parser = finite)]
+    malleolus_height: f64,
+    /// Step height at mid-stance, sh (m).
+    #[arg(long, default_value_t = 0.1, value_name = "SH", value_parser = finite)]
+    step_height: f64,
+    /// Tolerance eps of the step height (m).
+    #[arg(long, default_value_t = paper::DEFAULT_STEP_HEIGHT_TOL, value_name = "EPS", value_parser = finite)]
+    step_height_tol: f64,
+    /// Points of the constraint grid.
+    #[arg(long, default_value_t = 11, value_name = "N")]
+    grid: usize,
+    /// Polynomial degree of every joint.
+    #[arg(long, default_value_t = 3, value_name = "D")]
+    degree: usize,
+    /// Cost quadrature, RULE:POINTS (gauss, trapezoid, simpson).
+    #[arg(long, default_value = "gauss:24", value_name = "RULE:N")]
+    quadrature: Quadrature,
+    /// SQP starts.
+    #[arg(long, default_value_t = 16, value_name = "N")]
+    starts: usize,
+    /// Seed of the perturbed starts.
+    #[arg(long, default_value_t = 1, value_name = "S")]
+    seed: u64,
+    /// Keep the ZMP in this foot's support region on the grid.
+    #[arg(long, value_name = "FOOT", value_parser = ["stilt", "human", "ski"])]
+    zmp_foot: Option<String>,
+    /// RMS convention of pgm, dbar and dgm: integral, or samples:N.
+    #[arg(long, default_value = "integral", value_name = "CONVENTION", value_parser = parse_rms)]
+    rms: RmsConvention,
+    /// Where to write the JSON (default: stdout).
+    #[arg(long, value_name = "FILE")]
+    json: Option<PathBuf>,
+}
 
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let code = match run(&args) {
-        Ok(()) => 0,
-        Err(msg) => {
-            eprintln!("gaitgen: {msg}");
-            2
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
+                let _ = e.print(); // a closed stdout (`| head`) is no reason to panic
+                return;
+            }
+            eprintln!("gaitgen: {} (try --help)", gaitgen::cli::one_line(&e));
+            std::process::exit(2);
         }
     };
-    std::process::exit(code);
-}
-
-fn run(args: &[String]) -> Result<(), String> {
-    if args.iter().any(|a| a == "--help" || a == "-h") {
-        print!("{USAGE}");
-        return Ok(());
-    }
-    match args.first().map(String::as_str) {
-        Some("optimize") => optimize(&Flags::parse(&args[1..], OPTIMIZE_FLAGS)?),
-        Some(a) if !a.starts_with("--") => Err(format!("unknown command `{a}` (try --help)")),
-        _ => reproduce(&Flags::parse(args, REPRODUCE_FLAGS)?),
+    let result = match &cli.command {
+        Some(Command::Optimize(args)) => optimize(args),
+        None => reproduce(&cli),
+    };
+    if let Err(msg) = result {
+        eprintln!("gaitgen: {msg}");
+        std::process::exit(2);
     }
 }
 
-const REPRODUCE_FLAGS: &[&str] = &["out", "starts"];
-const OPTIMIZE_FLAGS: &[&str] = &[
-    "speed",
-    "step-length",
-    "malleolus-height",
-    "step-height",
-    "step-height-tol",
-    "grid",
-    "degree",
-    "quadrature",
-    "starts",
-    "seed",
-    "zmp-foot",
-    "rms",
-    "json",
-];
-
-/// `--name value` / `--name=value` pairs, checked against the known names.
-struct Flags(Vec<(String, String)>);
-
-impl Flags {
-    fn parse(args: &[String], known: &[&str]) -> Result<Flags, String> {
-        let mut out = Vec::new();
-        let mut it = args.iter();
-        while let Some(a) = it.next() {
-            let name = a
-                .strip_prefix("--")
-                .ok_or_else(|| format!("unexpected argument `{a}` (try --help)"))?;
-            let (name, value) = match name.split_once('=') {
-                Some((n, v)) => (n.to_string(), v.to_string()),
-                None => {
-                    let v = it.next().ok_or_else(|| format!("--{name} needs a value"))?;
-                    (name.to_string(), v.clone())
-                }
-            };
-            if !known.contains(&name.as_str()) {
-                return Err(format!("unknown flag --{name} (try --help)"));
-            }
-            if out.iter().any(|(n, _)| *n == name) {
-                return Err(format!("--{name} given twice"));
-            }
-            out.push((name, value));
-        }
-        Ok(Flags(out))
-    }
-
-    fn get(&self, name: &str) -> Option<&str> {
-        self.0
-            .iter()
-            .find(|(n, _)| n == name)
-            .map(|(_, v)| v.as_str())
-    }
-
-    fn number(&self, name: &str, default: Option<f64>) -> Result<f64, String> {
-        match self.get(name) {
-            None => default.ok_or_else(|| format!("--{name} is required")),
-            Some(v) => {
-                let x: f64 = v
-                    .parse()
-                    .map_err(|_| format!("--{name}: `{v}` is not a number"))?;
-                if x.is_finite() {
-                    Ok(x)
-                } else {
-                    Err(format!("--{name}: `{v}` is not a finite number"))
-                }
-            }
-        }
-    }
-
-    fn count(&self, name: &str, default: usize) -> Result<usize, String> {
-        match self.get(name) {
-            None => Ok(default),
-            Some(v) => v
-                .parse()
-                .map_err(|_| format!("--{name}: `{v}` is not a whole number")),
-        }
+/// A finite number.
+fn finite(v: &str) -> Result<f64, String> {
+    match v.parse::<f64>() {
+        Ok(x) if x.is_finite() => Ok(x),
+        Ok(_) => Err(format!("`{v}` is not a finite number")),
+        Err(_) => Err(format!("`{v}` is not a number")),
     }
 }
 
-fn parse_rms(v: Option<&str>) -> Result<RmsConvention, String> {
+fn parse_rms(v: &str) -> Result<RmsConvention, String> {
     match v {
-        None | Some("integral") => Ok(RmsConvention::default()),
-        Some(s) => match s.strip_prefix("samples:").map(str::parse::<usize>) {
+        "integral" => Ok(RmsConvention::default()),
+        s => match s.strip_prefix("samples:").map(str::parse::<usize>) {
             Some(Ok(n)) if n >= 2 => Ok(RmsConvention::GridSamples(n)),
-            _ => Err(format!(
-                "--rms: `{s}` is not `integral` or `samples:N` (N >= 2)"
-            )),
+            _ => Err(format!("`{s}` is not `integral` or `samples:N` (N >= 2)")),
         },
     }
 }
@@ -168,45 +152,39 @@ fn evaluate(sol: &GaitSolution<4>, options: &PaperOptions, rms: RmsConvention) -
     )
 }
 
-fn optimize(flags: &Flags) -> Result<(), String> {
+fn optimize(args: &OptimizeArgs) -> Result<(), String> {
     let params = GaitParams {
-        speed: flags.number("speed", None)?,
-        step_length: flags.number("step-length", None)?,
-        malleolus_height: flags.number("malleolus-height", Some(0.07))?,
-        step_height: flags.number("step-height", Some(0.1))?,
-        step_height_tol: flags.number("step-height-tol", Some(paper::DEFAULT_STEP_HEIGHT_TOL))?,
+        speed: args.speed,
+        step_length: args.step_length,
+        malleolus_height: args.malleolus_height,
+        step_height: args.step_height,
+        step_height_tol: args.step_height_tol,
     };
-    let zmp_foot = match flags.get("zmp-foot") {
-        None => None,
-        Some(name) => Some(
-            *PAPER_FEET
-                .iter()
-                .find(|f| f.name == name)
-                .ok_or_else(|| format!("--zmp-foot: unknown foot `{name}` (stilt, human, ski)"))?,
-        ),
-    };
+    let zmp_foot = args
+        .zmp_foot
+        .as_ref()
+        .and_then(|name| PAPER_FEET.iter().find(|f| f.name == name).copied());
     let options = PaperOptions {
-        degree: flags.count("degree", 3)?,
-        grid: flags.count("grid", 11)?,
-        quadrature: match flags.get("quadrature") {
-            None => Quadrature::default(),
-            Some(q) => q.parse().map_err(|e| format!("--quadrature: {e}"))?,
-        },
+        degree: args.degree,
+        grid: args.grid,
+        quadrature: args.quadrature,
         zmp_foot,
     };
     let sqp = SqpOptions {
-        starts: flags.count("starts", 16)?.max(1),
-        seed: flags.count("seed", 1)? as u64,
+        starts: args.starts.max(1),
+        seed: args.seed,
         ..SqpOptions::default()
     };
-    let rms = parse_rms(flags.get("rms"))?;
+    let rms = args.rms;
     let (sol, ms) = solve(&params, &options, &sqp)?;
     let m = evaluate(&sol, &options, rms);
     let report = GaitReport::new(&Biped4::JOINT_NAMES, &sol, &m, ms, &rms_name(&rms));
     let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
-    match flags.get("json") {
+    match &args.json {
         Some(path) => {
-            std::fs::write(path, json + "\n").map_err(|e| format!("cannot write {path}: {e}"))?;
+            std::fs::write(path, json + "\n")
+                .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+            let path = path.display();
             println!(
                 "cost {:.4}  PGM {:.4}  dbar {:.4} m  DGM human {:.4}  ({} iterations, {:.2} ms, converged: {}) -> {path}",
                 m.cost, m.pgm, m.dbar, m.feet[1].dgm, sol.iterations, ms, sol.converged
@@ -256,10 +234,10 @@ fn write(dir: &Path, name: &str, text: &str) -> Result<(), String> {
     std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
 
-fn reproduce(flags: &Flags) -> Result<(), String> {
-    let out = PathBuf::from(flags.get("out").unwrap_or("gaitgen-out"));
+fn reproduce(cli: &Cli) -> Result<(), String> {
+    let out = cli.out.clone();
     let sqp = SqpOptions {
-        starts: flags.count("starts", 16)?.max(1),
+        starts: cli.starts.max(1),
         ..SqpOptions::default()
     };
     std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;

@@ -182,3 +182,22 @@ mod any_model {
         }
     }
 }
+
+#[test]
+fn help_and_version_succeed() {
+    let out = gaitgen(&["--version"]);
+    assert!(out.status.success());
+    assert!(String::from_utf8_lossy(&out.stdout).starts_with("gaitgen "));
+    let out = gaitgen(&["optimize", "--help"]);
+    assert!(out.status.success());
+    let help = String::from_utf8_lossy(&out.stdout);
+    for flag in [
+        "--speed",
+        "--step-length",
+        "--quadrature",
+        "--zmp-foot",
+        "--json",
+    ] {
+        assert!(help.contains(flag), "{flag} missing from the help");
+    }
+}
