@@ -8,3 +8,17 @@ pub mod problem;
 pub mod quadrature;
 pub mod spec;
 pub mod trajectory;
+
+/// Checks amounts `(name, value, strictly positive)`: finite and non-negative (positive when
+/// strict), else an `InvalidProblem` naming the first that is not.
+pub(crate) fn check_amounts(checks: &[(&str, f64, bool)]) -> Result<(), crate::sqp::GaitError> {
+    for &(what, v, strictly) in checks {
+        if !v.is_finite() || v < 0.0 || (strictly && v == 0.0) {
+            return Err(crate::sqp::GaitError::InvalidProblem(format!(
+                "{what} must be a {} number, got {v}",
+                if strictly { "positive" } else { "non-negative" }
+            )));
+        }
+    }
+    Ok(())
+}

@@ -83,14 +83,7 @@ impl GaitParams {
             ("step height", self.step_height, false),
             ("step height tolerance", self.step_height_tol, false),
         ];
-        for (what, v, strictly) in checks {
-            if !v.is_finite() || v < 0.0 || (strictly && v == 0.0) {
-                return Err(GaitError::InvalidProblem(format!(
-                    "{what} must be a {} number, got {v}",
-                    if strictly { "positive" } else { "non-negative" }
-                )));
-            }
-        }
+        super::check_amounts(&checks)?;
         Ok(())
     }
 }

@@ -153,17 +153,7 @@ pub fn evaluate<M: GaitModel<N>, const N: usize>(
 ) -> GroundMeasures {
     let (fwd, lat) = axes;
     let half = trajectory.half_period;
-    let rule = cost_rule.rule(-half, half);
-    let cost = rule
-        .nodes
-        .iter()
-        .zip(&rule.weights)
-        .map(|(&t, w)| {
-            let (q, qd, qdd) = trajectory.state(t);
-            let tau = model.rnea(&q, &qd, &qdd);
-            w * (0..N).map(|i| weights[i] * tau[i] * tau[i]).sum::<f64>()
-        })
-        .sum();
+    let cost = super::cost(model, trajectory, weights, cost_rule);
     let (times, mw) = rms.mean_rule(half);
     let mut sq = vec![0.0; N];
     let (mut d2, mut dx2) = (0.0, 0.0);

@@ -160,6 +160,26 @@ pub struct GaitMeasures {
 /// Samples used for the extrema and support-region checks.
 const DENSE: usize = 401;
 
+/// The cost J of eq 20, `int sum_i w_i tau_i^2 dt`, by the rule `cost_rule`.
+pub fn cost<M: GaitModel<N>, const N: usize>(
+    model: &M,
+    trajectory: &Trajectory<N>,
+    weights: &[f64; N],
+    cost_rule: Quadrature,
+) -> f64 {
+    let half = trajectory.half_period;
+    let rule = cost_rule.rule(-half, half);
+    rule.nodes
+        .iter()
+        .zip(&rule.weights)
+        .map(|(&t, w)| {
+            let (q, qd, qdd) = trajectory.state(t);
+            let tau = model.rnea(&q, &qd, &qdd);
+            w * (0..N).map(|i| weights[i] * tau[i] * tau[i]).sum::<f64>()
+        })
+        .sum()
+}
+
 /// Computes the measures of a gait. `weights` and `cost_rule` define J (eq 20); `rms` the RMS
 /// convention of eqs 12-13, 29-31; `reach` the eq 17 reach of the model.
 pub fn evaluate<M: GaitModel<N>, const N: usize>(
@@ -172,17 +192,7 @@ pub fn evaluate<M: GaitModel<N>, const N: usize>(
     reach: f64,
 ) -> GaitMeasures {
     let half = trajectory.half_period;
-    let rule = cost_rule.rule(-half, half);
-    let cost = rule
-        .nodes
-        .iter()
-        .zip(&rule.weights)
-        .map(|(&t, w)| {
-            let (q, qd, qdd) = trajectory.state(t);
-            let tau = model.rnea(&q, &qd, &qdd);
-            w * (0..N).map(|i| weights[i] * tau[i] * tau[i]).sum::<f64>()
-        })
-        .sum();
+    let cost = cost(model, trajectory, weights, cost_rule);
     let (times, mw) = rms.mean_rule(half);
     let mut sq = vec![0.0; N];
     let mut d2 = 0.0;

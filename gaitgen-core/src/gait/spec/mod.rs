@@ -273,17 +273,10 @@ impl GaitSpec {
             ("step_height_tol", self.step_height_tol, false),
             ("initial_height", self.initial_height, false),
         ];
-        for (what, v, strictly) in checks {
-            if !v.is_finite() || v < 0.0 || (strictly && v == 0.0) {
-                return Err(invalid(format!(
-                    "{what} must be a {} number, got {v}",
-                    if strictly { "positive" } else { "non-negative" }
-                )));
-            }
-        }
+        crate::gait::check_amounts(&checks)?;
         if let Some(s) = &self.support {
             let sides = [Some(s.heel), Some(s.toe), s.right, s.left];
-            if sides.iter().flatten().any(|x| !x.is_finite() || *x < -0.0) {
+            if sides.iter().flatten().any(|x| !x.is_finite() || *x < 0.0) {
                 return Err(invalid(format!(
                     "support: every side must be a non-negative number, got {s:?}"
                 )));
