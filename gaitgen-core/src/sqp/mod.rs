@@ -105,6 +105,17 @@ impl fmt::Display for GaitError {
             GaitError::Infeasible {
                 constraint,
                 violation,
+            } if *violation < 1e-6 => write!(
+                // Barely above the tolerance: the run stopped short of feasibility, which does
+                // not show the gait impossible.
+                f,
+                "no feasible gait found: the SQP stopped with constraint `{constraint}` \
+                 violated by {violation:.1e}, above the feasibility tolerance (try more starts \
+                 or iterations)"
+            ),
+            GaitError::Infeasible {
+                constraint,
+                violation,
             } => write!(
                 f,
                 "no feasible gait: constraint `{constraint}` is violated by {violation:.6}"
