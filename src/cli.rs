@@ -368,6 +368,10 @@ fn write_outputs<M: GaitModel<N>, const N: usize>(
     )?;
     write(
         &dir.join("torques.svg"),
-        &report::torques_figure(model, &[("the step", traj)]),
+        &report::torques_figure(
+            model,
+            &[("the step", traj)],
+            &format!("{name}: actuator torques"),
+        ),
     )
 }

@@ -469,7 +469,7 @@ fn reproduce(cli: &Cli) -> Result<(), String> {
     write(
         &out,
         "torques.svg",
-        &report::torques_figure(&Biped4, &gaits),
+        &report::torques_figure(&Biped4, &gaits, "Actuator torques (Fig. 15)"),
     )?;
     write(
         &out,

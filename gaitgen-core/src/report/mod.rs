@@ -253,10 +253,11 @@ pub fn joints_figure<M: GaitModel<N>, const N: usize>(
     figure(title, &[angles, rates], 2, 520.0, 360.0)
 }
 
-/// Actuator torques of several gaits (Fig 15).
+/// Actuator torques of several gaits, a panel each (the paper's Fig 15).
 pub fn torques_figure<M: GaitModel<N>, const N: usize>(
     model: &M,
     gaits: &[(&str, &Trajectory<N>)],
+    title: &str,
 ) -> String {
     let panels: Vec<Panel> = gaits
         .iter()
@@ -280,13 +281,7 @@ pub fn torques_figure<M: GaitModel<N>, const N: usize>(
             p
         })
         .collect();
-    figure(
-        "Actuator torques (Fig. 15)",
-        &panels,
-        panels.len(),
-        520.0,
-        360.0,
-    )
+    figure(title, &panels, panels.len(), 520.0, 360.0)
 }
 
 /// ZMP against GCOM with the feet's support regions shaded (Fig 16).
