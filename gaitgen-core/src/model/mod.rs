@@ -34,6 +34,18 @@ pub struct ZmpDerivatives<const N: usize> {
     pub dzmp_dqdd: [[f64; N]; 3],
 }
 
+/// The gradient `d R[row][col] / d q` of an entry of a frame's rotation `R` (root axes), from the
+/// frame's angular Jacobian `w`: `d R / d q_j = [omega_j]x R`, `omega_j` the column `j` of `w`.
+pub fn rotation_entry_gradient<const N: usize>(
+    rot: &[[f64; 3]; 3],
+    w: &[[f64; N]; 3],
+    row: usize,
+    col: usize,
+) -> [f64; N] {
+    let (a, b) = ((row + 1) % 3, (row + 2) % 3);
+    std::array::from_fn(|j| w[a][j] * rot[b][col] - w[b][j] * rot[a][col])
+}
+
 /// A fixed-base kinematic tree with `N` movable joints, compiled by `gait_model!`.
 ///
 /// All quantities are SI, expressed in the root frame (the stance foot, fixed to the ground).

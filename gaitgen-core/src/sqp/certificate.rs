@@ -35,7 +35,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
             let dy = 1e-7 * y[j].abs().max(1.0);
             let mut yj = y.clone();
             yj[j] += dy;
-            let ej = self.eval(&yj, true)?;
+            let ej = self.eval(&yj)?;
             h.set_column(j, &((gradient(&ej) - &g0) / dy));
         }
         let h = (&h + h.transpose()) * 0.5;

@@ -204,7 +204,7 @@ impl<'a, M: GaitModel<N>, const N: usize> GaitNlp<'a, M, N> {
 
     /// The cost J (eq 20) and its gradient.
     pub fn cost(&self, c: &[f64]) -> (f64, Vec<f64>) {
-        let e = self.0.eval_x(&self.to_internal(c), true, Space::Full);
+        let e = self.0.eval_x(&self.to_internal(c), Space::Full);
         let g = e.jx.transpose() * &e.r * 2.0;
         (
             e.r.norm_squared(),
@@ -218,7 +218,7 @@ impl<'a, M: GaitModel<N>, const N: usize> GaitNlp<'a, M, N> {
     /// frame and ZMP rows.
     pub fn constraints(&self, c: &[f64]) -> Vec<ConstraintRow> {
         let x = self.to_internal(c);
-        let e = self.0.eval_x(&x, true, Space::Full);
+        let e = self.0.eval_x(&x, Space::Full);
         let bound = |sense: Sense, t: f64| match sense {
             Sense::Eq => Bound::Eq(t),
             Sense::Le => Bound::Le(t),

@@ -4,11 +4,12 @@
 
 use super::qp::Qp;
 use super::GaitError;
-use crate::model::GaitModel;
+use crate::model::{rotation_entry_gradient, GaitModel, RneaDerivatives, ZmpDerivatives};
 use crate::problem::{Bound, GaitProblem, Quantity};
 use crate::trajectory::Trajectory;
 use clarabel::solver::SolverStatus;
 use nalgebra::{DMatrix, DVector};
+use std::collections::HashMap;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) enum Sense {
@@ -262,9 +263,10 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
         }
     }
 
-    pub(super) fn eval(&self, y: &DVector<f64>, derivs: bool) -> Option<Eval> {
+    /// Values and Jacobians at `y`; `None` where they are not finite.
+    pub(super) fn eval(&self, y: &DVector<f64>) -> Option<Eval> {
         let x = self.x_of(y);
-        let EvalX { r, jx, g, gx } = self.eval_x(&x, derivs, Space::Reduced);
+        let EvalX { r, jx, g, gx } = self.eval_x(&x, Space::Reduced);
         let (mut max_viol, mut worst) = (0.0, 0);
         for (k, (rw, &v)) in self.rows.iter().zip(&g).enumerate() {
             let vi = rw.violation(v);
@@ -293,88 +295,71 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
     }
 
     /// Residuals, nonlinear constraint values and their Jacobians (in `space`) at `x`.
-    pub(super) fn eval_x(&self, x: &DVector<f64>, derivs: bool, space: Space) -> EvalX {
+    pub(super) fn eval_x(&self, x: &DVector<f64>, space: Space) -> EvalX {
         let cols = match space {
             Space::Full => x.len(),
             Space::Reduced => self.ny(),
         };
         let nres = self.weights.len() * N;
         let mut r = DVector::zeros(nres);
-        let mut jx = DMatrix::zeros(if derivs { nres } else { 0 }, cols);
+        let mut jx = DMatrix::zeros(nres, cols);
         let mut row = vec![0.0; cols];
         for (m, &w) in self.weights.iter().enumerate() {
             let (q, qd, qdd) = self.state(x, &self.node_basis[m]);
-            if derivs {
-                let d = self.model.rnea_derivatives(&q, &qd, &qdd);
-                for i in 0..N {
-                    let s = (w * self.problem.weights[i]).sqrt();
-                    r[m * N + i] = s * d.tau[i];
-                    let di = [&d.dtau_dq[i], &d.dtau_dqd[i], &d.dtau_dqdd[i]];
-                    self.chain(space, At::Node(m), di, &mut row);
-                    for (c, v) in row.iter().enumerate() {
-                        jx[(m * N + i, c)] = s * v;
-                    }
-                }
-            } else {
-                let tau = self.model.rnea(&q, &qd, &qdd);
-                for i in 0..N {
-                    r[m * N + i] = (w * self.problem.weights[i]).sqrt() * tau[i];
+            let d = self.model.rnea_derivatives(&q, &qd, &qdd);
+            for i in 0..N {
+                let s = (w * self.problem.weights[i]).sqrt();
+                r[m * N + i] = s * d.tau[i];
+                let di = [&d.dtau_dq[i], &d.dtau_dqd[i], &d.dtau_dqdd[i]];
+                self.chain(space, At::Node(m), di, &mut row);
+                for (c, v) in row.iter().enumerate() {
+                    jx[(m * N + i, c)] = s * v;
                 }
             }
         }
+        // Torque and ZMP rows at one instant (each joint's, each bound's) share one evaluation.
+        let mut torques: HashMap<u64, RneaDerivatives<N>> = HashMap::new();
+        let mut zmps: HashMap<u64, ZmpDerivatives<N>> = HashMap::new();
         let mut g = Vec::with_capacity(self.rows.len());
-        let mut gx = DMatrix::zeros(if derivs { self.rows.len() } else { 0 }, cols);
+        let mut gx = DMatrix::zeros(self.rows.len(), cols);
         for (k, rw) in self.rows.iter().enumerate() {
             let (q, qd, qdd) = self.state(x, &self.row_basis[k]);
             let zero = [0.0; N];
             let v = match rw.quantity {
                 Quantity::Frame { frame, axis } => {
-                    if derivs {
-                        let jac = self.model.frame_jacobian(frame, &q);
-                        self.chain(space, At::Row(k), [&jac[axis], &zero, &zero], &mut row);
-                    }
+                    let jac = self.model.frame_jacobian(frame, &q);
+                    self.chain(space, At::Row(k), [&jac[axis], &zero, &zero], &mut row);
                     self.model.frame_position(frame, &q)[axis]
                 }
                 Quantity::Zmp { axis } => {
-                    if derivs {
-                        let d = self.model.zmp_derivatives(&q, &qd, &qdd);
-                        let da = [&d.dzmp_dq[axis], &d.dzmp_dqd[axis], &d.dzmp_dqdd[axis]];
-                        self.chain(space, At::Row(k), da, &mut row);
-                        d.zmp[axis]
-                    } else {
-                        self.model.zmp(&q, &qd, &qdd)[axis]
-                    }
+                    let d = zmps
+                        .entry(rw.t.to_bits())
+                        .or_insert_with(|| self.model.zmp_derivatives(&q, &qd, &qdd));
+                    let da = [&d.dzmp_dq[axis], &d.dzmp_dqd[axis], &d.dzmp_dqdd[axis]];
+                    self.chain(space, At::Row(k), da, &mut row);
+                    d.zmp[axis]
                 }
                 Quantity::Torque(j) => {
-                    if derivs {
-                        let d = self.model.rnea_derivatives(&q, &qd, &qdd);
-                        let dj = [&d.dtau_dq[j], &d.dtau_dqd[j], &d.dtau_dqdd[j]];
-                        self.chain(space, At::Row(k), dj, &mut row);
-                        d.tau[j]
-                    } else {
-                        self.model.rnea(&q, &qd, &qdd)[j]
-                    }
+                    let d = torques
+                        .entry(rw.t.to_bits())
+                        .or_insert_with(|| self.model.rnea_derivatives(&q, &qd, &qdd));
+                    let dj = [&d.dtau_dq[j], &d.dtau_dqd[j], &d.dtau_dqdd[j]];
+                    self.chain(space, At::Row(k), dj, &mut row);
+                    d.tau[j]
                 }
                 Quantity::FrameRotation { frame, row: r, col } => {
                     let rot = self.model.frame_rotation(frame, &q);
-                    if derivs {
-                        // d R / d q_j = [omega_j]x R, omega_j the angular Jacobian's column j.
-                        let w = self.model.frame_angular_jacobian(frame, &q);
-                        let (a, b) = ((r + 1) % 3, (r + 2) % 3);
-                        let d: [f64; N] =
-                            std::array::from_fn(|j| w[a][j] * rot[b][col] - w[b][j] * rot[a][col]);
-                        self.chain(space, At::Row(k), [&d, &zero, &zero], &mut row);
-                    }
+                    let w = self.model.frame_angular_jacobian(frame, &q);
+                    let d = rotation_entry_gradient(&rot, &w, r, col);
+                    self.chain(space, At::Row(k), [&d, &zero, &zero], &mut row);
                     rot[r][col]
                 }
                 Quantity::Joint(_) | Quantity::JointCombination(_) => {
                     unreachable!("linear rows are eliminated")
                 }
             };
-            if derivs {
-                for (c, v) in row.iter().enumerate() {
-                    gx[(k, c)] = *v / rw.unit;
-                }
+            for (c, v) in row.iter().enumerate() {
+                gx[(k, c)] = *v / rw.unit;
             }
             g.push(v / rw.unit);
         }

@@ -22,7 +22,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
         let trace = std::env::var_os("GAITGEN_TRACE").is_some();
         let ny = self.ny();
         let mut y = self.project(&y0)?;
-        let mut e = self.eval(&y, true).ok_or_else(|| {
+        let mut e = self.eval(&y).ok_or_else(|| {
             GaitError::InvalidProblem(
                 "the initial guess gives non-finite torques or constraints".into(),
             )
@@ -124,7 +124,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
             let noise = 1e-13 * sigma * e.cost + rho * 1e-12;
             let ratio_of = |t: &Option<Eval>| (phi - merit(t) + noise) / pred;
             let mut y_new = &y + &p;
-            let mut trial = self.eval(&y_new, true);
+            let mut trial = self.eval(&y_new);
             let mut ratio = ratio_of(&trial);
             if ratio < 0.1 {
                 if let Some(t) = &trial {
@@ -142,7 +142,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                     )? {
                         qp_solves += 1;
                         let y_soc = &y + soc.x.rows(0, ny);
-                        let t_soc = self.eval(&y_soc, true);
+                        let t_soc = self.eval(&y_soc);
                         let r_soc = ratio_of(&t_soc);
                         if r_soc >= 0.1 {
                             y_new = y_soc;

@@ -12,7 +12,7 @@
 //! good, not feasible: the SQP's elastic QPs take it from there.
 
 use super::GaitSpec;
-use crate::model::GaitModel;
+use crate::model::{rotation_entry_gradient, GaitModel};
 use crate::problem::{Bound, GaitProblem, Quantity, When};
 use crate::sqp::GaitError;
 use nalgebra::{DMatrix, DVector};
@@ -114,7 +114,7 @@ pub fn initial_guess<M: GaitModel<N>, const N: usize>(
     }))
 }
 
-/// Entry `[row][col]` of a frame's rotation and its gradient, `d R / d q_j = [omega_j]x R`.
+/// Entry `[row][col]` of a frame's rotation and its gradient.
 fn rotation_entry<M: GaitModel<N>, const N: usize>(
     model: &M,
     frame: usize,
@@ -124,11 +124,7 @@ fn rotation_entry<M: GaitModel<N>, const N: usize>(
 ) -> Residual<N> {
     let r = model.frame_rotation(frame, q);
     let w = model.frame_angular_jacobian(frame, q);
-    let (a, b) = ((row + 1) % 3, (row + 2) % 3);
-    (
-        r[row][col],
-        std::array::from_fn(|j| w[a][j] * r[b][col] - w[b][j] * r[a][col]),
-    )
+    (r[row][col], rotation_entry_gradient(&r, &w, row, col))
 }
 
 /// The centre of mass and its Jacobian by central differences (a start needs no more).
@@ -169,12 +165,7 @@ fn joint_box<M: GaitModel<N>, const N: usize>(
         if !applies {
             continue;
         }
-        let (lo, hi) = match c.bound {
-            Bound::Eq(v) => (v, v),
-            Bound::Le(h) => (f64::NEG_INFINITY, h),
-            Bound::Ge(l) => (l, f64::INFINITY),
-            Bound::Range(l, h) => (l, h),
-        };
+        let (lo, hi) = c.bound.interval();
         bounds[j] = [bounds[j][0].max(lo), bounds[j][1].min(hi)];
         if bounds[j][0] > bounds[j][1] {
             // Contradictory bounds: the SQP names the constraint; the start stays inside the
