@@ -1,6 +1,8 @@
 //! The gait optimisation: NLP derivatives, optimality of the returned gait, the measures'
 //! closed forms and bounds, and the errors of infeasible or invalid problems.
 
+mod common;
+
 use gaitgen::measures::{self, RmsConvention, PAPER_FEET};
 use gaitgen::paper::{self, GaitParams, PaperOptions};
 use gaitgen::sqp::{self, GaitError, GaitNlp, SqpOptions};
@@ -36,32 +38,7 @@ fn nlp_gradients_match_finite_differences() {
     for (i, v) in c.iter_mut().enumerate() {
         *v += 0.01 * ((i * 7 % 5) as f64 - 2.0);
     }
-    let (_, grad) = nlp.cost(&c);
-    let rows = nlp.constraints(&c);
-    for j in 0..nlp.variables() {
-        // Step relative to the coefficient's unit (t^k with t ~ 0.16 s).
-        let h = 1e-6 * (1.0 + c[j].abs());
-        let mut p = c.clone();
-        let mut m = c.clone();
-        p[j] += h;
-        m[j] -= h;
-        let fd = (nlp.cost(&p).0 - nlp.cost(&m).0) / (2.0 * h);
-        assert!(
-            (fd - grad[j]).abs() <= 1e-6 * grad[j].abs().max(1.0),
-            "dJ/dc[{j}]: {} vs fd {fd}",
-            grad[j]
-        );
-        let (rp, rm) = (nlp.constraints(&p), nlp.constraints(&m));
-        for (k, row) in rows.iter().enumerate() {
-            let fd = (rp[k].value - rm[k].value) / (2.0 * h);
-            assert!(
-                (fd - row.gradient[j]).abs() <= 1e-6 * row.gradient[j].abs().max(1.0),
-                "d({})/dc[{j}]: {} vs fd {fd}",
-                row.name,
-                row.gradient[j]
-            );
-        }
-    }
+    common::check_nlp_gradients(&nlp, &c, 1e-6);
 }
 
 /// The first-order optimality test by LP duality (Farkas): at a KKT point no direction `d` in

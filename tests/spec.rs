@@ -1,6 +1,8 @@
 //! Gait specifications (TOML): the paper's problem written as `models/biped4.gait.toml` gives
 //! the optimum of the built-in preset; bad specifications are errors naming the key.
 
+mod common;
+
 use gaitgen::paper::{self, PaperOptions};
 use gaitgen::spec::GaitSpec;
 use gaitgen::{gait_model, sqp, GaitError, GaitNlp, SqpOptions};
@@ -138,30 +140,7 @@ fn human_nlp_gradients_match_finite_differences() {
         .flat_map(|i| (0..d1).map(move |k| (i, k)))
         .map(|(i, k)| problem.initial[i].get(k).copied().unwrap_or(0.0))
         .collect();
-    let (_, grad) = nlp.cost(&c);
-    let rows = nlp.constraints(&c);
-    for j in 0..nlp.variables() {
-        let h = 1e-6 * (1.0 + c[j].abs());
-        let (mut p, mut m) = (c.clone(), c.clone());
-        p[j] += h;
-        m[j] -= h;
-        let fd = (nlp.cost(&p).0 - nlp.cost(&m).0) / (2.0 * h);
-        assert!(
-            (fd - grad[j]).abs() <= 1e-5 * grad[j].abs().max(1.0),
-            "dJ/dc[{j}]: {} vs fd {fd}",
-            grad[j]
-        );
-        let (rp, rm) = (nlp.constraints(&p), nlp.constraints(&m));
-        for (k, row) in rows.iter().enumerate() {
-            let fd = (rp[k].value - rm[k].value) / (2.0 * h);
-            assert!(
-                (fd - row.gradient[j]).abs() <= 1e-5 * row.gradient[j].abs().max(1.0),
-                "d({})/dc[{j}]: {} vs fd {fd}",
-                row.name,
-                row.gradient[j]
-            );
-        }
-    }
+    common::check_nlp_gradients(&nlp, &c, 1e-6);
 }
 
 /// The working set leaves the SQP's steps unchanged: the human's first iterations with QPs solved

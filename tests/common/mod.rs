@@ -141,3 +141,37 @@ pub fn check_against_oracle_on<M: GaitModel<N>, const N: usize>(model: M, seed: 
         );
     }
 }
+
+/// The gradients of the NLP's cost and of every constraint row at `c` against central
+/// differences: `|fd - exact| <= tol * max(1, |exact|)`.
+pub fn check_nlp_gradients<M: GaitModel<N>, const N: usize>(
+    nlp: &gaitgen::GaitNlp<'_, M, N>,
+    c: &[f64],
+    tol: f64,
+) {
+    let (_, grad) = nlp.cost(c);
+    let rows = nlp.constraints(c);
+    for j in 0..nlp.variables() {
+        // Step relative to the coefficient's unit (t^k with t ~ 0.16 s).
+        let h = 1e-6 * (1.0 + c[j].abs());
+        let (mut p, mut m) = (c.to_vec(), c.to_vec());
+        p[j] += h;
+        m[j] -= h;
+        let fd = (nlp.cost(&p).0 - nlp.cost(&m).0) / (2.0 * h);
+        assert!(
+            (fd - grad[j]).abs() <= tol * grad[j].abs().max(1.0),
+            "dJ/dc[{j}]: {} vs fd {fd}",
+            grad[j]
+        );
+        let (rp, rm) = (nlp.constraints(&p), nlp.constraints(&m));
+        for (k, row) in rows.iter().enumerate() {
+            let fd = (rp[k].value - rm[k].value) / (2.0 * h);
+            assert!(
+                (fd - row.gradient[j]).abs() <= tol * row.gradient[j].abs().max(1.0),
+                "d({})/dc[{j}]: {} vs fd {fd}",
+                row.name,
+                row.gradient[j]
+            );
+        }
+    }
+}

@@ -79,6 +79,27 @@ pub enum Bound {
 }
 
 impl Bound {
+    /// `lo <= . <= hi` with either side possibly infinite: a range, one side, or `None` when
+    /// both are infinite (no bound at all).
+    pub fn between(lo: f64, hi: f64) -> Option<Bound> {
+        match (lo.is_finite(), hi.is_finite()) {
+            (true, true) => Some(Bound::Range(lo, hi)),
+            (true, false) => Some(Bound::Ge(lo)),
+            (false, true) => Some(Bound::Le(hi)),
+            (false, false) => None,
+        }
+    }
+
+    /// The interval `[lo, hi]` the bound admits, open sides infinite.
+    pub fn interval(&self) -> (f64, f64) {
+        match *self {
+            Bound::Eq(v) => (v, v),
+            Bound::Le(h) => (f64::NEG_INFINITY, h),
+            Bound::Ge(l) => (l, f64::INFINITY),
+            Bound::Range(l, h) => (l, h),
+        }
+    }
+
     /// How far `v` lies outside the bound (0 when satisfied).
     pub fn violation(&self, v: f64) -> f64 {
         match *self {

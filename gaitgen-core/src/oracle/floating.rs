@@ -229,7 +229,12 @@ impl Held<'_> {
 
     /// The held frame's rotation and origin in the root's axes.
     fn held_pose(&self, p: &Poses<f64>) -> (M3<f64>, V) {
-        let fr = &self.tree.frames[self.frame];
+        self.pose_in_root(p, self.frame)
+    }
+
+    /// A frame's rotation and origin in the root's axes.
+    fn pose_in_root(&self, p: &Poses<f64>, frame: usize) -> (M3<f64>, V) {
+        let fr = &self.tree.frames[frame];
         let rot = mat_mul(&p.rot[fr.body], &fr.offset.rot);
         let pos = add(p.pos[fr.body], mat_vec(&p.rot[fr.body], fr.offset.pos));
         (rot, pos)
@@ -271,9 +276,7 @@ impl Held<'_> {
     pub fn frame_pose(&self, frame: usize, q: &[f64]) -> ([[f64; 3]; 3], [f64; 3]) {
         let p = poses(self.tree, q);
         let (held_rot, held_pos) = self.held_pose(&p);
-        let fr = &self.tree.frames[frame];
-        let rot = mat_mul(&p.rot[fr.body], &fr.offset.rot);
-        let pos = add(p.pos[fr.body], mat_vec(&p.rot[fr.body], fr.offset.pos));
+        let (rot, pos) = self.pose_in_root(&p, frame);
         (
             mat_mul(&transpose(&held_rot), &rot),
             mat_t_vec(&held_rot, sub(pos, held_pos)),

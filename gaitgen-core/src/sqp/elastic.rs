@@ -113,10 +113,10 @@ impl Elastic {
         // Rows near their bounds, and those the last QP found binding (every row of a small
         // QP: the working set pays for its extra solves only on large ones).
         let reach = radius.min(SCREEN);
-        let small = !self.use_working_set;
         for r in 0..candidates {
-            let norm = self.a.row(r).columns(0, ny).norm();
-            self.working[r] = small || self.b[r] <= norm * reach || self.binding[r];
+            self.working[r] = !self.use_working_set
+                || self.binding[r]
+                || self.b[r] <= self.a.row(r).columns(0, ny).norm() * reach;
         }
         let nrow = self.a.nrows();
         let nvar = self.a.ncols();
@@ -136,12 +136,15 @@ impl Elastic {
                 );
                 self.qp = Some((rows.clone(), qp));
             }
-            let a = DMatrix::from_fn(rows.len(), nvar, |i, j| self.a[(rows[i], j)]);
-            let b = DVector::from_fn(rows.len(), |i, _| self.b[rows[i]]);
             let (_, qp) = self.qp.as_mut().expect("set up above");
-            let sol = qp
-                .solve(&self.p, &self.q, &a, &b)
-                .map_err(GaitError::Solver)?;
+            let sol = if rows.len() == nrow {
+                qp.solve(&self.p, &self.q, &self.a, &self.b)
+            } else {
+                let a = DMatrix::from_fn(rows.len(), nvar, |i, j| self.a[(rows[i], j)]);
+                let b = DVector::from_fn(rows.len(), |i, _| self.b[rows[i]]);
+                qp.solve(&self.p, &self.q, &a, &b)
+            }
+            .map_err(GaitError::Solver)?;
             if !sol.usable() {
                 return Ok(None);
             }

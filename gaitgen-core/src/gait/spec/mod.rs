@@ -244,6 +244,34 @@ fn invalid(msg: impl Into<String>) -> GaitError {
     GaitError::InvalidProblem(msg.into())
 }
 
+/// The index of frame `name` of `M`; the error, for key `what`, lists the frames.
+fn frame_named<M: GaitModel<N>, const N: usize>(
+    name: &str,
+    what: &str,
+) -> Result<usize, GaitError> {
+    M::frame_index(name).ok_or_else(|| {
+        invalid(format!(
+            "{what}: the model `{}` has no frame `{name}` (its frames: {})",
+            M::NAME,
+            M::FRAME_NAMES.join(", ")
+        ))
+    })
+}
+
+/// The index of joint `name` of `M`; the error, for key `what`, lists the joints.
+fn joint_named<M: GaitModel<N>, const N: usize>(
+    name: &str,
+    what: &str,
+) -> Result<usize, GaitError> {
+    M::joint_index(name).ok_or_else(|| {
+        invalid(format!(
+            "{what}: the model `{}` has no joint `{name}` (its joints: {})",
+            M::NAME,
+            M::JOINT_NAMES.join(", ")
+        ))
+    })
+}
+
 impl GaitSpec {
     /// Reads a specification from TOML text.
     pub fn from_toml(text: &str) -> Result<GaitSpec, GaitError> {
@@ -301,12 +329,7 @@ impl GaitSpec {
     pub fn posture<M: GaitModel<N>, const N: usize>(&self) -> Result<[f64; N], GaitError> {
         let mut q = [0.0; N];
         for (name, &v) in &self.posture {
-            let j = M::joint_index(name).ok_or_else(|| {
-                invalid(format!(
-                    "posture: the model `{}` has no joint `{name}`",
-                    M::NAME
-                ))
-            })?;
+            let j = joint_named::<M, N>(name, "posture")?;
             if !v.is_finite() {
                 return Err(invalid(format!("posture: `{name}` = {v} is not finite")));
             }
@@ -324,24 +347,8 @@ impl GaitSpec {
 
     /// The problem without its start (`initial` zero).
     fn constraints<M: GaitModel<N>, const N: usize>(&self) -> Result<GaitProblem<N>, GaitError> {
-        let frame = |name: &str, what: &str| {
-            M::frame_index(name).ok_or_else(|| {
-                invalid(format!(
-                    "{what}: the model `{}` has no frame `{name}` (its frames: {})",
-                    M::NAME,
-                    M::FRAME_NAMES.join(", ")
-                ))
-            })
-        };
-        let joint = |name: &str, what: &str| {
-            M::joint_index(name).ok_or_else(|| {
-                invalid(format!(
-                    "{what}: the model `{}` has no joint `{name}` (its joints: {})",
-                    M::NAME,
-                    M::JOINT_NAMES.join(", ")
-                ))
-            })
-        };
+        let frame = frame_named::<M, N>;
+        let joint = joint_named::<M, N>;
         let (fwd, lat, up) = Self::axes::<M, N>();
         let swing = frame(&self.swing_foot.frame, "swing_foot.frame")?;
         let (sl, sh, eps) = (self.step_length, self.step_height, self.step_height_tol);
@@ -421,16 +428,11 @@ impl GaitSpec {
                 When::Grid,
                 Bound::Range(-s.heel, s.toe),
             );
-            if s.right.is_some() || s.left.is_some() {
-                let (r, l) = (
-                    s.right.unwrap_or(f64::INFINITY),
-                    s.left.unwrap_or(f64::INFINITY),
-                );
-                let bound = match (r.is_finite(), l.is_finite()) {
-                    (true, true) => Bound::Range(-r, l),
-                    (true, false) => Bound::Ge(-r),
-                    _ => Bound::Le(l),
-                };
+            let (r, l) = (
+                s.right.unwrap_or(f64::INFINITY),
+                s.left.unwrap_or(f64::INFINITY),
+            );
+            if let Some(bound) = Bound::between(-r, l) {
                 c(
                     "ZMP y in [-right, left]".into(),
                     Quantity::Zmp { axis: lat },
@@ -442,13 +444,7 @@ impl GaitSpec {
         for (j, name) in M::JOINT_NAMES.iter().enumerate() {
             if self.joint_limits {
                 let [lo, hi] = M::POSITION_LIMITS[j];
-                let bound = match (lo.is_finite(), hi.is_finite()) {
-                    (true, true) => Some(Bound::Range(lo, hi)),
-                    (true, false) => Some(Bound::Ge(lo)),
-                    (false, true) => Some(Bound::Le(hi)),
-                    (false, false) => None,
-                };
-                if let Some(b) = bound {
+                if let Some(b) = Bound::between(lo, hi) {
                     c(
                         format!("{name} within its limits"),
                         Quantity::Joint(j),
@@ -555,7 +551,7 @@ impl GaitSpec {
                 );
             }
         }
-        let weights = self.weights::<M, N>(&joint)?;
+        let weights = self.weights::<M, N>()?;
         let quadrature = match &self.quadrature {
             None => Quadrature::default(),
             Some(q) => q.parse().map_err(|e| invalid(format!("quadrature: {e}")))?,
@@ -572,10 +568,8 @@ impl GaitSpec {
     }
 
     /// The weights `w_i` of eq 20.
-    fn weights<M: GaitModel<N>, const N: usize>(
-        &self,
-        joint: &dyn Fn(&str, &str) -> Result<usize, GaitError>,
-    ) -> Result<[f64; N], GaitError> {
+    fn weights<M: GaitModel<N>, const N: usize>(&self) -> Result<[f64; N], GaitError> {
+        let joint = joint_named::<M, N>;
         let w = &self.weights;
         let given = [
             w.passivity == Some(true),
