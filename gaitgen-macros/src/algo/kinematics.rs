@@ -189,8 +189,10 @@ impl Kinematics {
                 .as_ref()
                 .expect("non-root bodies have a joint");
             if joint.kind == JointKind::Revolute {
-                let axis = g.v_const(joint.axis);
-                let world = g.mat_vec(&self.rot[b], axis);
+                // The axis in root axes: the joint's own turn leaves it fixed
+                // (Rot(u, q) u = u), so the parent's rotation and the origin's carry it.
+                let axis = g.v_const(joint.origin.rotate(joint.axis));
+                let world = g.mat_vec(&self.rot[parent], axis);
                 let k = g.constant(joint.multiplier);
                 for (row, w) in jac.iter_mut().zip(world) {
                     let term = g.mul(k, w);
