@@ -261,8 +261,21 @@ pub fn solve<M: GaitModel<N> + Sync, const N: usize>(
     problem: &GaitProblem<N>,
     opts: &SqpOptions,
 ) -> Result<GaitSolution<N>, GaitError> {
+    solve_counting(model, problem, opts).0
+}
+
+/// [`solve`], with the QPs it solved over all starts, also when it fails (an atlas counts the
+/// work spent on infeasible cells).
+pub fn solve_counting<M: GaitModel<N> + Sync, const N: usize>(
+    model: &M,
+    problem: &GaitProblem<N>,
+    opts: &SqpOptions,
+) -> (Result<GaitSolution<N>, GaitError>, usize) {
     use rayon::prelude::*;
-    let nlp = Nlp::new(model, problem)?;
+    let nlp = match Nlp::new(model, problem) {
+        Ok(n) => n,
+        Err(e) => return (Err(e), 0),
+    };
     let y_init = nlp.initial_y();
     let mut rng = SplitMix64::new(opts.seed);
     let starts_y: Vec<DVector<f64>> = (0..opts.starts.max(1))
@@ -287,7 +300,7 @@ pub fn solve<M: GaitModel<N> + Sync, const N: usize>(
             Ok(r) => r,
             // A perturbed start whose torques are not finite is skipped; the first is an error.
             Err(GaitError::InvalidProblem(_)) if s > 0 => continue,
-            Err(e) => return Err(e),
+            Err(e) => return (Err(e), qp_solves),
         };
         qp_solves += run.qp_solves;
         starts.push(run.report.clone());
@@ -313,7 +326,7 @@ pub fn solve<M: GaitModel<N> + Sync, const N: usize>(
             least_infeasible = Some(run);
         }
     }
-    match best {
+    let result = match best {
         Some(run) => Ok(GaitSolution {
             trajectory: nlp.trajectory(&run.y),
             cost: run.eval.cost,
@@ -324,14 +337,15 @@ pub fn solve<M: GaitModel<N> + Sync, const N: usize>(
             max_violation: run.eval.max_viol,
             starts,
         }),
-        None => {
-            let run = least_infeasible.ok_or_else(|| {
-                GaitError::InvalidProblem("no start gave finite torques and constraints".into())
-            })?;
-            Err(GaitError::Infeasible {
+        None => match least_infeasible {
+            None => Err(GaitError::InvalidProblem(
+                "no start gave finite torques and constraints".into(),
+            )),
+            Some(run) => Err(GaitError::Infeasible {
                 constraint: nlp.worst_name(&run.eval),
                 violation: run.eval.max_viol * nlp.worst_unit(&run.eval),
-            })
-        }
-    }
+            }),
+        },
+    };
+    (result, qp_solves)
 }

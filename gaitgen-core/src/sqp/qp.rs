@@ -109,6 +109,9 @@ fn settings() -> DefaultSettings<f64> {
         .presolve_enable(false)
         .max_iter(100)
         .iterative_refinement_enable(false)
+        .tol_gap_abs(1e-10)
+        .tol_gap_rel(1e-10)
+        .tol_feas(1e-10)
         .build()
         .expect("valid Clarabel settings")
 }

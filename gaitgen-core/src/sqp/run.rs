@@ -76,6 +76,9 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
             if near(step, &e) {
                 let active = opts.feasibility_tolerance.sqrt();
                 kkt = self.kkt_certificate(&e, &y, active, &duals);
+                if trace {
+                    eprintln!("    certificate {kkt:.2e}");
+                }
                 let converging = last_taken && step <= 0.1 * last_step;
                 if kkt > opts.kkt_tolerance && step <= 1e-6 && !converging {
                     // Stalled without a certificate (small steps, rejected or no longer
@@ -182,7 +185,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                         curvature = self.curvature(&e, &y, &duals);
                     }
                 }
-                if sigma * e.cost < 1e-2 {
+                if sigma * e.cost < 0.5 {
                     // Rescale the cost, and the penalty with it: the merit function's balance
                     // between cost and violation (rho / sigma, in the cost's own units) is
                     // what the multipliers have been measured against.
