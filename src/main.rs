@@ -32,6 +32,9 @@ struct Cli {
 enum Command {
     /// Optimises one gait of the bundled biped4 model; prints its JSON (or writes --json FILE).
     Optimize(OptimizeArgs),
+    /// Optimises and measures every gait of a grid (ranges start:end:step), on every core;
+    /// resumable, shardable; writes atlas.csv and heat maps.
+    Atlas(Box<gaitgen::cli::atlas::AtlasCommand>),
 }
 
 /// The gait of `optimize`.
@@ -94,6 +97,7 @@ fn main() {
     };
     let result = match &cli.command {
         Some(Command::Optimize(args)) => optimize(args),
+        Some(Command::Atlas(cmd)) => gaitgen::cli::atlas::run_paper::<Biped4>(cmd),
         None => reproduce(&cli),
     };
     if let Err(msg) = result {

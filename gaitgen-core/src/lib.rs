@@ -10,9 +10,12 @@
 //!   KKT certificate);
 //! - [`measures`]: cost, PGM, RMS ZMP-GCOM distance, DGM and K (eqs 12-17, 29-31), planar and
 //!   in the ground plane;
+//! - [`atlas`]: the gait atlas, every gait of a parameter grid (continuation, resuming,
+//!   shards);
 //! - [`report`]: JSON, CSV and SVG output ([`plot`]).
 #![deny(missing_docs)]
 
+pub mod atlas;
 pub mod gait;
 pub mod measures;
 pub mod model;
@@ -27,6 +30,8 @@ pub use report::plot;
 pub use model::{GaitModel, RneaDerivatives, ZmpDerivatives};
 pub use problem::{Bound, Constraint, GaitProblem, Quantity, When};
 pub use quadrature::Quadrature;
-pub use sqp::{solve, ConstraintRow, GaitError, GaitNlp, GaitSolution, SqpOptions, StartReport};
+pub use sqp::{
+    solve, solve_counting, ConstraintRow, GaitError, GaitNlp, GaitSolution, SqpOptions, StartReport,
+};
 pub use trajectory::Trajectory;
 pub use tree::TreeModel;

@@ -19,6 +19,8 @@
 //! of PGM (default: the joints below the first body with mass); `--out DIR` (figures and CSV),
 //! `--json FILE`. A bad flag or an unsolvable gait is one line on stderr and exit status 2.
 
+pub mod atlas;
+
 use crate::measures::ground::{self, GroundMeasures, Sole};
 use crate::measures::{RmsConvention, PAPER_FEET};
 use crate::report;

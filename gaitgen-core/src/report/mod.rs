@@ -3,6 +3,7 @@
 
 use crate::measures::{Foot, GaitMeasures};
 use crate::model::GaitModel;
+pub mod heatmap;
 pub mod plot;
 
 use crate::sqp::GaitSolution;

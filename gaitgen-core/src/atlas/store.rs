@@ -1,0 +1,484 @@
+//! The atlas on disk: `atlas.json` says what the atlas is, `atlas.csv` holds a row per cell and
+//! `gaits.jsonl` a gait per line. Rows are appended as cells finish (each with one write, the
+//! gait before the row), so a killed run leaves whole rows and at most one torn last line; a
+//! resumed run keeps the whole rows of cells that are complete (row, and gait unless
+//! infeasible) and solves the rest. When a run ends, both files are rewritten in cell order.
+
+use super::grid::{Grid, Shard};
+use super::sweep::Finished;
+use super::{CellResult, Status};
+use crate::trajectory::Trajectory;
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, HashMap};
+use std::fs::{File, OpenOptions};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// What an atlas is: two runs with equal manifests compute the same cells, so a folder's
+/// manifest decides whether a run resumes it, and shards merge only with equal manifests
+/// (their `shard` aside).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// The model and problem, in words.
+    pub family: String,
+    /// The swept parameters and their ranges, as typed (`name`, `start:end:step`).
+    pub axes: Vec<(String, String)>,
+    /// Every fixed setting that changes a result (parameters, options of the SQP).
+    pub settings: serde_json::Value,
+    /// The measure columns.
+    pub measures: Vec<String>,
+    /// The model's joints, the order of each gait's coefficients.
+    pub joints: Vec<String>,
+    /// The share of the lines (`i/n`).
+    pub shard: String,
+}
+
+impl Manifest {
+    /// The grid of the manifest's axes.
+    pub fn grid(&self) -> Result<Grid, String> {
+        let axes = self
+            .axes
+            .iter()
+            .map(|(name, range)| {
+                Ok(super::Axis {
+                    name: name.clone(),
+                    range: range.parse()?,
+                })
+            })
+            .collect::<Result<_, String>>()?;
+        Ok(Grid { axes })
+    }
+
+    /// The CSV header: `cell`, the axes, then the fixed columns around the measures.
+    pub fn header(&self) -> Vec<String> {
+        let mut h = vec!["cell".to_string()];
+        h.extend(self.axes.iter().map(|(n, _)| n.clone()));
+        h.extend(["status", "reason"].map(String::from));
+        h.extend(self.measures.iter().cloned());
+        h.extend(
+            [
+                "iterations",
+                "qp_solves",
+                "solve_ms",
+                "warm",
+                "kkt_residual",
+                "max_violation",
+            ]
+            .map(String::from),
+        );
+        h
+    }
+}
+
+/// A number as CSV: the shortest text that reads back as the same `f64` (in exponent form when
+/// small or large); empty when NaN.
+fn num(x: f64) -> String {
+    if x.is_nan() {
+        String::new()
+    } else if x != 0.0 && !(1e-3..1e9).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+fn csv_line(fields: &[String]) -> Result<String, String> {
+    let mut w = csv::WriterBuilder::new()
+        .terminator(csv::Terminator::Any(b'\n'))
+        .from_writer(Vec::new());
+    w.write_record(fields).map_err(|e| e.to_string())?;
+    let bytes = w.into_inner().map_err(|e| e.to_string())?;
+    String::from_utf8(bytes).map_err(|e| e.to_string())
+}
+
+fn parse_line(line: &str) -> Option<Vec<String>> {
+    let mut r = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_reader(line.as_bytes());
+    let record = r.records().next()?.ok()?;
+    Some(record.iter().map(String::from).collect())
+}
+
+fn row<const N: usize>(cell: &CellResult<N>, measures: usize) -> Result<String, String> {
+    let mut f = vec![cell.index.to_string()];
+    f.extend(cell.values.iter().map(|&v| num(v)));
+    f.push(cell.status.to_string());
+    f.push(cell.reason.clone());
+    if cell.measures.is_empty() {
+        f.extend((0..measures).map(|_| String::new()));
+    } else {
+        f.extend(cell.measures.iter().map(|&v| num(v)));
+    }
+    f.push(cell.iterations.to_string());
+    f.push(cell.qp_solves.to_string());
+    f.push(format!("{:.3}", cell.solve_ms));
+    f.push(cell.warm.to_string());
+    f.push(num(cell.kkt_residual));
+    f.push(num(cell.max_violation));
+    csv_line(&f)
+}
+
+/// One line of `gaits.jsonl`.
+#[derive(Serialize, Deserialize)]
+struct GaitLine {
+    cell: usize,
+    half_period: f64,
+    coefficients: Vec<Vec<f64>>,
+}
+
+fn gait_line<const N: usize>(index: usize, t: &Trajectory<N>) -> Result<String, String> {
+    let line = GaitLine {
+        cell: index,
+        half_period: t.half_period,
+        coefficients: t.coefficients.to_vec(),
+    };
+    serde_json::to_string(&line)
+        .map(|s| s + "\n")
+        .map_err(|e| e.to_string())
+}
+
+/// The whole lines of a file (a torn last line dropped), or none when it does not exist.
+fn whole_lines(path: &Path) -> Result<Vec<String>, String> {
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(format!("cannot read {}: {e}", path.display())),
+    };
+    let whole = match text.rfind('\n') {
+        Some(end) => &text[..end],
+        None => "",
+    };
+    Ok(whole
+        .split('\n')
+        .filter(|l| !l.is_empty())
+        .map(|l| format!("{l}\n"))
+        .collect())
+}
+
+fn write_atomic(path: &Path, text: &str) -> Result<(), String> {
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, text).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
+    std::fs::rename(&tmp, path).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+fn read_manifest(dir: &Path) -> Result<Option<Manifest>, String> {
+    let path = dir.join("atlas.json");
+    match std::fs::read_to_string(&path) {
+        Ok(t) => serde_json::from_str(&t)
+            .map(Some)
+            .map_err(|e| format!("{} is not an atlas manifest: {e}", path.display())),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(format!("cannot read {}: {e}", path.display())),
+    }
+}
+
+/// The rows and gaits of a folder, keyed by cell: each row checked against the header and the
+/// grid, each gait against the joints.
+struct Contents {
+    rows: BTreeMap<usize, (Status, String)>,
+    gaits: BTreeMap<usize, (GaitLineParsed, String)>,
+}
+
+struct GaitLineParsed {
+    half_period: f64,
+    coefficients: Vec<Vec<f64>>,
+}
+
+fn read_contents(dir: &Path, manifest: &Manifest, grid: &Grid) -> Result<Contents, String> {
+    let header = manifest.header();
+    let status_col = manifest.axes.len() + 1;
+    let csv_path = dir.join("atlas.csv");
+    let lines = whole_lines(&csv_path)?;
+    let mut rows = BTreeMap::new();
+    if let Some((first, rest)) = lines.split_first() {
+        if parse_line(first).as_deref() != Some(&header[..]) {
+            return Err(format!(
+                "{} does not have the columns of this atlas",
+                csv_path.display()
+            ));
+        }
+        for line in rest {
+            let Some(f) = parse_line(line).filter(|f| f.len() == header.len()) else {
+                continue;
+            };
+            let (Ok(cell), Ok(status)) = (f[0].parse::<usize>(), f[status_col].parse::<Status>())
+            else {
+                continue;
+            };
+            if cell < grid.cells() {
+                rows.insert(cell, (status, line.clone()));
+            }
+        }
+    }
+    let mut gaits = BTreeMap::new();
+    for line in whole_lines(&dir.join("gaits.jsonl"))? {
+        let Ok(g) = serde_json::from_str::<GaitLine>(&line) else {
+            continue;
+        };
+        if g.coefficients.len() == manifest.joints.len() && g.cell < grid.cells() {
+            let parsed = GaitLineParsed {
+                half_period: g.half_period,
+                coefficients: g.coefficients,
+            };
+            gaits.insert(g.cell, (parsed, line));
+        }
+    }
+    // A cell is complete with its row and, unless infeasible, its gait.
+    rows.retain(|cell, (status, _)| *status == Status::Infeasible || gaits.contains_key(cell));
+    gaits.retain(|cell, _| rows.contains_key(cell));
+    Ok(Contents { rows, gaits })
+}
+
+/// The open files of a run.
+pub(super) struct Store {
+    dir: PathBuf,
+    header: String,
+    measures: usize,
+    inner: Mutex<Inner>,
+}
+
+struct Inner {
+    atlas: File,
+    gaits: File,
+    rows: BTreeMap<usize, String>,
+    gait_lines: BTreeMap<usize, String>,
+}
+
+impl Store {
+    /// Opens (creating, or resuming) the atlas in `dir`; returns the finished cells.
+    pub(super) fn open<const N: usize>(
+        dir: &Path,
+        manifest: &Manifest,
+        grid: &Grid,
+        shard: Shard,
+    ) -> Result<(Store, HashMap<usize, Finished<N>>), String> {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+        let mut done = HashMap::new();
+        let (mut rows, mut gait_lines) = (BTreeMap::new(), BTreeMap::new());
+        match read_manifest(dir)? {
+            Some(m) if m != *manifest => {
+                return Err(format!(
+                    "{} holds another atlas (its atlas.json differs from this command's); \
+                     choose another --out, or remove it",
+                    dir.display()
+                ))
+            }
+            Some(_) => {
+                let c = read_contents(dir, manifest, grid)?;
+                let len = grid.line_len();
+                for (cell, (status, line)) in c.rows {
+                    if !shard.owns(cell / len) {
+                        continue;
+                    }
+                    let gait = c.gaits.get(&cell).map(|(g, text)| {
+                        gait_lines.insert(cell, text.clone());
+                        Trajectory {
+                            half_period: g.half_period,
+                            coefficients: std::array::from_fn(|i| g.coefficients[i].clone()),
+                        }
+                    });
+                    done.insert(
+                        cell,
+                        Finished {
+                            converged: status == Status::Converged,
+                            gait,
+                        },
+                    );
+                    rows.insert(cell, line);
+                }
+            }
+            None => {
+                if dir.join("atlas.csv").exists() {
+                    return Err(format!(
+                        "{} has an atlas.csv but no atlas.json; choose another --out, or \
+                         remove it",
+                        dir.display()
+                    ));
+                }
+                let text = serde_json::to_string_pretty(manifest).map_err(|e| e.to_string())?;
+                write_atomic(&dir.join("atlas.json"), &(text + "\n"))?;
+            }
+        }
+        let header = csv_line(&manifest.header())?;
+        // Keep only the complete cells (a torn line or an orphan gait goes), then append.
+        write_atomic(
+            &dir.join("atlas.csv"),
+            &(header.clone() + &rows.values().cloned().collect::<String>()),
+        )?;
+        write_atomic(
+            &dir.join("gaits.jsonl"),
+            &gait_lines.values().cloned().collect::<String>(),
+        )?;
+        let append = |name: &str| {
+            OpenOptions::new()
+                .append(true)
+                .open(dir.join(name))
+                .map_err(|e| format!("cannot open {}: {e}", dir.join(name).display()))
+        };
+        let store = Store {
+            dir: dir.to_path_buf(),
+            header,
+            measures: manifest.measures.len(),
+            inner: Mutex::new(Inner {
+                atlas: append("atlas.csv")?,
+                gaits: append("gaits.jsonl")?,
+                rows,
+                gait_lines,
+            }),
+        };
+        Ok((store, done))
+    }
+
+    /// Streams one cell: its gait, then its row, each in one write.
+    pub(super) fn append<const N: usize>(&self, cell: &CellResult<N>) -> Result<(), String> {
+        let line = row(cell, self.measures)?;
+        let mut inner = self.inner.lock().map_err(|_| "a thread panicked")?;
+        let err = |e: std::io::Error| format!("cannot write to {}: {e}", self.dir.display());
+        if let Some(g) = &cell.gait {
+            let text = gait_line(cell.index, g)?;
+            inner.gaits.write_all(text.as_bytes()).map_err(err)?;
+            inner.gait_lines.insert(cell.index, text);
+        }
+        inner.atlas.write_all(line.as_bytes()).map_err(err)?;
+        inner.rows.insert(cell.index, line);
+        Ok(())
+    }
+
+    /// Rewrites both files in cell order.
+    pub(super) fn finish(self) -> Result<(), String> {
+        let inner = self.inner.into_inner().map_err(|_| "a thread panicked")?;
+        write_files(&self.dir, &self.header, &inner.rows, &inner.gait_lines)
+    }
+}
+
+fn write_files(
+    dir: &Path,
+    header: &str,
+    rows: &BTreeMap<usize, String>,
+    gaits: &BTreeMap<usize, String>,
+) -> Result<(), String> {
+    write_atomic(
+        &dir.join("atlas.csv"),
+        &(header.to_string() + &rows.values().cloned().collect::<String>()),
+    )?;
+    write_atomic(
+        &dir.join("gaits.jsonl"),
+        &gaits.values().cloned().collect::<String>(),
+    )
+}
+
+/// One row of `atlas.csv`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Row {
+    /// The cell.
+    pub cell: usize,
+    /// The swept values.
+    pub values: Vec<f64>,
+    /// Its status.
+    pub status: Status,
+    /// Its reason.
+    pub reason: String,
+    /// The measures, in the manifest's order (`None` when infeasible).
+    pub measures: Vec<Option<f64>>,
+}
+
+/// An atlas read back: its manifest and rows, in cell order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Table {
+    /// What the atlas is.
+    pub manifest: Manifest,
+    /// The rows.
+    pub rows: Vec<Row>,
+}
+
+impl Table {
+    /// The position of a measure column.
+    pub fn measure(&self, name: &str) -> Option<usize> {
+        self.manifest.measures.iter().position(|m| m == name)
+    }
+}
+
+/// Reads the atlas in `dir`.
+pub fn read_table(dir: &Path) -> Result<Table, String> {
+    let manifest = read_manifest(dir)?
+        .ok_or_else(|| format!("{} holds no atlas (no atlas.json)", dir.display()))?;
+    let grid = manifest.grid()?;
+    let c = read_contents(dir, &manifest, &grid)?;
+    let axes = manifest.axes.len();
+    let mut rows = Vec::new();
+    for (cell, (status, line)) in c.rows {
+        let f = parse_line(&line).expect("checked when read");
+        let number = |s: &String| s.parse::<f64>().ok();
+        rows.push(Row {
+            cell,
+            values: f[1..=axes]
+                .iter()
+                .map(|s| number(s).unwrap_or(f64::NAN))
+                .collect(),
+            status,
+            reason: f[axes + 2].clone(),
+            measures: f[axes + 3..axes + 3 + manifest.measures.len()]
+                .iter()
+                .map(number)
+                .collect(),
+        });
+    }
+    Ok(Table { manifest, rows })
+}
+
+/// Joins the shards in `dirs` (equal manifests but for `shard`, every cell once) into `out`,
+/// which then holds the whole atlas as one uninterrupted run would have written it (the
+/// `solve_ms` column aside). Returns the number of cells.
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<usize, String> {
+    let mut manifest: Option<Manifest> = None;
+    let mut rows = BTreeMap::new();
+    let mut gaits = BTreeMap::new();
+    for dir in dirs {
+        let m = read_manifest(dir)?
+            .ok_or_else(|| format!("{} holds no atlas (no atlas.json)", dir.display()))?;
+        let whole = Manifest {
+            shard: Shard::WHOLE.to_string(),
+            ..m.clone()
+        };
+        match &manifest {
+            Some(first) if *first != whole => {
+                return Err(format!(
+                    "{} holds another atlas than {} (their atlas.json differ beyond the shard)",
+                    dir.display(),
+                    dirs[0].display()
+                ))
+            }
+            Some(_) => {}
+            None => manifest = Some(whole),
+        }
+        let grid = m.grid()?;
+        let c = read_contents(dir, &m, &grid)?;
+        for (cell, (_, line)) in c.rows {
+            if rows.insert(cell, line).is_some() {
+                return Err(format!(
+                    "cell {cell} is in more than one of the folders ({} among them)",
+                    dir.display()
+                ));
+            }
+        }
+        for (cell, (_, line)) in c.gaits {
+            gaits.insert(cell, line);
+        }
+    }
+    let manifest = manifest.ok_or("give the folders of the shards to merge")?;
+    let cells = manifest.grid()?.cells();
+    if rows.len() != cells {
+        let missing = (0..cells).filter(|c| !rows.contains_key(c)).count();
+        return Err(format!(
+            "{missing} of the atlas's {cells} cells are in none of the folders (a shard \
+             missing or unfinished? rerun it, then merge)"
+        ));
+    }
+    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let text = serde_json::to_string_pretty(&manifest).map_err(|e| e.to_string())?;
+    write_atomic(&out.join("atlas.json"), &(text + "\n"))?;
+    write_files(out, &csv_line(&manifest.header())?, &rows, &gaits)?;
+    Ok(cells)
+}

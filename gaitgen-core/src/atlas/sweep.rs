@@ -1,0 +1,326 @@
+//! Solving the cells: continuation along the spine and the lines, cold multi-starts where it
+//! fails, the shard's lines on all cores.
+
+use super::grid::{Grid, Shard};
+use super::{CellResult, GaitFamily, Status};
+use crate::sqp::{self, GaitError, GaitSolution, SqpOptions};
+use crate::trajectory::Trajectory;
+use std::collections::HashMap;
+use std::time::Instant;
+
+/// How the cells are solved.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepOptions {
+    /// The SQP of a cold cell (the first of the spine, and wherever a warm start fails): its
+    /// `starts` are the multi-start.
+    pub cold: SqpOptions,
+    /// The SQP of a warm start (one start: `starts` is ignored).
+    pub warm: SqpOptions,
+    /// Solve every cell cold (no continuation): the baseline warm starts are measured against.
+    pub cold_only: bool,
+    /// This run's share of the lines.
+    pub shard: Shard,
+}
+
+impl Default for SweepOptions {
+    fn default() -> Self {
+        SweepOptions {
+            cold: SqpOptions {
+                starts: 16,
+                ..SqpOptions::default()
+            },
+            warm: SqpOptions::default(),
+            cold_only: false,
+            shard: Shard::WHOLE,
+        }
+    }
+}
+
+/// What continuation needs of a finished cell: whether it converged, and its gait.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Finished<const N: usize> {
+    /// Status `converged`.
+    pub converged: bool,
+    /// The gait, when one was found.
+    pub gait: Option<Trajectory<N>>,
+}
+
+impl<const N: usize> Finished<N> {
+    /// The gait a neighbour may start from: a converged one.
+    fn seed(&self) -> Option<&Trajectory<N>> {
+        self.gait.as_ref().filter(|_| self.converged)
+    }
+}
+
+/// `trajectory`'s shape in normalised time `s = t / T` carried to a cell of half period
+/// `half_period` and degree `degree` (higher powers dropped, missing ones zero): the warm start.
+pub fn rescale<const N: usize>(
+    trajectory: &Trajectory<N>,
+    half_period: f64,
+    degree: usize,
+) -> [Vec<f64>; N] {
+    let ratio = trajectory.half_period / half_period;
+    std::array::from_fn(|i| {
+        (0..=degree)
+            .map(|k| {
+                trajectory.coefficients[i]
+                    .get(k)
+                    .map_or(0.0, |c| c * ratio.powi(k as i32))
+            })
+            .collect()
+    })
+}
+
+/// The last two converged gaits of a path through the grid (a line, or the spine), with their
+/// cells' values: the predictor of the next cell's start.
+#[derive(Clone, Debug, Default)]
+struct Continuation<const N: usize> {
+    /// Oldest first.
+    gaits: Vec<(Vec<f64>, Trajectory<N>)>,
+}
+
+impl<const N: usize> Continuation<N> {
+    fn push(&mut self, values: Vec<f64>, gait: &Trajectory<N>) {
+        if self.gaits.len() == 2 {
+            self.gaits.remove(0);
+        }
+        self.gaits.push((values, gait.clone()));
+    }
+
+    /// The start of the cell at `values`: the last gait carried to its `T`, or, when the last
+    /// two gaits and the cell lie on one line of the grid, the secant through the two (first
+    /// order in the step instead of zeroth).
+    fn start(&self, values: &[f64], half_period: f64, degree: usize) -> Option<[Vec<f64>; N]> {
+        let (v1, g1) = self.gaits.last()?;
+        let c1 = rescale(g1, half_period, degree);
+        let Some((v0, g0)) = self.gaits.len().checked_sub(2).map(|i| &self.gaits[i]) else {
+            return Some(c1);
+        };
+        let Some(s) = collinear(v0, v1, values) else {
+            return Some(c1);
+        };
+        let c0 = rescale(g0, half_period, degree);
+        Some(std::array::from_fn(|i| {
+            c1[i]
+                .iter()
+                .zip(&c0[i])
+                .map(|(a, b)| a + s * (a - b))
+                .collect()
+        }))
+    }
+}
+
+/// `s` with `v = v1 + s (v1 - v0)`, when there is one.
+fn collinear(v0: &[f64], v1: &[f64], v: &[f64]) -> Option<f64> {
+    let d: Vec<f64> = v1.iter().zip(v0).map(|(a, b)| a - b).collect();
+    let k = (0..d.len()).max_by(|&a, &b| d[a].abs().total_cmp(&d[b].abs()))?;
+    if d[k] == 0.0 {
+        return None;
+    }
+    let s = (v[k] - v1[k]) / d[k];
+    let on_line =
+        (0..d.len()).all(|i| (v[i] - v1[i] - s * d[i]).abs() <= 1e-9 * (1.0 + v[i].abs()));
+    (on_line && s > 0.0).then_some(s)
+}
+
+/// Solves the cells of `opts.shard`: first the spine (every line's first cell, each warm-started
+/// from the last converged one before it), then each of the shard's lines on its own thread of
+/// rayon's current pool, each cell warm-started from the last converged cell of its line. Cells
+/// in `done` (a resumed run's) are not solved again; their gaits seed their neighbours as a
+/// fresh solve would, so a resumed atlas equals an uninterrupted one. `finished` sees each
+/// newly solved cell of the shard as soon as it is solved. Returns the newly solved cells.
+pub fn sweep<F: GaitFamily<N>, const N: usize>(
+    family: &F,
+    grid: &Grid,
+    opts: &SweepOptions,
+    done: &HashMap<usize, Finished<N>>,
+    finished: &(dyn Fn(&CellResult<N>) -> Result<(), String> + Sync),
+) -> Result<Vec<CellResult<N>>, String> {
+    use rayon::prelude::*;
+    let len = grid.line_len();
+    let shard = opts.shard;
+    let mut new = Vec::new();
+    // The spine, in order: each line's seed (the last converged spine gait up to it).
+    let mut seeds: Vec<Option<(Vec<f64>, Trajectory<N>)>> = Vec::with_capacity(grid.lines());
+    let mut spine = Continuation::default();
+    for line in 0..grid.lines() {
+        let index = line * len;
+        let state = match done.get(&index) {
+            Some(d) => d.clone(),
+            None => {
+                let cell = solve_cell(family, grid, index, &spine, opts);
+                let state = cell.finished();
+                if shard.owns(line) {
+                    finished(&cell)?;
+                    new.push(cell);
+                }
+                state
+            }
+        };
+        if let Some(g) = state.seed() {
+            spine.push(grid.values(index), g);
+        }
+        seeds.push(spine.gaits.last().cloned());
+    }
+    let lines: Vec<usize> = (0..grid.lines()).filter(|&l| shard.owns(l)).collect();
+    let rest: Vec<Result<Vec<CellResult<N>>, String>> = lines
+        .par_iter()
+        .map(|&line| {
+            let mut path = Continuation::default();
+            if let Some((values, gait)) = &seeds[line] {
+                path.push(values.clone(), gait);
+            }
+            let mut out = Vec::new();
+            for k in 1..len {
+                let index = line * len + k;
+                let state = match done.get(&index) {
+                    Some(d) => d.clone(),
+                    None => {
+                        let cell = solve_cell(family, grid, index, &path, opts);
+                        finished(&cell)?;
+                        let state = cell.finished();
+                        out.push(cell);
+                        state
+                    }
+                };
+                if let Some(g) = state.seed() {
+                    path.push(grid.values(index), g);
+                }
+            }
+            Ok(out)
+        })
+        .collect();
+    for r in rest {
+        new.extend(r?);
+    }
+    new.sort_by_key(|c| c.index);
+    Ok(new)
+}
+
+/// One cell: the warm start when there is a seed, the cold multi-start when there is none or
+/// the warm start does not converge.
+fn solve_cell<F: GaitFamily<N>, const N: usize>(
+    family: &F,
+    grid: &Grid,
+    index: usize,
+    path: &Continuation<N>,
+    opts: &SweepOptions,
+) -> CellResult<N> {
+    let t0 = Instant::now();
+    let values = grid.values(index);
+    let problem = match family.problem(&values) {
+        Ok(p) => p,
+        Err(e) => return CellResult::failed(index, values, &e, 0, t0),
+    };
+    let model = family.model();
+    let mut qp_solves = 0;
+    let mut warm_result: Option<GaitSolution<N>> = None;
+    let start = path.start(&values, problem.half_period, problem.degree);
+    if let Some(initial) = start.filter(|_| !opts.cold_only) {
+        let mut warm = problem.clone();
+        warm.initial = initial;
+        let options = SqpOptions {
+            starts: 1,
+            ..opts.warm.clone()
+        };
+        let (r, qps) = sqp::solve_counting(model, &warm, &options);
+        qp_solves += qps;
+        if let Ok(s) = r {
+            if s.converged {
+                return CellResult::solved(family, &problem, index, values, s, qp_solves, t0, true);
+            }
+            warm_result = Some(s);
+        }
+    }
+    let (cold, qps) = sqp::solve_counting(model, &problem, &opts.cold);
+    qp_solves += qps;
+    match (cold, warm_result) {
+        // Neither converged: the lower cost.
+        (Ok(c), Some(w)) if !c.converged && w.cost < c.cost => {
+            CellResult::solved(family, &problem, index, values, w, qp_solves, t0, true)
+        }
+        (Ok(c), _) => CellResult::solved(family, &problem, index, values, c, qp_solves, t0, false),
+        (Err(_), Some(w)) => {
+            CellResult::solved(family, &problem, index, values, w, qp_solves, t0, true)
+        }
+        (Err(e), None) => CellResult::failed(index, values, &e, qp_solves, t0),
+    }
+}
+
+impl<const N: usize> CellResult<N> {
+    fn finished(&self) -> Finished<N> {
+        Finished {
+            converged: self.status == Status::Converged,
+            gait: self.gait.clone(),
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn solved<F: GaitFamily<N>>(
+        family: &F,
+        problem: &crate::problem::GaitProblem<N>,
+        index: usize,
+        values: Vec<f64>,
+        s: GaitSolution<N>,
+        qp_solves: usize,
+        t0: Instant,
+        warm: bool,
+    ) -> CellResult<N> {
+        let measures = family.measure(problem, &s);
+        let (status, reason) = if s.converged {
+            (Status::Converged, String::new())
+        } else {
+            (
+                Status::NotConverged,
+                format!(
+                    "KKT residual {:.1e} above the tolerance after {} iterations",
+                    s.kkt_residual, s.iterations
+                ),
+            )
+        };
+        CellResult {
+            index,
+            values,
+            status,
+            reason,
+            measures,
+            iterations: s.iterations,
+            qp_solves,
+            solve_ms: t0.elapsed().as_secs_f64() * 1e3,
+            warm,
+            kkt_residual: s.kkt_residual,
+            max_violation: s.max_violation,
+            gait: Some(s.trajectory),
+        }
+    }
+
+    fn failed(
+        index: usize,
+        values: Vec<f64>,
+        e: &GaitError,
+        qp_solves: usize,
+        t0: Instant,
+    ) -> CellResult<N> {
+        let (status, reason, violation) = match e {
+            GaitError::Infeasible {
+                constraint,
+                violation,
+            } => (Status::Infeasible, constraint.clone(), *violation),
+            other => (Status::NotConverged, other.to_string(), f64::NAN),
+        };
+        CellResult {
+            index,
+            values,
+            status,
+            reason,
+            measures: Vec::new(),
+            iterations: 0,
+            qp_solves,
+            solve_ms: t0.elapsed().as_secs_f64() * 1e3,
+            warm: false,
+            kkt_residual: f64::NAN,
+            max_violation: violation,
+            gait: None,
+        }
+    }
+}

@@ -1,0 +1,479 @@
+//! `atlas`: every gait of a parameter grid, optimised and measured (see [`gaitgen::atlas`]), on
+//! the command line: ranges, threads, progress, shards and their merge, heat maps.
+
+use crate::atlas::{
+    self, Axis, GaitFamily, Manifest, PaperFamily, Range, Shard, SpecFamily, Summary, SweepOptions,
+};
+use crate::measures::ground::{self, Sole};
+use crate::measures::{RmsConvention, PAPER_FEET};
+use crate::paper::{self, GaitParams, PaperOptions};
+use crate::report::heatmap;
+use crate::spec::GaitSpec;
+use crate::sqp::SqpOptions;
+use crate::GaitModel;
+use clap::{Args, Subcommand};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// `atlas`: sweep a grid of gaits, or `atlas merge` the shards of one.
+#[derive(Args, Debug, Clone)]
+#[command(args_conflicts_with_subcommands = true, allow_negative_numbers = true)]
+pub struct AtlasCommand {
+    /// `merge`: join the shards of an atlas.
+    #[command(subcommand)]
+    pub merge: Option<MergeCommand>,
+    /// The grid and how to solve it.
+    #[command(flatten)]
+    pub args: AtlasArgs,
+}
+
+/// The subcommands of `atlas`.
+#[derive(Subcommand, Debug, Clone)]
+pub enum MergeCommand {
+    /// Joins the shards of an atlas (`--shard i/n` runs) into one, and draws its heat maps.
+    Merge {
+        /// The shards' folders.
+        #[arg(required = true, value_name = "DIR")]
+        dirs: Vec<PathBuf>,
+        /// Where the whole atlas goes.
+        #[arg(long, default_value = "atlas", value_name = "DIR")]
+        out: PathBuf,
+    },
+}
+
+/// The grid (each parameter a value or a range `start:end:step`, ends included) and how to
+/// solve it.
+#[derive(Args, Debug, Clone)]
+pub struct AtlasArgs {
+    /// Walking speeds v (m/s).
+    #[arg(long, default_value = "0.3:2.0:0.05", value_name = "RANGE")]
+    pub speed: Range,
+    /// Step lengths sl (m).
+    #[arg(long, default_value = "0.2:0.8:0.02", value_name = "RANGE")]
+    pub step_length: Range,
+    /// Step heights at mid-stance sh (m) [default: 0.1, or the specification's].
+    #[arg(long, value_name = "RANGE")]
+    pub step_height: Option<Range>,
+    /// Tolerances eps of the step height (m) [default: 0.01, or the specification's].
+    #[arg(long, value_name = "RANGE")]
+    pub step_height_tol: Option<Range>,
+    /// Malleolus heights of the rear foot at -T (m) [paper's problem; default: 0.07].
+    #[arg(long, value_name = "RANGE")]
+    pub malleolus_height: Option<Range>,
+    /// Swing-foot heights at -T (m) [with --spec; default: the specification's].
+    #[arg(long, value_name = "RANGE")]
+    pub initial_height: Option<Range>,
+    /// Step widths (m) [with --spec; default: the specification's].
+    #[arg(long, value_name = "RANGE")]
+    pub step_width: Option<Range>,
+    /// Polynomial degrees [default: 3, or the specification's].
+    #[arg(long, value_name = "RANGE")]
+    pub degree: Option<Range>,
+    /// Points of the constraint grid [default: 11, or the specification's].
+    #[arg(long, value_name = "RANGE")]
+    pub grid: Option<Range>,
+    /// A gait specification (TOML) instead of the paper's problem.
+    #[arg(long, value_name = "FILE")]
+    pub spec: Option<PathBuf>,
+    /// SQP starts of a cold cell (where no warm start converges).
+    #[arg(long, default_value_t = 16, value_name = "N")]
+    pub starts: usize,
+    /// Seed of the cold cells' perturbed starts.
+    #[arg(long, default_value_t = 1, value_name = "S")]
+    pub seed: u64,
+    /// SQP iteration limit per start.
+    #[arg(long, default_value_t = 200, value_name = "K")]
+    pub max_iterations: usize,
+    /// Keep the ZMP in this foot's support region on the grid [paper's problem].
+    #[arg(long, value_name = "FOOT", value_parser = ["stilt", "human", "ski"])]
+    pub zmp_foot: Option<String>,
+    /// Solve every cell cold, without continuation (the baseline of warm starts).
+    #[arg(long)]
+    pub cold: bool,
+    /// Threads [default: every core].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    pub threads: Option<u16>,
+    /// Compute the share i/n of the cells (i from 0), for a batch job array.
+    #[arg(long, default_value = "0/1", value_name = "I/N")]
+    pub shard: Shard,
+    /// No progress output.
+    #[arg(long)]
+    pub quiet: bool,
+    /// The atlas's folder (an unfinished atlas there resumes).
+    #[arg(long, default_value = "atlas", value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// Runs `atlas` for the paper's problem on biped4 model `M` (or, with `--spec`, a gait
+/// specification on it).
+pub fn run_paper<M: GaitModel<4> + Default + Sync>(cmd: &AtlasCommand) -> Result<(), String> {
+    if let Some(MergeCommand::Merge { dirs, out }) = &cmd.merge {
+        return merge(dirs, out);
+    }
+    let a = &cmd.args;
+    if a.spec.is_some() {
+        return run_spec::<M, 4>(cmd, None);
+    }
+    for (flag, given) in [
+        ("--initial-height", a.initial_height.is_some()),
+        ("--step-width", a.step_width.is_some()),
+    ] {
+        if given {
+            return Err(format!(
+                "{flag} is a parameter of a gait specification: give --spec FILE"
+            ));
+        }
+    }
+    let fixed = |r: &Option<Range>, default: f64| {
+        r.clone().unwrap_or_else(|| Range {
+            text: default.to_string(),
+            values: vec![default],
+        })
+    };
+    let ranges = [
+        ("speed", a.speed.clone()),
+        ("step_length", a.step_length.clone()),
+        ("step_height", fixed(&a.step_height, 0.1)),
+        ("malleolus_height", fixed(&a.malleolus_height, 0.07)),
+        (
+            "step_height_tol",
+            fixed(&a.step_height_tol, paper::DEFAULT_STEP_HEIGHT_TOL),
+        ),
+        ("degree", fixed(&a.degree, 3.0)),
+        ("grid", fixed(&a.grid, 11.0)),
+    ];
+    let zmp_foot = a
+        .zmp_foot
+        .as_ref()
+        .and_then(|name| PAPER_FEET.iter().find(|f| f.name == name).copied());
+    let mut family = PaperFamily {
+        model: M::default(),
+        params: GaitParams {
+            speed: a.speed.values[0],
+            step_length: a.step_length.values[0],
+            ..paper::HUMAN_LIKE
+        },
+        options: PaperOptions {
+            zmp_foot,
+            ..PaperOptions::default()
+        },
+        axes: Vec::new(),
+        rms: RmsConvention::default(),
+    };
+    let (axes, fixed) = split(&ranges);
+    // The fixed parameters set once; the swept ones per cell.
+    family.axes = fixed.iter().map(|(n, _)| n.to_string()).collect();
+    let values: Vec<f64> = fixed.iter().map(|(_, v)| *v).collect();
+    let base = family.parameters(&values).map_err(|e| e.to_string())?;
+    family.params = base.0;
+    family.options = base.1;
+    family.axes = axes.iter().map(|x| x.name.clone()).collect();
+    let settings = serde_json::json!({
+        "problem": "the paper's (eqs 20, 24-28), Table I",
+        "fixed": fixed.iter().map(|(n, v)| (n.to_string(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
+        "zmp_foot": a.zmp_foot,
+        "quadrature": family.options.quadrature.to_string(),
+        "rms": "integral",
+        "marks": [
+            ["human-like", paper::HUMAN_LIKE.speed, paper::HUMAN_LIKE.step_length],
+            ["robotic", paper::ROBOTIC.speed, paper::ROBOTIC.step_length],
+        ],
+    });
+    let manifest = manifest::<4>(
+        format!("{}: the paper's gait problem", M::NAME),
+        &axes,
+        settings,
+        family.measure_names(),
+        &M::JOINT_NAMES,
+        a,
+    );
+    execute(&family, axes, &manifest, a)
+}
+
+/// Runs `atlas` for a gait specification on model `M`: `--spec`, or `default_spec`.
+pub fn run_spec<M: GaitModel<N> + Default + Sync, const N: usize>(
+    cmd: &AtlasCommand,
+    default_spec: Option<&Path>,
+) -> Result<(), String> {
+    if let Some(MergeCommand::Merge { dirs, out }) = &cmd.merge {
+        return merge(dirs, out);
+    }
+    let a = &cmd.args;
+    if a.malleolus_height.is_some() || a.zmp_foot.is_some() {
+        return Err(
+            "--malleolus-height and --zmp-foot belong to the paper's problem; a gait \
+             specification sets the swing foot's start height (--initial-height) and its \
+             support"
+                .into(),
+        );
+    }
+    let path = a
+        .spec
+        .as_deref()
+        .or(default_spec)
+        .ok_or("give a gait specification: --spec FILE")?;
+    let spec = GaitSpec::read(path).map_err(|e| e.to_string())?;
+    let keep = |r: &Option<Range>, v: f64| {
+        r.clone().unwrap_or_else(|| Range {
+            text: v.to_string(),
+            values: vec![v],
+        })
+    };
+    let mut ranges = vec![
+        ("speed", a.speed.clone()),
+        ("step_length", a.step_length.clone()),
+        ("step_height", keep(&a.step_height, spec.step_height)),
+        (
+            "step_height_tol",
+            keep(&a.step_height_tol, spec.step_height_tol),
+        ),
+        (
+            "initial_height",
+            keep(&a.initial_height, spec.initial_height),
+        ),
+    ];
+    if let Some(w) = a
+        .step_width
+        .clone()
+        .or(spec.step_width.map(|w| keep(&None, w)))
+    {
+        ranges.push(("step_width", w));
+    }
+    ranges.push(("degree", keep(&a.degree, spec.degree as f64)));
+    ranges.push(("grid", keep(&a.grid, spec.grid as f64)));
+    let (axes, fixed) = split(&ranges);
+    let soles: Vec<Sole> = match &spec.support {
+        Some(s) => vec![Sole {
+            name: "stance".into(),
+            heel: s.heel,
+            toe: s.toe,
+            right: s.right.unwrap_or(f64::INFINITY),
+            left: s.left.unwrap_or(f64::INFINITY),
+        }],
+        None => PAPER_FEET.iter().map(Sole::from_foot).collect(),
+    };
+    let mut family = SpecFamily {
+        model: M::default(),
+        spec,
+        axes: fixed.iter().map(|(n, _)| n.to_string()).collect(),
+        ankle: ground::stance_ankle::<M, N>(),
+        soles,
+    };
+    let values: Vec<f64> = fixed.iter().map(|(_, v)| *v).collect();
+    family.spec = family.spec_with(&values).map_err(|e| e.to_string())?;
+    family.axes = axes.iter().map(|x| x.name.clone()).collect();
+    let settings = serde_json::json!({
+        "spec": path.display().to_string(),
+        "specification": format!("{:?}", family.spec),
+    });
+    let manifest = manifest::<N>(
+        format!("{}: the gait specification {}", M::NAME, path.display()),
+        &axes,
+        settings,
+        family.measure_names(),
+        &M::JOINT_NAMES,
+        a,
+    );
+    execute(&family, axes, &manifest, a)
+}
+
+/// The swept axes (speed and step length always, any other parameter with several values) and
+/// the fixed parameters.
+fn split(ranges: &[(&'static str, Range)]) -> (Vec<Axis>, Vec<(&'static str, f64)>) {
+    let mut axes = Vec::new();
+    let mut fixed = Vec::new();
+    for (name, r) in ranges {
+        if matches!(*name, "speed" | "step_length") || r.values.len() > 1 {
+            axes.push(Axis {
+                name: name.to_string(),
+                range: r.clone(),
+            });
+        } else {
+            fixed.push((*name, r.values[0]));
+        }
+    }
+    (axes, fixed)
+}
+
+fn manifest<const N: usize>(
+    family: String,
+    axes: &[Axis],
+    mut settings: serde_json::Value,
+    measures: Vec<String>,
+    joints: &[&str],
+    a: &AtlasArgs,
+) -> Manifest {
+    settings["sqp"] = serde_json::json!({
+        "cold_starts": a.starts.max(1),
+        "seed": a.seed,
+        "max_iterations": a.max_iterations,
+        "continuation": !a.cold,
+    });
+    Manifest {
+        family,
+        axes: axes
+            .iter()
+            .map(|x| (x.name.clone(), x.range.text.clone()))
+            .collect(),
+        settings,
+        measures,
+        joints: joints.iter().map(|s| s.to_string()).collect(),
+        shard: a.shard.to_string(),
+    }
+}
+
+fn execute<F: GaitFamily<N>, const N: usize>(
+    family: &F,
+    axes: Vec<Axis>,
+    manifest: &Manifest,
+    a: &AtlasArgs,
+) -> Result<(), String> {
+    let grid = atlas::Grid { axes };
+    // A cell the problem rejects outright (a zero speed, a fractional degree) is a bad flag,
+    // not an infeasible gait.
+    for cell in [0, grid.cells() - 1] {
+        if let Err(crate::GaitError::InvalidProblem(m)) = family.problem(&grid.values(cell)) {
+            return Err(m);
+        }
+    }
+    let sqp = SqpOptions {
+        max_iterations: a.max_iterations,
+        seed: a.seed,
+        ..SqpOptions::default()
+    };
+    let opts = SweepOptions {
+        cold: SqpOptions {
+            starts: a.starts.max(1),
+            ..sqp.clone()
+        },
+        warm: sqp,
+        cold_only: a.cold,
+        shard: a.shard,
+    };
+    let threads = a.threads.map_or(0, usize::from);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| e.to_string())?;
+    let progress = Progress::new(a.quiet);
+    let t0 = Instant::now();
+    let summary = pool.install(|| {
+        atlas::run(family, &grid, manifest, &opts, &a.out, &|done, total| {
+            progress.update(done, total)
+        })
+    })?;
+    progress.finish();
+    let seconds = t0.elapsed().as_secs_f64();
+    report(
+        &summary,
+        seconds,
+        pool.current_num_threads(),
+        &a.out,
+        a.shard,
+    );
+    if a.shard == Shard::WHOLE {
+        draw(&a.out)?;
+    } else if !a.quiet {
+        println!(
+            "  shard {}: merge the shards with `atlas merge DIR...` for the heat maps",
+            a.shard
+        );
+    }
+    Ok(())
+}
+
+fn report(s: &Summary, seconds: f64, threads: usize, out: &Path, shard: Shard) {
+    let new = s.cells - s.resumed;
+    let rate = if seconds > 0.0 {
+        new as f64 / seconds * 60.0
+    } else {
+        0.0
+    };
+    let [c, n, i] = s.statuses;
+    println!(
+        "atlas: {} cells{} in {} ({} resumed, {new} solved in {seconds:.2} s on {threads} threads: \
+         {rate:.0} gaits/min)",
+        s.cells,
+        if shard == Shard::WHOLE { String::new() } else { format!(" of shard {shard}") },
+        out.display(),
+        s.resumed,
+    );
+    println!(
+        "  solved: {c} converged, {n} not converged, {i} infeasible; {} QPs ({:.1} per cell), \
+         {} gaits from warm starts",
+        s.qp_solves,
+        s.qp_solves as f64 / new.max(1) as f64,
+        s.warm
+    );
+}
+
+fn merge(dirs: &[PathBuf], out: &Path) -> Result<(), String> {
+    let cells = atlas::merge(dirs, out)?;
+    println!(
+        "atlas: merged {} folders, {cells} cells, into {}",
+        dirs.len(),
+        out.display()
+    );
+    draw(out)
+}
+
+/// The heat maps of the atlas in `dir`.
+fn draw(dir: &Path) -> Result<(), String> {
+    let table = atlas::read_table(dir)?;
+    let written = heatmap::atlas_figures(&table, dir)?;
+    if !written.is_empty() {
+        println!("  heat maps: {}", written.join(", "));
+    }
+    Ok(())
+}
+
+/// A progress bar on a terminal, plain lines otherwise, nothing with `--quiet`.
+struct Progress {
+    bar: Option<indicatif::ProgressBar>,
+    plain: bool,
+    last: std::sync::Mutex<Instant>,
+    start: Instant,
+}
+
+impl Progress {
+    fn new(quiet: bool) -> Progress {
+        let terminal = std::io::stderr().is_terminal();
+        let bar = (!quiet && terminal).then(|| {
+            let bar = indicatif::ProgressBar::new(0);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{bar:40} {pos}/{len} cells  {per_sec}  ETA {eta}",
+                )
+                .expect("a valid template"),
+            );
+            bar
+        });
+        Progress {
+            bar,
+            plain: !quiet && !terminal,
+            last: std::sync::Mutex::new(Instant::now()),
+            start: Instant::now(),
+        }
+    }
+
+    fn update(&self, done: usize, total: usize) {
+        if let Some(bar) = &self.bar {
+            bar.set_length(total as u64);
+            bar.set_position(done as u64);
+        } else if self.plain {
+            let mut last = self.last.lock().expect("not poisoned");
+            if done == total || last.elapsed().as_secs_f64() >= 2.0 {
+                *last = Instant::now();
+                let s = self.start.elapsed().as_secs_f64();
+                eprintln!("atlas: {done}/{total} cells, {s:.1} s");
+            }
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
+}

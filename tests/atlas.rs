@@ -1,0 +1,252 @@
+//! `gaitgen atlas`: resuming after `kill -9`, shards and their merge, thread counts, infeasible
+//! cells and the command line's errors. Atlases are compared on every column but `solve_ms`
+//! (a wall time) and on every gait, bit for bit.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn gaitgen(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_gaitgen"))
+        .args(args)
+        .output()
+        .expect("the gaitgen binary runs")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("gaitgen-atlas-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// A small grid: 4 speeds x 6 step lengths, 2 cold starts.
+const GRID: [&str; 6] = [
+    "--speed",
+    "0.5:1.25:0.25",
+    "--step-length",
+    "0.3:0.55:0.05",
+    "--starts",
+    "2",
+];
+
+fn atlas(dir: &Path, extra: &[&str]) -> Output {
+    let mut args = vec!["atlas", "--quiet", "--out", dir.to_str().unwrap()];
+    args.extend(GRID);
+    args.extend(extra);
+    let out = gaitgen(&args);
+    assert!(
+        out.status.success(),
+        "gaitgen {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+/// The CSV without its `solve_ms` column, and the gaits.
+fn contents(dir: &Path) -> (Vec<Vec<String>>, String) {
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_path(dir.join("atlas.csv"))
+        .unwrap();
+    let mut rows: Vec<Vec<String>> = reader
+        .records()
+        .map(|r| r.unwrap().iter().map(String::from).collect())
+        .collect();
+    let col = rows[0].iter().position(|h| h == "solve_ms").unwrap();
+    for r in &mut rows {
+        r.remove(col);
+    }
+    (
+        rows,
+        std::fs::read_to_string(dir.join("gaits.jsonl")).unwrap(),
+    )
+}
+
+#[test]
+fn a_killed_atlas_resumes_to_the_same_atlas() {
+    let whole = scratch("whole");
+    atlas(&whole, &[]);
+    let (rows, gaits) = contents(&whole);
+    assert_eq!(rows.len(), 1 + 24, "a header and a row per cell");
+    assert!(rows[1..].iter().all(|r| r[3] == "converged"), "{rows:?}");
+
+    // A real `kill -9` part-way through, then the same command again.
+    let killed = scratch("killed");
+    let mut args = vec!["atlas", "--quiet", "--out", killed.to_str().unwrap()];
+    args.extend(GRID);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_gaitgen"))
+        .args(&args)
+        .stdout(Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    let csv = killed.join("atlas.csv");
+    loop {
+        let n = std::fs::read_to_string(&csv).map_or(0, |t| t.lines().count());
+        if n >= 6 || t0.elapsed() > Duration::from_secs(120) {
+            break;
+        }
+        if child.try_wait().unwrap().is_some() {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    let partial = std::fs::read_to_string(&csv).unwrap().lines().count();
+    assert!(
+        partial < 1 + 24,
+        "the kill came before the end ({partial} lines)"
+    );
+    atlas(&killed, &[]);
+    assert_eq!(contents(&killed), (rows.clone(), gaits.clone()));
+
+    // A torn last row and an orphan gait (a kill between the two writes), by hand.
+    let torn = scratch("torn");
+    std::fs::create_dir_all(&torn).unwrap();
+    std::fs::copy(whole.join("atlas.json"), torn.join("atlas.json")).unwrap();
+    let csv_text = std::fs::read_to_string(whole.join("atlas.csv")).unwrap();
+    let keep: String = csv_text
+        .lines()
+        .take(11)
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let next = csv_text.lines().nth(11).unwrap();
+    std::fs::write(torn.join("atlas.csv"), keep + &next[..next.len() / 2]).unwrap();
+    let gait_lines: String = gaits.lines().take(12).map(|l| format!("{l}\n")).collect();
+    std::fs::write(torn.join("gaits.jsonl"), gait_lines).unwrap();
+    let out = atlas(&torn, &[]);
+    assert_eq!(contents(&torn), (rows, gaits));
+    assert!(
+        String::from_utf8_lossy(&out.stdout).contains("10 resumed"),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    for d in [whole, killed, torn] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+#[test]
+fn shards_merge_into_the_whole_atlas_on_any_thread_count() {
+    let whole = scratch("one-thread");
+    atlas(&whole, &["--threads", "1"]);
+    let two = scratch("two-threads");
+    atlas(&two, &["--threads", "2"]);
+    assert_eq!(contents(&whole), contents(&two));
+
+    let shards: Vec<PathBuf> = (0..3).map(|i| scratch(&format!("shard{i}"))).collect();
+    for (i, dir) in shards.iter().enumerate() {
+        atlas(dir, &["--shard", &format!("{i}/3")]);
+        let (rows, _) = contents(dir);
+        // Four lines (one per speed) dealt round-robin: lines 0 and 3, 1, 2.
+        assert_eq!(rows.len(), 1 + [12, 6, 6][i], "shard {i}");
+    }
+    let merged = scratch("merged");
+    let mut args = vec!["atlas", "merge"];
+    args.extend(shards.iter().map(|d| d.to_str().unwrap()));
+    args.extend(["--out", merged.to_str().unwrap()]);
+    let out = gaitgen(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(contents(&merged), contents(&whole));
+    for f in ["cost.svg", "pgm.svg", "dgm_human.svg"] {
+        assert!(merged.join(f).exists(), "{f} drawn after the merge");
+    }
+
+    // Missing a shard: an error naming how many cells are missing.
+    let out = gaitgen(&[
+        "atlas",
+        "merge",
+        shards[0].to_str().unwrap(),
+        shards[1].to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        err.contains("6 of the atlas's 24 cells are in none"),
+        "{err}"
+    );
+    for d in shards.iter().chain([&whole, &two, &merged]) {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+#[test]
+fn every_infeasible_cell_names_its_constraint() {
+    let dir = scratch("infeasible");
+    let out = gaitgen(&[
+        "atlas",
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+        "--speed",
+        "0.3:0.5:0.2",
+        "--step-length",
+        "1.6:1.8:0.2",
+        "--starts",
+        "1",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(dir.join("atlas.csv")).unwrap();
+    let infeasible: Vec<&str> = text
+        .lines()
+        .filter(|l| l.contains(",infeasible,"))
+        .collect();
+    assert!(!infeasible.is_empty(), "{text}");
+    for row in &infeasible {
+        // The paper's constraint names: the swing ankle's position at -T cannot be reached.
+        assert!(row.contains("x4(-T) = -sl"), "{row}");
+    }
+    // Measures are empty, not zero, where there is no gait.
+    assert!(
+        infeasible.iter().all(|r| r.contains(",,,,,,,")),
+        "{infeasible:?}"
+    );
+    let svg = std::fs::read_to_string(dir.join("dgm_human.svg")).unwrap();
+    assert!(svg.contains("infeasible"), "the heat map labels the region");
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn bad_atlas_flags_are_one_line_with_status_2() {
+    let dir = scratch("errors");
+    let out_dir = dir.to_str().unwrap();
+    let cases: [(&[&str], &str); 7] = [
+        (&["--speed", "1:0:0.1"], "the end is below the start"),
+        (&["--step-length", "0.2:0.8:0"], "the step must be positive"),
+        (&["--shard", "3/2"], "is not a shard i/n"),
+        (&["--degree", "3.5"], "degree = 3.5 is not a whole number"),
+        (&["--speed", "0:1:0.5"], "speed"),
+        (&["--threads", "0"], "--threads"),
+        (&["--step-width", "0.1"], "give --spec FILE"),
+    ];
+    for (args, expect) in cases {
+        let mut all = vec!["atlas", "--quiet", "--out", out_dir];
+        all.extend(args);
+        let out = gaitgen(&all);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains(expect), "{args:?}: {err}");
+    }
+    // A folder holding another atlas is not resumed.
+    atlas(&dir, &[]);
+    let mut args = vec!["atlas", "--quiet", "--out", out_dir];
+    args.extend(GRID);
+    args.extend(["--step-height", "0.12"]);
+    let out = gaitgen(&args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("holds another atlas"), "{err}");
+    let _ = std::fs::remove_dir_all(dir);
+}
