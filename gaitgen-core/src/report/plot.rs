@@ -1,7 +1,10 @@
-//! Minimal SVG figures: line charts with axes, ticks, legends and shaded bands, and stick figures.
-//! Written by hand to keep the run-time crate light; enough for the paper's figures.
+//! The figures' charts: panels of curves, shaded bands and stick-figure segments, laid out in a
+//! grid and drawn by plotters' SVG backend. Each panel's legend sits in a strip below its axes,
+//! so that it never covers a curve.
 
-use std::fmt::Write;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 /// A line style.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -15,12 +18,12 @@ pub enum Dash {
 }
 
 impl Dash {
-    /// The SVG stroke attribute of the pattern.
-    fn attribute(self) -> &'static str {
+    /// Dash and gap lengths (px), `None` when solid.
+    fn pattern(self) -> Option<(u32, u32)> {
         match self {
-            Dash::Solid => "",
-            Dash::Dashed => r#" stroke-dasharray="7,4""#,
-            Dash::Dotted => r#" stroke-dasharray="2,3""#,
+            Dash::Solid => None,
+            Dash::Dashed => Some((7 * S, 4 * S)),
+            Dash::Dotted => Some((2 * S, 3 * S)),
         }
     }
 }
@@ -80,32 +83,47 @@ pub const COLORS: [&str; 6] = [
     "#1f4e79", "#c0392b", "#27ae60", "#8e44ad", "#d35400", "#7f8c8d",
 ];
 
-fn nice_step(range: f64) -> f64 {
-    let raw = range / 5.0;
-    let mag = 10f64.powf(raw.log10().floor());
-    let n = raw / mag;
-    let k = if n < 1.5 {
-        1.0
-    } else if n < 3.5 {
-        2.0
-    } else if n < 7.5 {
-        5.0
-    } else {
-        10.0
+/// A CSS colour `#rgb` or `#rrggbb` (black when unreadable).
+fn rgb(css: &str) -> RGBColor {
+    let hex = css.trim_start_matches('#');
+    let digit = |i: usize, n: usize| u8::from_str_radix(hex.get(i..i + n)?, 16).ok();
+    let parsed = match hex.len() {
+        3 => (|| Some((digit(0, 1)? * 17, digit(1, 1)? * 17, digit(2, 1)? * 17)))(),
+        6 => (|| Some((digit(0, 2)?, digit(2, 2)?, digit(4, 2)?)))(),
+        _ => None,
     };
-    k * mag
+    parsed.map_or(BLACK, |(r, g, b)| RGBColor(r, g, b))
 }
 
-fn fmt_tick(v: f64, step: f64) -> String {
-    let decimals = (-step.log10().floor()).max(0.0) as usize;
-    let v = if v.abs() < 1e-9 * step { 0.0 } else { v };
-    format!("{:.*}", decimals, v)
+/// Figures are drawn at `S` times their size and shown at their size: plotters places points
+/// on whole pixels, and a slowly varying curve would otherwise show the steps.
+const S: u32 = 2;
+/// Margin around a chart, and its label areas (drawing px).
+const MARGIN: u32 = 8 * S;
+const X_LABELS: u32 = 38 * S;
+const Y_LABELS: u32 = 58 * S;
+const CAPTION: u32 = 24 * S;
+/// One legend entry's width and height (drawing px).
+const ENTRY: (u32, u32) = (175 * S, 16 * S);
+
+/// A font of `size` px as shown.
+fn font(size: u32) -> FontDesc<'static> {
+    ("sans-serif", (size * S) as f64).into_font()
 }
 
-fn escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
+/// A stroke of `width` px as shown.
+fn stroke(color: RGBColor, width: f64) -> ShapeStyle {
+    color.stroke_width((width * S as f64).round().max(1.0) as u32)
+}
+
+/// Tick labels: as many decimals as the axis's span needs, and no `-0`.
+fn tick(v: f64, span: f64) -> String {
+    let decimals = (-(span / 5.0).log10().floor()).clamp(0.0, 6.0) as usize;
+    let text = format!("{v:.decimals$}");
+    match text.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+        _ => text,
+    }
 }
 
 impl Panel {
@@ -150,182 +168,179 @@ impl Panel {
         (x0, x1, y0 - pad, y1 + pad)
     }
 
-    /// Renders the panel into a `w` x `h` box at `(ox, oy)`.
-    fn render(&self, out: &mut String, ox: f64, oy: f64, w: f64, h: f64) {
-        let (ml, mr, mt, mb) = (62.0, 14.0, 28.0, 44.0);
-        let (pw, ph) = (w - ml - mr, h - mt - mb);
+    /// The legend's entries: curves with a label, then bands.
+    fn entries(&self) -> usize {
+        self.series.iter().filter(|s| !s.label.is_empty()).count() + self.bands.len()
+    }
+
+    /// Draws the panel on `area`: the chart, then its legend in a strip below.
+    fn render<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+        let (w, h) = area.dim_in_pixel();
+        let per_row = (w.saturating_sub(2 * MARGIN) / ENTRY.0).max(1) as usize;
+        let rows = self.entries().div_ceil(per_row) as u32;
+        let strip = if rows == 0 { 0 } else { 6 * S + rows * ENTRY.1 };
+        let (top, legend) = area.split_vertically(h.saturating_sub(strip));
+        top.draw(&Text::new(
+            self.title.clone(),
+            ((MARGIN + Y_LABELS) as i32, (6 * S) as i32),
+            font(14).style(FontStyle::Bold),
+        ))?;
         let (mut x0, mut x1, mut y0, mut y1) = self.bounds();
+        let (tw, th) = top.dim_in_pixel();
+        let pw = tw.saturating_sub(2 * MARGIN + Y_LABELS).max(1) as f64;
+        let ph = th.saturating_sub(2 * MARGIN + X_LABELS + CAPTION).max(1) as f64;
         if self.equal_aspect {
-            let sx = (x1 - x0) / pw;
-            let sy = (y1 - y0) / ph;
+            let (sx, sy) = ((x1 - x0) / pw, (y1 - y0) / ph);
             if sx > sy {
                 let c = 0.5 * (y0 + y1);
-                y0 = c - 0.5 * sx * ph;
-                y1 = c + 0.5 * sx * ph;
+                (y0, y1) = (c - 0.5 * sx * ph, c + 0.5 * sx * ph);
             } else {
                 let c = 0.5 * (x0 + x1);
-                x0 = c - 0.5 * sy * pw;
-                x1 = c + 0.5 * sy * pw;
+                (x0, x1) = (c - 0.5 * sy * pw, c + 0.5 * sy * pw);
             }
         }
-        let px = |x: f64| ox + ml + (x - x0) / (x1 - x0) * pw;
-        let py = |y: f64| oy + mt + (y1 - y) / (y1 - y0) * ph;
-        let _ = writeln!(
-            out,
-            r#"<text x="{:.1}" y="{:.1}" font-size="14" font-weight="bold">{}</text>"#,
-            ox + ml,
-            oy + 18.0,
-            escape(&self.title)
-        );
+        let body = top.margin(CAPTION, 0, 0, 0);
+        let mut chart = ChartBuilder::on(&body)
+            .margin(MARGIN)
+            .x_label_area_size(X_LABELS)
+            .y_label_area_size(Y_LABELS)
+            .build_cartesian_2d(x0..x1, y0..y1)?;
+        chart
+            .configure_mesh()
+            .bold_line_style(RGBColor(221, 221, 221))
+            .light_line_style(TRANSPARENT)
+            .x_desc(self.xlabel.clone())
+            .y_desc(self.ylabel.clone())
+            .x_label_formatter(&|v| tick(*v, x1 - x0))
+            .y_label_formatter(&|v| tick(*v, y1 - y0))
+            .label_style(font(11))
+            .axis_desc_style(font(12))
+            .draw()?;
         for b in &self.bands {
-            let (top, bot) = (py(b.hi.min(y1)), py(b.lo.max(y0)));
-            let _ = writeln!(
-                out,
-                r#"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="{}" fill-opacity="0.18"/>"#,
-                px(x0),
-                top,
-                pw,
-                (bot - top).max(0.0),
-                b.color
-            );
+            chart.draw_series(std::iter::once(Rectangle::new(
+                [(x0, b.lo.max(y0)), (x1, b.hi.min(y1))],
+                rgb(b.color).mix(0.18).filled(),
+            )))?;
         }
-        let _ = writeln!(
-            out,
-            r##"<rect x="{:.1}" y="{:.1}" width="{pw:.1}" height="{ph:.1}" fill="none" stroke="#333"/>"##,
-            ox + ml,
-            oy + mt
-        );
-        for (lo, hi, vertical) in [(x0, x1, true), (y0, y1, false)] {
-            let step = nice_step(hi - lo);
-            let mut v = (lo / step).ceil() * step;
-            while v <= hi + 1e-9 * step {
-                let label = fmt_tick(v, step);
-                if vertical {
-                    let x = px(v);
-                    let _ = writeln!(
-                        out,
-                        r##"<line x1="{x:.1}" y1="{:.1}" x2="{x:.1}" y2="{:.1}" stroke="#ddd"/><text x="{x:.1}" y="{:.1}" font-size="11" text-anchor="middle">{label}</text>"##,
-                        oy + mt,
-                        oy + mt + ph,
-                        oy + mt + ph + 15.0
-                    );
-                } else {
-                    let y = py(v);
-                    let _ = writeln!(
-                        out,
-                        r##"<line x1="{:.1}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="#ddd"/><text x="{:.1}" y="{:.1}" font-size="11" text-anchor="end">{label}</text>"##,
-                        ox + ml,
-                        ox + ml + pw,
-                        ox + ml - 5.0,
-                        y + 4.0
-                    );
-                }
-                v += step;
-            }
-        }
-        let _ = writeln!(
-            out,
-            r#"<text x="{:.1}" y="{:.1}" font-size="12" text-anchor="middle">{}</text>"#,
-            ox + ml + pw / 2.0,
-            oy + h - 8.0,
-            escape(&self.xlabel)
-        );
-        let _ = writeln!(
-            out,
-            r#"<text transform="translate({:.1},{:.1}) rotate(-90)" font-size="12" text-anchor="middle">{}</text>"#,
-            ox + 14.0,
-            oy + mt + ph / 2.0,
-            escape(&self.ylabel)
-        );
-        for &((a, b), (c, d), color, opacity) in &self.segments {
-            let _ = writeln!(
-                out,
-                r#"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="{color}" stroke-opacity="{opacity:.2}" stroke-width="2"/>"#,
-                px(a),
-                py(b),
-                px(c),
-                py(d)
-            );
-        }
+        chart.draw_series(self.segments.iter().map(|&(a, b, color, opacity)| {
+            PathElement::new(vec![a, b], rgb(color).mix(opacity).stroke_width(2 * S))
+        }))?;
         for s in &self.series {
-            let pts: Vec<String> = s
+            let style = stroke(rgb(s.color), s.width);
+            // A curve breaks where it is not finite.
+            for run in s
                 .points
-                .iter()
-                .filter(|(x, y)| x.is_finite() && y.is_finite())
-                .map(|&(x, y)| format!("{:.2},{:.2}", px(x), py(y)))
-                .collect();
-            let dash = s.dash.attribute();
-            let _ = writeln!(
-                out,
-                r#"<polyline points="{}" fill="none" stroke="{}" stroke-width="{}"{dash}/>"#,
-                pts.join(" "),
-                s.color,
-                s.width
-            );
-        }
-        let mut ly = oy + mt + 14.0;
-        let lx = ox + ml + pw - 150.0;
-        for s in &self.series {
-            if s.label.is_empty() {
-                continue;
+                .split(|(x, y)| !(x.is_finite() && y.is_finite()))
+                .filter(|r| r.len() > 1)
+            {
+                match s.dash.pattern() {
+                    None => {
+                        chart.draw_series(LineSeries::new(run.iter().copied(), style))?;
+                    }
+                    Some((dash, gap)) => {
+                        chart.draw_series(DashedLineSeries::new(
+                            run.iter().copied(),
+                            dash,
+                            gap,
+                            style,
+                        ))?;
+                    }
+                }
             }
-            let dash = s.dash.attribute();
-            let _ = writeln!(
-                out,
-                r#"<line x1="{lx:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="{}" stroke-width="{}"{dash}/><text x="{:.1}" y="{:.1}" font-size="11">{}</text>"#,
-                ly - 4.0,
-                lx + 22.0,
-                ly - 4.0,
-                s.color,
-                s.width,
-                lx + 27.0,
-                ly,
-                escape(&s.label)
-            );
-            ly += 15.0;
+        }
+        chart.plotting_area().draw(&Rectangle::new(
+            [(x0, y0), (x1, y1)],
+            stroke(RGBColor(51, 51, 51), 1.0),
+        ))?;
+        // The legend strip.
+        let label = font(11);
+        let place = |k: usize| {
+            let (col, row) = ((k % per_row) as u32, (k / per_row) as u32);
+            (
+                (MARGIN + Y_LABELS / 2 + col * ENTRY.0) as i32,
+                (4 * S + row * ENTRY.1) as i32,
+            )
+        };
+        let (len, mid, gap) = ((24 * S) as i32, (7 * S) as i32, (30 * S) as i32);
+        let mut k = 0;
+        for s in self.series.iter().filter(|s| !s.label.is_empty()) {
+            let (x, y) = place(k);
+            let style = stroke(rgb(s.color), s.width);
+            match s.dash.pattern() {
+                None => legend.draw(&PathElement::new(
+                    vec![(x, y + mid), (x + len, y + mid)],
+                    style,
+                ))?,
+                Some((dash, space)) => {
+                    let mut a = x;
+                    while a < x + len {
+                        let b = (a + dash as i32).min(x + len);
+                        legend.draw(&PathElement::new(vec![(a, y + mid), (b, y + mid)], style))?;
+                        a = b + space as i32;
+                    }
+                }
+            }
+            legend.draw(&Text::new(
+                s.label.clone(),
+                (x + gap, y + S as i32),
+                label.clone(),
+            ))?;
+            k += 1;
         }
         for b in &self.bands {
-            let _ = writeln!(
-                out,
-                r#"<rect x="{lx:.1}" y="{:.1}" width="22" height="9" fill="{}" fill-opacity="0.3"/><text x="{:.1}" y="{:.1}" font-size="11">{}</text>"#,
-                ly - 9.0,
-                b.color,
-                lx + 27.0,
-                ly,
-                escape(&b.label)
-            );
-            ly += 15.0;
+            let (x, y) = place(k);
+            legend.draw(&Rectangle::new(
+                [(x, y + 2 * S as i32), (x + len, y + 12 * S as i32)],
+                rgb(b.color).mix(0.3).filled(),
+            ))?;
+            legend.draw(&Text::new(
+                b.label.clone(),
+                (x + gap, y + S as i32),
+                label.clone(),
+            ))?;
+            k += 1;
         }
+        Ok(())
     }
 }
 
 /// Renders panels in a grid of `cols` columns as an SVG document.
 pub fn figure(title: &str, panels: &[Panel], cols: usize, panel_w: f64, panel_h: f64) -> String {
     let cols = cols.max(1);
-    let rows = panels.len().div_ceil(cols);
-    let (w, h) = (cols as f64 * panel_w, rows as f64 * panel_h + 30.0);
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w:.0}" height="{h:.0}" viewBox="0 0 {w:.0} {h:.0}" font-family="Helvetica, Arial, sans-serif">"#
+    let rows = panels.len().div_ceil(cols).max(1);
+    let (w, h) = (
+        (cols as f64 * panel_w) as u32,
+        (rows as f64 * panel_h) as u32 + 30,
     );
-    let _ = writeln!(out, r#"<rect width="100%" height="100%" fill="white"/>"#);
-    let _ = writeln!(
-        out,
-        r#"<text x="{:.1}" y="21" font-size="16" text-anchor="middle">{}</text>"#,
-        w / 2.0,
-        escape(title)
-    );
-    for (i, p) in panels.iter().enumerate() {
-        let (c, r) = (i % cols, i / cols);
-        p.render(
-            &mut out,
-            c as f64 * panel_w,
-            30.0 + r as f64 * panel_h,
-            panel_w,
-            panel_h,
-        );
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (w * S, h * S)).into_drawing_area();
+        let drawn = (|| {
+            root.fill(&WHITE)?;
+            let (head, body) = root.split_vertically(30 * S);
+            head.draw(&Text::new(
+                title.to_string(),
+                ((w * S / 2) as i32, (8 * S) as i32),
+                TextStyle::from(font(16)).pos(Pos::new(HPos::Center, VPos::Top)),
+            ))?;
+            for (p, area) in panels.iter().zip(body.split_evenly((rows, cols))) {
+                p.render(&area)?;
+            }
+            root.present()
+        })();
+        // Drawing into a string cannot fail but for a bug; say so in the figure.
+        if let Err(e) = drawn {
+            drop(root);
+            return format!("<svg xmlns=\"http://www.w3.org/2000/svg\"><text>{e:?}</text></svg>\n");
+        }
     }
-    out.push_str("</svg>\n");
-    out
+    // Shown at its size: the drawing's coordinates stay in the view box.
+    svg.replacen(
+        &format!(r#"<svg width="{}" height="{}""#, w * S, h * S),
+        &format!(r#"<svg width="{w}" height="{h}""#),
+        1,
+    )
 }
