@@ -107,6 +107,7 @@ fn settings() -> DefaultSettings<f64> {
     DefaultSettingsBuilder::default()
         .verbose(false)
         .presolve_enable(false)
+        .equilibrate_enable(false)
         .max_iter(100)
         .iterative_refinement_enable(false)
         .tol_gap_abs(1e-10)
