@@ -83,6 +83,7 @@ struct OptimizeArgs {
 }
 
 fn main() {
+    gaitgen::cli::quiet_broken_pipe();
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {

@@ -122,8 +122,19 @@ pub fn run<M: GaitModel<N> + Default + Sync, const N: usize>() {
     run_with::<M, N>(Defaults::default())
 }
 
+/// Lets a closed stdout end the process quietly, as it does any Unix filter (`gaitgen ... |
+/// head`), instead of a panic on the next line printed. Called first by the mains.
+pub fn quiet_broken_pipe() {
+    #[cfg(unix)]
+    // SAFETY: restoring a signal's default disposition, before any thread is started.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 /// [`run`] with defaults for absent flags (an example's bundled specification, say).
 pub fn run_with<M: GaitModel<N> + Default + Sync, const N: usize>(defaults: Defaults) {
+    quiet_broken_pipe();
     if let Err(msg) = run_from::<M, N, _, _>(std::env::args_os(), &defaults) {
         eprintln!("{}: {msg}", M::NAME);
         std::process::exit(2);

@@ -87,26 +87,31 @@ impl<const N: usize> Continuation<N> {
         self.gaits.push((values, gait.clone()));
     }
 
-    /// The start of the cell at `values`: the last gait carried to its `T`, or, when the last
-    /// two gaits and the cell lie on one line of the grid, the secant through the two (first
-    /// order in the step instead of zeroth).
-    fn start(&self, values: &[f64], half_period: f64, degree: usize) -> Option<[Vec<f64>; N]> {
-        let (v1, g1) = self.gaits.last()?;
+    /// The starts of the cell at `values`, best first: when the last two gaits and the cell lie
+    /// on one line of the grid, the secant through the two (first order in the step); then the
+    /// last gait carried to the cell's `T` (zeroth order, for where the path bends).
+    fn starts(&self, values: &[f64], half_period: f64, degree: usize) -> Vec<[Vec<f64>; N]> {
+        let Some((v1, g1)) = self.gaits.last() else {
+            return Vec::new();
+        };
         let c1 = rescale(g1, half_period, degree);
-        let Some((v0, g0)) = self.gaits.len().checked_sub(2).map(|i| &self.gaits[i]) else {
-            return Some(c1);
-        };
-        let Some(s) = collinear(v0, v1, values) else {
-            return Some(c1);
-        };
-        let c0 = rescale(g0, half_period, degree);
-        Some(std::array::from_fn(|i| {
-            c1[i]
-                .iter()
-                .zip(&c0[i])
-                .map(|(a, b)| a + s * (a - b))
-                .collect()
-        }))
+        let secant = self
+            .gaits
+            .len()
+            .checked_sub(2)
+            .map(|i| &self.gaits[i])
+            .and_then(|(v0, g0)| Some((collinear(v0, v1, values)?, g0)))
+            .map(|(s, g0)| {
+                let c0 = rescale(g0, half_period, degree);
+                std::array::from_fn(|i| {
+                    c1[i]
+                        .iter()
+                        .zip(&c0[i])
+                        .map(|(a, b)| a + s * (a - b))
+                        .collect()
+                })
+            });
+        secant.into_iter().chain([c1]).collect()
     }
 }
 
@@ -197,8 +202,8 @@ pub fn sweep<F: GaitFamily<N>, const N: usize>(
     Ok(new)
 }
 
-/// One cell: the warm start when there is a seed, the cold multi-start when there is none or
-/// the warm start does not converge.
+/// One cell: the warm starts of its path, the cold multi-start when there are none or none
+/// converges.
 fn solve_cell<F: GaitFamily<N>, const N: usize>(
     family: &F,
     grid: &Grid,
@@ -215,8 +220,12 @@ fn solve_cell<F: GaitFamily<N>, const N: usize>(
     let model = family.model();
     let mut qp_solves = 0;
     let mut warm_result: Option<GaitSolution<N>> = None;
-    let start = path.start(&values, problem.half_period, problem.degree);
-    if let Some(initial) = start.filter(|_| !opts.cold_only) {
+    let starts = if opts.cold_only {
+        Vec::new()
+    } else {
+        path.starts(&values, problem.half_period, problem.degree)
+    };
+    for initial in starts {
         let mut warm = problem.clone();
         warm.initial = initial;
         let options = SqpOptions {
@@ -229,7 +238,9 @@ fn solve_cell<F: GaitFamily<N>, const N: usize>(
             if s.converged {
                 return CellResult::solved(family, &problem, index, values, s, qp_solves, t0, true);
             }
-            warm_result = Some(s);
+            if warm_result.as_ref().is_none_or(|w| s.cost < w.cost) {
+                warm_result = Some(s);
+            }
         }
     }
     let (cold, qps) = sqp::solve_counting(model, &problem, &opts.cold);
