@@ -347,7 +347,10 @@ fn execute<F: GaitFamily<N>, const N: usize>(
             starts: a.starts.max(1),
             ..sqp.clone()
         },
-        warm: sqp,
+        warm: SqpOptions {
+            initial_penalty: SweepOptions::default().warm.initial_penalty,
+            ..sqp
+        },
         cold_only: a.cold,
         shard: a.shard,
     };

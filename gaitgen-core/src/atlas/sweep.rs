@@ -14,7 +14,9 @@ pub struct SweepOptions {
     /// The SQP of a cold cell (the first of the spine, and wherever a warm start fails): its
     /// `starts` are the multi-start.
     pub cold: SqpOptions,
-    /// The SQP of a warm start (one start: `starts` is ignored).
+    /// The SQP of a warm start (one start: `starts` is ignored). Its default starts with the
+    /// penalty at 100 instead of 10: near a neighbour's solution the first QP at 10 is mostly
+    /// re-solved at 100 (8663 QPs instead of 9497 on the biped4 atlas of `gaitgen atlas`).
     pub warm: SqpOptions,
     /// Solve every cell cold (no continuation): the baseline warm starts are measured against.
     pub cold_only: bool,
@@ -29,7 +31,10 @@ impl Default for SweepOptions {
                 starts: 16,
                 ..SqpOptions::default()
             },
-            warm: SqpOptions::default(),
+            warm: SqpOptions {
+                initial_penalty: 100.0,
+                ..SqpOptions::default()
+            },
             cold_only: false,
             shard: Shard::WHOLE,
         }

@@ -63,8 +63,15 @@ pub struct SqpOptions {
     pub perturbation: f64,
     /// QPs with more linearised and linear rows than this are solved on a working set (the
     /// rows near their bounds, grown until the solution satisfies every row: the same solution,
-    /// in less time on large problems); `usize::MAX` solves every QP whole.
+    /// in less time); `usize::MAX` solves every QP whole. The default, 0, uses the working set
+    /// on every QP: on biped4's 67-row QPs it is about 25% faster (the biped4 atlas: same optima,
+    /// 8624 QPs instead of 8651), on the human's 800-row QPs 25 times.
     pub working_set_rows: usize,
+    /// The penalty `rho` on the violation at the start, against the cost scaled to 1. It grows
+    /// while the QPs' elastic variable stays positive; a start next to a solution (an atlas's
+    /// warm start), whose multipliers the penalty must exceed, saves the re-solves that raise it
+    /// from a higher value.
+    pub initial_penalty: f64,
 }
 
 impl Default for SqpOptions {
@@ -77,7 +84,8 @@ impl Default for SqpOptions {
             starts: 1,
             seed: 1,
             perturbation: 0.15,
-            working_set_rows: 300,
+            working_set_rows: 0,
+            initial_penalty: 10.0,
         }
     }
 }

@@ -30,7 +30,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
         let mut qp = Elastic::new(self, ny, opts.working_set_rows);
         // The cost is scaled to O(1) so that the penalty and the QP tolerances are relative.
         let mut sigma = 1.0 / e.cost.max(1e-12);
-        let mut rho = 10.0;
+        let mut rho = opts.initial_penalty.clamp(1e-3, RHO_MAX);
         let mut radius = opts.initial_radius;
         let mut kkt = f64::INFINITY;
         let mut iterations = 0;
