@@ -157,6 +157,43 @@ mod any_model {
         std::fs::remove_dir_all(&dir).ok();
     }
 
+    /// `atlas` on the user's model sweeps the specification, with the ground-plane measures.
+    #[test]
+    fn a_spec_atlas_sweeps_the_specification() {
+        let dir = std::env::temp_dir().join(format!("gaitgen-cli-atlas-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let args = [
+            "own_robot",
+            "atlas",
+            "--spec",
+            "models/biped4.gait.toml",
+            "--speed",
+            "1.43:1.53:0.05",
+            "--step-length",
+            "0.48:0.5:0.02",
+            "--starts",
+            "2",
+            "--quiet",
+            "--out",
+            dir.to_str().unwrap(),
+        ];
+        run_from::<MyRobot, 4, _, _>(args, &Defaults::default()).expect("runs");
+        let table = gaitgen::atlas::read_table(&dir).unwrap();
+        assert_eq!(table.rows.len(), 6);
+        // No support rectangle in the file: the paper's three feet.
+        assert!(table.manifest.measures.contains(&"dgm_human".to_string()));
+        let cost = table.measure("cost").unwrap();
+        // The last cell is the paper's human-like gait: the specification's optimum.
+        let last = table.rows.last().unwrap();
+        assert_eq!(last.values, vec![1.53, 0.5]);
+        assert!(
+            (last.measures[cost].unwrap() - 11.1345).abs() < 1e-3,
+            "{last:?}"
+        );
+        assert!(dir.join("dgm_human.svg").exists());
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
     #[test]
     fn bad_flags_and_specs_are_one_line_errors() {
         let d = Defaults::default();

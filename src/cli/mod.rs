@@ -18,6 +18,9 @@
 //! file's values; `--starts N` multi-starts the SQP; `--ankle a,b` names the stance-ankle joints
 //! of PGM (default: the joints below the first body with mass); `--out DIR` (figures and CSV),
 //! `--json FILE`. A bad flag or an unsolvable gait is one line on stderr and exit status 2.
+//!
+//! `... -- atlas --spec robot.gait.toml --speed 0.8:1.6:0.1 --step-length 0.4:0.7:0.05` sweeps the
+//! specification's parameters (see [`atlas::AtlasArgs`] and [`gaitgen::atlas`]).
 
 pub mod atlas;
 
@@ -32,10 +35,19 @@ use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// Optimise one step of a compiled biped from a gait specification, and measure it.
+/// Optimise one step of a compiled biped from a gait specification, and measure it; or, with
+/// `atlas`, every step of a grid of parameters.
 #[derive(Parser, Debug)]
-#[command(version, about, allow_negative_numbers = true)]
+#[command(
+    version,
+    about,
+    allow_negative_numbers = true,
+    args_conflicts_with_subcommands = true
+)]
 pub struct Args {
+    /// `atlas`: every gait of a grid of the specification's parameters.
+    #[command(subcommand)]
+    pub command: Option<Command>,
     /// The gait specification (TOML; see `gaitgen::spec`).
     #[arg(long, value_name = "FILE")]
     pub spec: Option<PathBuf>,
@@ -63,6 +75,14 @@ pub struct Args {
     /// Where to write the JSON summary (default: DIR/step.json).
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
+}
+
+/// The subcommands of [`run`].
+#[derive(clap::Subcommand, Debug)]
+pub enum Command {
+    /// Optimises and measures every gait of a grid (ranges start:end:step) of the
+    /// specification's parameters, on every core; resumable, shardable; atlas.csv and heat maps.
+    Atlas(Box<atlas::AtlasCommand>),
 }
 
 /// What `run` falls back to when a flag is absent.
@@ -161,7 +181,10 @@ where
             return Err(one_line(&e));
         }
     };
-    step::<M, N>(&args, defaults)
+    match &args.command {
+        Some(Command::Atlas(cmd)) => atlas::run_spec::<M, N>(cmd, defaults.spec.as_deref()),
+        None => step::<M, N>(&args, defaults),
+    }
 }
 
 /// A clap error on one line: its message, with the arguments it lists, without the usage block.
