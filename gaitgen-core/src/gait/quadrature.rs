@@ -29,6 +29,13 @@ pub struct Rule {
     pub weights: Vec<f64>,
 }
 
+thread_local! {
+    /// Gauss-Legendre rules on [-1, 1] by number of points, computed once per thread (an atlas
+    /// asks for the same rule for every cell).
+    static GAUSS: std::cell::RefCell<std::collections::HashMap<usize, Rule>> =
+        std::cell::RefCell::new(std::collections::HashMap::new());
+}
+
 /// Gauss-Legendre nodes and weights on [-1, 1] by Newton's method on `P_n`.
 fn gauss_legendre(n: usize) -> Rule {
     let mut nodes = vec![0.0; n];
@@ -92,13 +99,14 @@ impl Quadrature {
         let half = 0.5 * (hi - lo);
         let mid = 0.5 * (hi + lo);
         match *self {
-            Quadrature::Gauss(n) => {
-                let r = gauss_legendre(n);
+            Quadrature::Gauss(n) => GAUSS.with(|cache| {
+                let mut cache = cache.borrow_mut();
+                let r = cache.entry(n).or_insert_with(|| gauss_legendre(n));
                 Rule {
                     nodes: r.nodes.iter().map(|x| mid + half * x).collect(),
                     weights: r.weights.iter().map(|w| half * w).collect(),
                 }
-            }
+            }),
             Quadrature::Trapezoid(n) => {
                 let h = (hi - lo) / (n - 1) as f64;
                 Rule {
