@@ -403,12 +403,25 @@ fn report(s: &Summary, seconds: f64, threads: usize, out: &Path, shard: Shard) {
         s.resumed,
     );
     println!(
-        "  solved: {c} converged, {n} not converged, {i} infeasible; {} QPs ({:.1} per cell), \
-         {} gaits from warm starts",
+        "  solved: {c} converged, {n} not converged, {i} infeasible; {} QPs ({:.1} per cell)",
         s.qp_solves,
         s.qp_solves as f64 / new.max(1) as f64,
-        s.warm
     );
+    let (cold, cold_qps) = s.cold;
+    if s.warm > 0 && cold > 0 {
+        let (w, k) = (
+            s.warm_qp_solves as f64 / s.warm as f64,
+            cold_qps as f64 / cold as f64,
+        );
+        println!(
+            "  warm starts: {} cells at {w:.1} QPs each; cold multi-starts: {cold} {} with a gait \
+             at {k:.1}: warm starts saved about {:.0} QPs ({:.0}x fewer per cell)",
+            s.warm,
+            if cold == 1 { "cell" } else { "cells" },
+            s.warm as f64 * (k - w),
+            k / w
+        );
+    }
 }
 
 fn merge(dirs: &[PathBuf], out: &Path) -> Result<(), String> {
@@ -437,6 +450,7 @@ struct Progress {
     plain: bool,
     last: std::sync::Mutex<Instant>,
     start: Instant,
+    resumed: std::sync::OnceLock<usize>,
 }
 
 impl Progress {
@@ -446,7 +460,7 @@ impl Progress {
             let bar = indicatif::ProgressBar::new(0);
             bar.set_style(
                 indicatif::ProgressStyle::with_template(
-                    "{bar:40} {pos}/{len} cells  {per_sec}  ETA {eta}",
+                    "{bar:40} {pos}/{len} cells  {msg}  ETA {eta}",
                 )
                 .expect("a valid template"),
             );
@@ -457,6 +471,7 @@ impl Progress {
             plain: !quiet && !terminal,
             last: std::sync::Mutex::new(Instant::now()),
             start: Instant::now(),
+            resumed: std::sync::OnceLock::new(),
         }
     }
 
@@ -464,6 +479,13 @@ impl Progress {
         if let Some(bar) = &self.bar {
             bar.set_length(total as u64);
             bar.set_position(done as u64);
+            // The rate of this run: cells found finished on disk (the first count) aside.
+            let resumed = *self.resumed.get_or_init(|| done);
+            let s = self.start.elapsed().as_secs_f64();
+            if s > 0.0 {
+                let rate = (done - resumed) as f64 / s * 60.0;
+                bar.set_message(format!("{rate:.0} gaits/min"));
+            }
         } else if self.plain {
             let mut last = self.last.lock().expect("not poisoned");
             if done == total || last.elapsed().as_secs_f64() >= 2.0 {

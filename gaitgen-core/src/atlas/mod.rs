@@ -140,6 +140,11 @@ pub struct Summary {
     pub qp_solves: usize,
     /// Newly solved cells whose gait came from a warm start.
     pub warm: usize,
+    /// QPs of those cells.
+    pub warm_qp_solves: usize,
+    /// Newly solved cells with a gait from the cold multi-start, and their QPs (with the warm
+    /// starts that failed before it): what a cell costs without continuation.
+    pub cold: (usize, usize),
 }
 
 /// Solves the atlas's cells of `opts.shard` into `dir` (created if needed): `atlas.json` (what
@@ -176,5 +181,10 @@ pub fn run<F: GaitFamily<N>, const N: usize>(
         statuses,
         qp_solves: new.iter().map(|c| c.qp_solves).sum(),
         warm: new.iter().filter(|c| c.warm).count(),
+        warm_qp_solves: new.iter().filter(|c| c.warm).map(|c| c.qp_solves).sum(),
+        cold: new
+            .iter()
+            .filter(|c| !c.warm && c.gait.is_some())
+            .fold((0, 0), |(n, q), c| (n + 1, q + c.qp_solves)),
     })
 }

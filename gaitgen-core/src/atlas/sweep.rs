@@ -133,12 +133,13 @@ fn collinear(v0: &[f64], v1: &[f64], v: &[f64]) -> Option<f64> {
     (on_line && s > 0.0).then_some(s)
 }
 
-/// Solves the cells of `opts.shard`: first the spine (every line's first cell, each warm-started
-/// from the last converged one before it), then each of the shard's lines on its own thread of
-/// rayon's current pool, each cell warm-started from the last converged cell of its line. Cells
-/// in `done` (a resumed run's) are not solved again; their gaits seed their neighbours as a
-/// fresh solve would, so a resumed atlas equals an uninterrupted one. `finished` sees each
-/// newly solved cell of the shard as soon as it is solved. Returns the newly solved cells.
+/// Solves the cells of `opts.shard`: the spine (every line's first cell, each warm-started from
+/// the converged ones before it) in order on the calling thread, and each of the shard's lines,
+/// as soon as its first cell is solved, as a task of rayon's current pool, each cell warm-started
+/// from the converged cells before it on its line. Cells in `done` (a resumed run's) are not
+/// solved again; their gaits seed their neighbours as a fresh solve would, so a resumed atlas
+/// equals an uninterrupted one. `finished` sees each newly solved cell of the shard as soon as it
+/// is solved. Returns the newly solved cells, in cell order.
 pub fn sweep<F: GaitFamily<N>, const N: usize>(
     family: &F,
     grid: &Grid,
@@ -146,63 +147,68 @@ pub fn sweep<F: GaitFamily<N>, const N: usize>(
     done: &HashMap<usize, Finished<N>>,
     finished: &(dyn Fn(&CellResult<N>) -> Result<(), String> + Sync),
 ) -> Result<Vec<CellResult<N>>, String> {
-    use rayon::prelude::*;
     let len = grid.line_len();
     let shard = opts.shard;
-    let mut new = Vec::new();
-    // The spine, in order: each line's seed (the last converged spine gait up to it).
-    let mut seeds: Vec<Option<(Vec<f64>, Trajectory<N>)>> = Vec::with_capacity(grid.lines());
-    let mut spine = Continuation::default();
-    for line in 0..grid.lines() {
-        let index = line * len;
-        let state = match done.get(&index) {
-            Some(d) => d.clone(),
-            None => {
-                let cell = solve_cell(family, grid, index, &spine, opts);
-                let state = cell.finished();
-                if shard.owns(line) {
-                    finished(&cell)?;
-                    new.push(cell);
-                }
-                state
-            }
-        };
-        if let Some(g) = state.seed() {
-            spine.push(grid.values(index), g);
+    let new = std::sync::Mutex::new(Vec::new());
+    let error = std::sync::Mutex::new(None::<String>);
+    let keep = |cell: CellResult<N>| match finished(&cell) {
+        Ok(()) => new.lock().expect("not poisoned").push(cell),
+        Err(e) => {
+            error.lock().expect("not poisoned").get_or_insert(e);
         }
-        seeds.push(spine.gaits.last().cloned());
-    }
-    let lines: Vec<usize> = (0..grid.lines()).filter(|&l| shard.owns(l)).collect();
-    let rest: Vec<Result<Vec<CellResult<N>>, String>> = lines
-        .par_iter()
-        .map(|&line| {
-            let mut path = Continuation::default();
-            if let Some((values, gait)) = &seeds[line] {
-                path.push(values.clone(), gait);
-            }
-            let mut out = Vec::new();
-            for k in 1..len {
-                let index = line * len + k;
-                let state = match done.get(&index) {
-                    Some(d) => d.clone(),
-                    None => {
-                        let cell = solve_cell(family, grid, index, &path, opts);
-                        finished(&cell)?;
-                        let state = cell.finished();
-                        out.push(cell);
-                        state
+    };
+    // The spine runs on this thread, in order; each of the shard's lines is handed to the pool
+    // as soon as its first cell is solved, so the lines overlap the rest of the spine.
+    rayon::scope(|scope| {
+        let mut spine = Continuation::default();
+        for line in 0..grid.lines() {
+            let index = line * len;
+            let state = match done.get(&index) {
+                Some(d) => d.clone(),
+                None => {
+                    let cell = solve_cell(family, grid, index, &spine, opts);
+                    let state = cell.finished();
+                    if shard.owns(line) {
+                        keep(cell);
                     }
-                };
-                if let Some(g) = state.seed() {
-                    path.push(grid.values(index), g);
+                    state
                 }
+            };
+            if let Some(g) = state.seed() {
+                spine.push(grid.values(index), g);
             }
-            Ok(out)
-        })
-        .collect();
-    for r in rest {
-        new.extend(r?);
+            if !shard.owns(line) {
+                continue;
+            }
+            let seed = spine.gaits.last().cloned();
+            let keep = &keep;
+            scope.spawn(move |_| {
+                let mut path = Continuation::default();
+                if let Some((values, gait)) = seed {
+                    path.push(values, &gait);
+                }
+                for k in 1..len {
+                    let index = line * len + k;
+                    let state = match done.get(&index) {
+                        Some(d) => d.clone(),
+                        None => {
+                            let cell = solve_cell(family, grid, index, &path, opts);
+                            let state = cell.finished();
+                            keep(cell);
+                            state
+                        }
+                    };
+                    if let Some(g) = state.seed() {
+                        path.push(grid.values(index), g);
+                    }
+                }
+            });
+        }
+    });
+    if let Some(e) = error.into_inner().expect("not poisoned") {
+        return Err(e);
     }
+    let mut new = new.into_inner().expect("not poisoned");
     new.sort_by_key(|c| c.index);
     Ok(new)
 }
