@@ -125,12 +125,8 @@ pub fn run_paper<M: GaitModel<4> + Default + Sync>(cmd: &AtlasCommand) -> Result
             ));
         }
     }
-    let fixed = |r: &Option<Range>, default: f64| {
-        r.clone().unwrap_or_else(|| Range {
-            text: default.to_string(),
-            values: vec![default],
-        })
-    };
+    let fixed =
+        |r: &Option<Range>, default: f64| r.clone().unwrap_or_else(|| Range::value(default));
     let ranges = [
         ("speed", a.speed.clone()),
         ("step_length", a.step_length.clone()),
@@ -214,12 +210,7 @@ pub fn run_spec<M: GaitModel<N> + Default + Sync, const N: usize>(
         .or(default_spec)
         .ok_or("give a gait specification: --spec FILE")?;
     let spec = GaitSpec::read(path).map_err(|e| e.to_string())?;
-    let keep = |r: &Option<Range>, v: f64| {
-        r.clone().unwrap_or_else(|| Range {
-            text: v.to_string(),
-            values: vec![v],
-        })
-    };
+    let keep = |r: &Option<Range>, v: f64| r.clone().unwrap_or_else(|| Range::value(v));
     let mut ranges = vec![
         ("speed", a.speed.clone()),
         ("step_length", a.step_length.clone()),

@@ -30,6 +30,16 @@ fn number(s: &str, what: &str, text: &str) -> Result<f64, String> {
     }
 }
 
+impl Range {
+    /// The range of the one value `v`.
+    pub fn value(v: f64) -> Range {
+        Range {
+            text: v.to_string(),
+            values: vec![v],
+        }
+    }
+}
+
 impl FromStr for Range {
     type Err = String;
 

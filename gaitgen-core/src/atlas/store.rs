@@ -303,14 +303,7 @@ impl Store {
         }
         let header = csv_line(&manifest.header())?;
         // Keep only the complete cells (a torn line or an orphan gait goes), then append.
-        write_atomic(
-            &dir.join("atlas.csv"),
-            &(header.clone() + &rows.values().cloned().collect::<String>()),
-        )?;
-        write_atomic(
-            &dir.join("gaits.jsonl"),
-            &gait_lines.values().cloned().collect::<String>(),
-        )?;
+        write_files(dir, &header, &rows, &gait_lines)?;
         let append = |name: &str| {
             OpenOptions::new()
                 .append(true)
