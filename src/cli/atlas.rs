@@ -418,8 +418,9 @@ fn report(s: &Summary, seconds: f64, threads: usize, out: &Path, shard: Shard) {
 fn merge(dirs: &[PathBuf], out: &Path) -> Result<(), String> {
     let cells = atlas::merge(dirs, out)?;
     println!(
-        "atlas: merged {} folders, {cells} cells, into {}",
+        "atlas: merged {} {}, {cells} cells, into {}",
         dirs.len(),
+        if dirs.len() == 1 { "folder" } else { "folders" },
         out.display()
     );
     draw(out)

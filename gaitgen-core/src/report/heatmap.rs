@@ -239,6 +239,7 @@ pub fn heat_map(table: &Table, map: &HeatMap, slice: &[f64]) -> Result<String, S
         chart.draw_series(crosses).map_err(err)?;
         if let Some(at) = infeasible_label(&f) {
             let label = EmptyElement::at(at)
+                + Rectangle::new([(-35, -10), (35, 10)], WHITE.mix(0.85).filled())
                 + Text::new(
                     "infeasible",
                     (-30, -7),
