@@ -1,8 +1,8 @@
 //! The atlas on disk: `atlas.json` says what the atlas is, `atlas.csv` holds a row per cell and
 //! `gaits.jsonl` a gait per line. Rows are appended as cells finish (each with one write, the
 //! gait before the row), so a killed run leaves whole rows and at most one torn last line; a
-//! resumed run keeps the whole rows of cells that are complete (row, and gait unless
-//! infeasible) and solves the rest. When a run ends, both files are rewritten in cell order.
+//! resumed run keeps the whole rows of cells that are complete (row, and gait unless the
+//! row records none) and solves the rest. When a run ends, both files are rewritten in cell order.
 
 use super::grid::{Grid, Shard};
 use super::sweep::Finished;
@@ -191,6 +191,8 @@ fn read_contents(dir: &Path, manifest: &Manifest, grid: &Grid) -> Result<Content
     let csv_path = dir.join("atlas.csv");
     let lines = whole_lines(&csv_path)?;
     let mut rows = BTreeMap::new();
+    // Cells whose row records no gait (empty measures: infeasible, or a solver failure).
+    let mut gaitless = std::collections::HashSet::new();
     if let Some((first, rest)) = lines.split_first() {
         if parse_line(first).as_deref() != Some(&header[..]) {
             return Err(format!(
@@ -207,6 +209,9 @@ fn read_contents(dir: &Path, manifest: &Manifest, grid: &Grid) -> Result<Content
                 continue;
             };
             if cell < grid.cells() {
+                if f[status_col + 2].is_empty() {
+                    gaitless.insert(cell);
+                }
                 rows.insert(cell, (status, line.clone()));
             }
         }
@@ -224,8 +229,8 @@ fn read_contents(dir: &Path, manifest: &Manifest, grid: &Grid) -> Result<Content
             gaits.insert(g.cell, (parsed, line));
         }
     }
-    // A cell is complete with its row and, unless infeasible, its gait.
-    rows.retain(|cell, (status, _)| *status == Status::Infeasible || gaits.contains_key(cell));
+    // A cell is complete with its row and, unless the row records none, its gait.
+    rows.retain(|cell, _| gaitless.contains(cell) || gaits.contains_key(cell));
     gaits.retain(|cell, _| rows.contains_key(cell));
     Ok(Contents { rows, gaits })
 }
@@ -474,4 +479,58 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<usize, String> {
     write_atomic(&out.join("atlas.json"), &(text + "\n"))?;
     write_files(out, &csv_line(&manifest.header())?, &rows, &gaits)?;
     Ok(cells)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn manifest() -> Manifest {
+        Manifest {
+            family: "test".into(),
+            axes: vec![
+                ("speed".into(), "1".into()),
+                ("step_length".into(), "0.5:0.6:0.1".into()),
+            ],
+            settings: serde_json::json!({}),
+            measures: vec!["cost".into()],
+            joints: vec!["j".into()],
+            shard: "0/1".into(),
+        }
+    }
+
+    /// A row without a gait (a solver failure, an infeasible cell) is complete; a row whose gait
+    /// is missing is not, and a torn row is dropped.
+    #[test]
+    fn complete_cells_are_rows_with_their_gaits_or_rows_without_one() {
+        let dir = std::env::temp_dir().join(format!("gaitgen-store-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let m = manifest();
+        std::fs::write(dir.join("atlas.json"), serde_json::to_string(&m).unwrap()).unwrap();
+        let header = csv_line(&m.header()).unwrap();
+        let failed = "0,1,0.5,not_converged,QP solver failure,,0,3,1.0,false,,\n";
+        let solved = "1,1,0.6,converged,,2.5,4,4,1.0,true,1e-7,1e-12\n";
+        std::fs::write(
+            dir.join("atlas.csv"),
+            header.clone() + failed + solved + "2,1,",
+        )
+        .unwrap();
+        let table = read_table(&dir).unwrap();
+        assert_eq!(
+            table.rows.len(),
+            1,
+            "the solved row has no gait: incomplete"
+        );
+        assert_eq!(table.rows[0].status, Status::NotConverged);
+        assert_eq!(table.rows[0].measures, vec![None]);
+        let gait = r#"{"cell":1,"half_period":0.2,"coefficients":[[0.0,1.0]]}"#;
+        std::fs::write(dir.join("gaits.jsonl"), format!("{gait}\n")).unwrap();
+        let table = read_table(&dir).unwrap();
+        assert_eq!(table.rows.len(), 2);
+        assert_eq!(table.rows[1].measures, vec![Some(2.5)]);
+        let out = dir.join("merged");
+        assert_eq!(merge(&[dir.clone()], &out).unwrap(), 2);
+        std::fs::remove_dir_all(&dir).ok();
+    }
 }
