@@ -530,7 +530,7 @@ mod tests {
         assert_eq!(table.rows.len(), 2);
         assert_eq!(table.rows[1].measures, vec![Some(2.5)]);
         let out = dir.join("merged");
-        assert_eq!(merge(&[dir.clone()], &out).unwrap(), 2);
+        assert_eq!(merge(std::slice::from_ref(&dir), &out).unwrap(), 2);
         std::fs::remove_dir_all(&dir).ok();
     }
 }
