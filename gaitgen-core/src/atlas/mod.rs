@@ -8,13 +8,13 @@
 //! by `kill -9`, resumes where it stopped; [`merge`] joins the shards of a batch job.
 //!
 //! **Continuation.** The grid's lines run along its last axis. The first cell of each line (the
-//! spine) is solved in line order, each from the last converged spine gait before it; then every
-//! line, in parallel, solves its cells in order, each from the last converged gait of the line.
-//! A warm start carries the neighbour's shape in normalised time `t / T` to the cell's own `T`
-//! and runs one SQP start; where there is no neighbour, or the warm start does not converge, the
-//! cold multi-start runs. Every cell's start therefore depends only on the grid, never on the
-//! thread count, the shard or an interruption: the atlas is the same whatever the schedule (only
-//! `solve_ms`, a wall time, varies).
+//! spine) is solved in line order; each line, as soon as its first cell is solved, solves its
+//! cells in order on rayon's pool. A cell tries, in turn, the secant through the last two
+//! converged gaits of its path (when the three cells lie on one line of the grid), the last
+//! converged gait alone, and the cold multi-start. A warm start carries each gait's shape in
+//! normalised time `t / T` to the cell's own `T` and runs one SQP start. Every cell's start
+//! therefore depends only on the grid, never on the thread count, the shard or an interruption:
+//! the atlas is the same whatever the schedule (only `solve_ms`, a wall time, varies).
 //!
 //! Modules: `family` (the paper's problem, a gait specification), `grid` (ranges, cells, lines, shards), `sweep` (the continuation), `store` (the
 //! files: streaming, resuming, merging).
