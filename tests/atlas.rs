@@ -217,6 +217,44 @@ fn every_infeasible_cell_names_its_constraint() {
     let _ = std::fs::remove_dir_all(dir);
 }
 
+/// A third swept parameter: continuation runs along it, and every slice gets its heat maps.
+#[test]
+fn a_third_axis_gets_a_heat_map_per_value() {
+    let dir = scratch("third-axis");
+    let out = gaitgen(&[
+        "atlas",
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+        "--speed",
+        "1.0:1.1:0.1",
+        "--step-length",
+        "0.45:0.5:0.05",
+        "--step-height",
+        "0.08:0.1:0.02",
+        "--starts",
+        "2",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (rows, _) = contents(&dir);
+    assert_eq!(rows[0][1..4], ["speed", "step_length", "step_height"]);
+    assert_eq!(rows.len(), 1 + 8);
+    let maps: Vec<String> = ["0.08", "0.1"]
+        .iter()
+        .map(|h| std::fs::read_to_string(dir.join(format!("pgm_step_height_{h}.svg"))).unwrap())
+        .collect();
+    assert_ne!(maps[0], maps[1], "each slice draws its own cells");
+    assert!(
+        maps[0].contains("step_height = 0.08"),
+        "the title names the slice"
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}
+
 #[test]
 fn bad_atlas_flags_are_one_line_with_status_2() {
     let dir = scratch("errors");

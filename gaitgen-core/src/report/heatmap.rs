@@ -377,20 +377,33 @@ fn side_panel<DB: DrawingBackend>(
     Ok(())
 }
 
+/// Most slices drawn when an atlas sweeps more than two axes.
+const MAX_SLICES: usize = 12;
+
 /// Writes the atlas's heat maps into `dir`: cost (log scale), PGM and each DGM column, each
 /// with the contour DGM = 1 of the human foot's column (or the first DGM column), over the first
-/// two axes at the first value of any further axis. Marks come from the manifest's
+/// two axes. With further axes, one set per combination of their values (`cost_step_height_0.08.svg`;
+/// beyond 12 combinations, the first only). Marks come from the manifest's
 /// `settings.marks` (`[[label, x, y], ...]`). Returns the file names written.
 pub fn atlas_figures(table: &Table, dir: &Path) -> Result<Vec<String>, String> {
     let grid = table.manifest.grid()?;
     if grid.axes.len() < 2 {
         return Ok(Vec::new());
     }
-    let slice: Vec<f64> = grid.axes[2..].iter().map(|a| a.range.values[0]).collect();
-    let at: String = grid.axes[2..]
-        .iter()
-        .zip(&slice)
-        .map(|(a, v)| format!(", {} = {v}", a.name))
+    // Every combination of the further axes' values (a slice), up to MAX_SLICES; beyond, the
+    // first slice only.
+    let further = &grid.axes[2..];
+    let count: usize = further.iter().map(|a| a.range.values.len()).product();
+    let slices: Vec<Vec<f64>> = (0..if count <= MAX_SLICES { count } else { 1 })
+        .map(|mut k| {
+            let mut v = vec![0.0; further.len()];
+            for (i, a) in further.iter().enumerate().rev() {
+                let n = a.range.values.len();
+                v[i] = a.range.values[k % n];
+                k /= n;
+            }
+            v
+        })
         .collect();
     let marks: Vec<Mark> = table.manifest.settings["marks"]
         .as_array()
@@ -430,28 +443,40 @@ pub fn atlas_figures(table: &Table, dir: &Path) -> Result<Vec<String>, String> {
         ));
     }
     let mut written = Vec::new();
-    for (column, what, log) in maps {
-        if table.measure(column).is_none() {
-            continue;
+    for slice in &slices {
+        let at: String = further
+            .iter()
+            .zip(slice)
+            .map(|(a, v)| format!(", {} = {v}", a.name))
+            .collect();
+        let suffix: String = further
+            .iter()
+            .zip(slice)
+            .map(|(a, v)| format!("_{}_{v}", a.name))
+            .collect();
+        for (column, what, log) in &maps {
+            if table.measure(column).is_none() {
+                continue;
+            }
+            // Each DGM map shows its own border; the others the reference foot's.
+            let contour = if column.starts_with("dgm_") {
+                Some(*column)
+            } else {
+                reference
+            };
+            let map = HeatMap {
+                title: format!("{what}{at}"),
+                column,
+                log: *log,
+                contour: contour.map(|c| (c, format!("DGM {} = 1", foot(c)))),
+                marks: &marks,
+            };
+            let svg = heat_map(table, &map, slice)?;
+            let name = format!("{column}{suffix}.svg");
+            std::fs::write(dir.join(&name), svg)
+                .map_err(|e| format!("cannot write {}: {e}", dir.join(&name).display()))?;
+            written.push(name);
         }
-        // Each DGM map shows its own border; the others the reference foot's.
-        let contour = if column.starts_with("dgm_") {
-            Some(column)
-        } else {
-            reference
-        };
-        let map = HeatMap {
-            title: format!("{what}{at}"),
-            column,
-            log,
-            contour: contour.map(|c| (c, format!("DGM {} = 1", foot(c)))),
-            marks: &marks,
-        };
-        let svg = heat_map(table, &map, &slice)?;
-        let name = format!("{column}.svg");
-        std::fs::write(dir.join(&name), svg)
-            .map_err(|e| format!("cannot write {}: {e}", dir.join(&name).display()))?;
-        written.push(name);
     }
     Ok(written)
 }
