@@ -10,7 +10,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use gaitgen::atlas::{self, Axis, Grid, Manifest, PaperFamily, SweepOptions};
 use gaitgen::measures::RmsConvention;
-use gaitgen::paper::{self, GaitParams, PaperOptions};
+use gaitgen::paper::{self, PaperOptions};
 use gaitgen::{gait_model, GaitModel};
 use std::time::Instant;
 
@@ -29,9 +29,7 @@ fn setup() -> (PaperFamily<Biped4>, Grid, Manifest) {
     ];
     let family = PaperFamily {
         model: Biped4,
-        params: GaitParams {
-            ..paper::HUMAN_LIKE
-        },
+        params: paper::HUMAN_LIKE,
         options: PaperOptions::default(),
         axes: axes.iter().map(|a| a.name.clone()).collect(),
         rms: RmsConvention::default(),

@@ -29,10 +29,10 @@ const GRID: [&str; 6] = [
     "2",
 ];
 
-fn atlas(dir: &Path, extra: &[&str]) -> Output {
+/// `gaitgen atlas --quiet --out DIR` with `grid`, which must succeed.
+fn atlas_of(dir: &Path, grid: &[&str]) -> Output {
     let mut args = vec!["atlas", "--quiet", "--out", dir.to_str().unwrap()];
-    args.extend(GRID);
-    args.extend(extra);
+    args.extend(grid);
     let out = gaitgen(&args);
     assert!(
         out.status.success(),
@@ -40,6 +40,11 @@ fn atlas(dir: &Path, extra: &[&str]) -> Output {
         String::from_utf8_lossy(&out.stderr)
     );
     out
+}
+
+/// The small grid, with `extra` flags.
+fn atlas(dir: &Path, extra: &[&str]) -> Output {
+    atlas_of(dir, &[&GRID[..], extra].concat())
 }
 
 /// The CSV without its `solve_ms` column, and the gaits.
@@ -180,40 +185,42 @@ fn shards_merge_into_the_whole_atlas_on_any_thread_count() {
 #[test]
 fn every_infeasible_cell_names_its_constraint() {
     let dir = scratch("infeasible");
-    let out = gaitgen(&[
-        "atlas",
-        "--quiet",
-        "--out",
-        dir.to_str().unwrap(),
-        "--speed",
-        "0.3:0.5:0.2",
-        "--step-length",
-        "1.6:1.8:0.2",
-        "--starts",
-        "1",
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    // Steps of 1.8 m are beyond the legs' reach at any speed; 1.7 m is not.
+    atlas_of(
+        &dir,
+        &[
+            "--speed",
+            "0.3:0.5:0.1",
+            "--step-length",
+            "1.7:1.8:0.1",
+            "--starts",
+            "1",
+        ],
     );
-    let text = std::fs::read_to_string(dir.join("atlas.csv")).unwrap();
-    let infeasible: Vec<&str> = text
-        .lines()
-        .filter(|l| l.contains(",infeasible,"))
+    let (rows, _) = contents(&dir);
+    let col = |name: &str| rows[0].iter().position(|h| h == name).unwrap();
+    let (status, reason) = (col("status"), col("reason"));
+    let measures = col("cost")..col("iterations");
+    let infeasible: Vec<&Vec<String>> = rows[1..]
+        .iter()
+        .filter(|r| r[status] == "infeasible")
         .collect();
-    assert!(!infeasible.is_empty(), "{text}");
+    assert_eq!(infeasible.len(), 3, "{rows:?}");
     for row in &infeasible {
         // The paper's constraint names: the swing ankle's position at -T cannot be reached.
-        assert!(row.contains("x4(-T) = -sl"), "{row}");
+        assert!(row[reason].contains("x4(-T) = -sl"), "{row:?}");
+        // Measures are empty, not zero, where there is no gait.
+        assert!(
+            row[measures.clone()].iter().all(String::is_empty),
+            "{row:?}"
+        );
     }
-    // Measures are empty, not zero, where there is no gait.
-    assert!(
-        infeasible.iter().all(|r| r.contains(",,,,,,,")),
-        "{infeasible:?}"
-    );
+    // The region's label, apart from the legend's "infeasible: no gait".
     let svg = std::fs::read_to_string(dir.join("dgm_human.svg")).unwrap();
-    assert!(svg.contains("infeasible"), "the heat map labels the region");
+    assert!(
+        svg.lines().any(|l| l.trim() == "infeasible"),
+        "the heat map labels the region"
+    );
     let _ = std::fs::remove_dir_all(dir);
 }
 
@@ -221,24 +228,18 @@ fn every_infeasible_cell_names_its_constraint() {
 #[test]
 fn a_third_axis_gets_a_heat_map_per_value() {
     let dir = scratch("third-axis");
-    let out = gaitgen(&[
-        "atlas",
-        "--quiet",
-        "--out",
-        dir.to_str().unwrap(),
-        "--speed",
-        "1.0:1.1:0.1",
-        "--step-length",
-        "0.45:0.5:0.05",
-        "--step-height",
-        "0.08:0.1:0.02",
-        "--starts",
-        "2",
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    atlas_of(
+        &dir,
+        &[
+            "--speed",
+            "1.0:1.1:0.1",
+            "--step-length",
+            "0.45:0.5:0.05",
+            "--step-height",
+            "0.08:0.1:0.02",
+            "--starts",
+            "2",
+        ],
     );
     let (rows, _) = contents(&dir);
     assert_eq!(rows[0][1..4], ["speed", "step_length", "step_height"]);

@@ -4,9 +4,9 @@
 use crate::atlas::{
     self, Axis, GaitFamily, Manifest, PaperFamily, Range, Shard, SpecFamily, Summary, SweepOptions,
 };
-use crate::measures::ground::{self, Sole};
+use crate::measures::ground;
 use crate::measures::{RmsConvention, PAPER_FEET};
-use crate::paper::{self, GaitParams, PaperOptions};
+use crate::paper::{self, PaperOptions};
 use crate::report::heatmap;
 use crate::spec::GaitSpec;
 use crate::sqp::SqpOptions;
@@ -143,28 +143,19 @@ pub fn run_paper<M: GaitModel<4> + Default + Sync>(cmd: &AtlasCommand) -> Result
         .zmp_foot
         .as_ref()
         .and_then(|name| PAPER_FEET.iter().find(|f| f.name == name).copied());
-    let mut family = PaperFamily {
+    let (axes, fixed) = split(&ranges);
+    let family = PaperFamily {
         model: M::default(),
-        params: GaitParams {
-            speed: a.speed.values[0],
-            step_length: a.step_length.values[0],
-            ..paper::HUMAN_LIKE
-        },
+        params: paper::HUMAN_LIKE,
         options: PaperOptions {
             zmp_foot,
             ..PaperOptions::default()
         },
-        axes: Vec::new(),
+        axes: axes.iter().map(|x| x.name.clone()).collect(),
         rms: RmsConvention::default(),
-    };
-    let (axes, fixed) = split(&ranges);
-    // The fixed parameters set once; the swept ones per cell.
-    family.axes = fixed.iter().map(|(n, _)| n.to_string()).collect();
-    let values: Vec<f64> = fixed.iter().map(|(_, v)| *v).collect();
-    let base = family.parameters(&values).map_err(|e| e.to_string())?;
-    family.params = base.0;
-    family.options = base.1;
-    family.axes = axes.iter().map(|x| x.name.clone()).collect();
+    }
+    .fixing(&fixed)
+    .map_err(|e| e.to_string())?;
     let settings = serde_json::json!({
         "problem": "the paper's (eqs 20, 24-28), Table I",
         "fixed": fixed.iter().map(|(n, v)| (n.to_string(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
@@ -234,26 +225,15 @@ pub fn run_spec<M: GaitModel<N> + Default + Sync, const N: usize>(
     ranges.push(("degree", keep(&a.degree, spec.degree as f64)));
     ranges.push(("grid", keep(&a.grid, spec.grid as f64)));
     let (axes, fixed) = split(&ranges);
-    let soles: Vec<Sole> = match &spec.support {
-        Some(s) => vec![Sole {
-            name: "stance".into(),
-            heel: s.heel,
-            toe: s.toe,
-            right: s.right.unwrap_or(f64::INFINITY),
-            left: s.left.unwrap_or(f64::INFINITY),
-        }],
-        None => PAPER_FEET.iter().map(Sole::from_foot).collect(),
-    };
-    let mut family = SpecFamily {
+    let family = SpecFamily {
         model: M::default(),
+        soles: spec.soles(),
         spec,
-        axes: fixed.iter().map(|(n, _)| n.to_string()).collect(),
+        axes: axes.iter().map(|x| x.name.clone()).collect(),
         ankle: ground::stance_ankle::<M, N>(),
-        soles,
-    };
-    let values: Vec<f64> = fixed.iter().map(|(_, v)| *v).collect();
-    family.spec = family.spec_with(&values).map_err(|e| e.to_string())?;
-    family.axes = axes.iter().map(|x| x.name.clone()).collect();
+    }
+    .fixing(&fixed)
+    .map_err(|e| e.to_string())?;
     let settings = serde_json::json!({
         "spec": path.display().to_string(),
         "specification": format!("{:?}", family.spec),

@@ -25,7 +25,7 @@
 pub mod atlas;
 
 use crate::measures::ground::{self, GroundMeasures, Sole};
-use crate::measures::{RmsConvention, PAPER_FEET};
+use crate::measures::RmsConvention;
 use crate::report;
 use crate::spec::GaitSpec;
 use crate::sqp::{self, GaitSolution, SqpOptions};
@@ -237,20 +237,7 @@ fn step<M: GaitModel<N> + Default + Sync, const N: usize>(
             .collect::<Result<Vec<_>, _>>()?,
         None => ground::stance_ankle::<M, N>(),
     };
-    let soles: Vec<Sole> = match &spec.support {
-        Some(s) => vec![Sole {
-            name: "stance".into(),
-            heel: s.heel,
-            toe: s.toe,
-            right: s.right.unwrap_or(f64::INFINITY),
-            left: s.left.unwrap_or(f64::INFINITY),
-        }],
-        // The paper's three feet, the human one first (the summary's).
-        None => [PAPER_FEET[1], PAPER_FEET[0], PAPER_FEET[2]]
-            .iter()
-            .map(Sole::from_foot)
-            .collect(),
-    };
+    let soles = spec.soles();
     let (fwd, lat, up) = GaitSpec::axes::<M, N>();
     let m = ground::evaluate(
         &model,

@@ -67,33 +67,40 @@ pub struct PaperFamily<M> {
     pub rms: RmsConvention,
 }
 
+/// Sets the paper's parameter `name` to `v`.
+fn set_paper(
+    p: &mut GaitParams,
+    o: &mut PaperOptions,
+    name: &str,
+    v: f64,
+) -> Result<(), GaitError> {
+    match name {
+        "speed" => p.speed = v,
+        "step_length" => p.step_length = v,
+        "step_height" => p.step_height = v,
+        "malleolus_height" => p.malleolus_height = v,
+        "step_height_tol" => p.step_height_tol = v,
+        "degree" => o.degree = count(name, v)?,
+        "grid" => o.grid = count(name, v)?,
+        other => return Err(unknown(other, &PAPER_PARAMETERS)),
+    }
+    Ok(())
+}
+
 impl<M> PaperFamily<M> {
-    /// Checks that every axis names a parameter.
-    pub fn check_axes(&self) -> Result<(), GaitError> {
-        match self
-            .axes
-            .iter()
-            .find(|a| !PAPER_PARAMETERS.contains(&a.as_str()))
-        {
-            Some(a) => Err(unknown(a, &PAPER_PARAMETERS)),
-            None => Ok(()),
+    /// The family with the parameters that are not swept set to `fixed` (name, value).
+    pub fn fixing(mut self, fixed: &[(&str, f64)]) -> Result<Self, GaitError> {
+        for &(name, v) in fixed {
+            set_paper(&mut self.params, &mut self.options, name, v)?;
         }
+        Ok(self)
     }
 
     /// The parameters and options of the cell with swept `values` (in axis order).
     pub fn parameters(&self, values: &[f64]) -> Result<(GaitParams, PaperOptions), GaitError> {
         let (mut p, mut o) = (self.params, self.options);
         for (name, &v) in self.axes.iter().zip(values) {
-            match name.as_str() {
-                "speed" => p.speed = v,
-                "step_length" => p.step_length = v,
-                "step_height" => p.step_height = v,
-                "malleolus_height" => p.malleolus_height = v,
-                "step_height_tol" => p.step_height_tol = v,
-                "degree" => o.degree = count(name, v)?,
-                "grid" => o.grid = count(name, v)?,
-                other => return Err(unknown(other, &PAPER_PARAMETERS)),
-            }
+            set_paper(&mut p, &mut o, name, v)?;
         }
         Ok((p, o))
     }
@@ -152,34 +159,36 @@ pub struct SpecFamily<M> {
     pub soles: Vec<Sole>,
 }
 
+/// Sets the specification's parameter `name` to `v`.
+fn set_spec(s: &mut GaitSpec, name: &str, v: f64) -> Result<(), GaitError> {
+    match name {
+        "speed" => s.speed = v,
+        "step_length" => s.step_length = v,
+        "step_height" => s.step_height = v,
+        "step_height_tol" => s.step_height_tol = v,
+        "initial_height" => s.initial_height = v,
+        "step_width" => s.step_width = Some(v),
+        "degree" => s.degree = count(name, v)?,
+        "grid" => s.grid = count(name, v)?,
+        other => return Err(unknown(other, &SPEC_PARAMETERS)),
+    }
+    Ok(())
+}
+
 impl<M> SpecFamily<M> {
-    /// Checks that every axis names a parameter.
-    pub fn check_axes(&self) -> Result<(), GaitError> {
-        match self
-            .axes
-            .iter()
-            .find(|a| !SPEC_PARAMETERS.contains(&a.as_str()))
-        {
-            Some(a) => Err(unknown(a, &SPEC_PARAMETERS)),
-            None => Ok(()),
+    /// The family with the parameters that are not swept set to `fixed` (name, value).
+    pub fn fixing(mut self, fixed: &[(&str, f64)]) -> Result<Self, GaitError> {
+        for &(name, v) in fixed {
+            set_spec(&mut self.spec, name, v)?;
         }
+        Ok(self)
     }
 
     /// The specification of the cell with swept `values` (in axis order).
     pub fn spec_with(&self, values: &[f64]) -> Result<GaitSpec, GaitError> {
         let mut s = self.spec.clone();
         for (name, &v) in self.axes.iter().zip(values) {
-            match name.as_str() {
-                "speed" => s.speed = v,
-                "step_length" => s.step_length = v,
-                "step_height" => s.step_height = v,
-                "step_height_tol" => s.step_height_tol = v,
-                "initial_height" => s.initial_height = v,
-                "step_width" => s.step_width = Some(v),
-                "degree" => s.degree = count(name, v)?,
-                "grid" => s.grid = count(name, v)?,
-                other => return Err(unknown(other, &SPEC_PARAMETERS)),
-            }
+            set_spec(&mut s, name, v)?;
         }
         Ok(s)
     }

@@ -332,10 +332,14 @@ impl Store {
     /// Streams one cell: its gait, then its row, each in one write.
     pub(super) fn append<const N: usize>(&self, cell: &CellResult<N>) -> Result<(), String> {
         let line = row(cell, self.measures)?;
+        let gait = cell
+            .gait
+            .as_ref()
+            .map(|g| gait_line(cell.index, g))
+            .transpose()?;
         let mut inner = self.inner.lock().map_err(|_| "a thread panicked")?;
         let err = |e: std::io::Error| format!("cannot write to {}: {e}", self.dir.display());
-        if let Some(g) = &cell.gait {
-            let text = gait_line(cell.index, g)?;
+        if let Some(text) = gait {
             inner.gaits.write_all(text.as_bytes()).map_err(err)?;
             inner.gait_lines.insert(cell.index, text);
         }

@@ -187,7 +187,8 @@ pub fn heat_map(table: &Table, map: &HeatMap, slice: &[f64]) -> Result<String, S
     } else {
         (0.0, 1.0)
     };
-    let colour = |v: f64| ViridisRGB::get_color_normalized(scale(v), lo, hi);
+    let shade = colour_of(lo, hi);
+    let colour = |v: f64| shade(scale(v));
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
@@ -277,12 +278,13 @@ pub fn heat_map(table: &Table, map: &HeatMap, slice: &[f64]) -> Result<String, S
                 + Text::new(m.label.clone(), (10, -18), ("sans-serif", 14).into_font());
             chart.draw_series(std::iter::once(mark)).map_err(err)?;
         }
-        side_panel(&side, map, (lo, hi), &colour_of(lo, hi)).map_err(err)?;
+        side_panel(&side, map, (lo, hi), &shade).map_err(err)?;
         root.present().map_err(err)?;
     }
     Ok(svg)
 }
 
+/// Viridis over `[lo, hi]` (of the scaled values).
 fn colour_of(lo: f64, hi: f64) -> impl Fn(f64) -> RGBColor {
     move |v: f64| ViridisRGB::get_color_normalized(v, lo, hi)
 }

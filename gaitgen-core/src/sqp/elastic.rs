@@ -110,8 +110,8 @@ impl Elastic {
     /// Solves the QP on the working set, growing it until the solution satisfies every row.
     fn solve_working(&mut self, ny: usize, radius: f64) -> Result<Option<QpSolution>, GaitError> {
         let candidates = self.working.len();
-        // Rows near their bounds, and those the last QP found binding (every row of a small
-        // QP: the working set pays for its extra solves only on large ones).
+        // Rows near their bounds, and those the last QP found binding (every row when the
+        // working set is off for this QP's size).
         let reach = radius.min(SCREEN);
         for r in 0..candidates {
             self.working[r] = !self.use_working_set

@@ -338,6 +338,28 @@ impl GaitSpec {
         Ok(q)
     }
 
+    /// The soles a step's measures are taken on: the support rectangle, or, without one, the
+    /// paper's three feet, the human one first.
+    pub fn soles(&self) -> Vec<crate::measures::ground::Sole> {
+        use crate::measures::ground::Sole;
+        match &self.support {
+            Some(s) => vec![Sole {
+                name: "stance".into(),
+                heel: s.heel,
+                toe: s.toe,
+                right: s.right.unwrap_or(f64::INFINITY),
+                left: s.left.unwrap_or(f64::INFINITY),
+            }],
+            None => {
+                use crate::measures::PAPER_FEET;
+                [PAPER_FEET[1], PAPER_FEET[0], PAPER_FEET[2]]
+                    .iter()
+                    .map(Sole::from_foot)
+                    .collect()
+            }
+        }
+    }
+
     /// The axes of the root frame: (forward, lateral, vertical).
     pub fn axes<M: GaitModel<N>, const N: usize>() -> (usize, usize, usize) {
         let up = vertical_axis(M::GRAVITY);
