@@ -5,7 +5,7 @@ mod common;
 
 use gaitgen::paper::{self, PaperOptions};
 use gaitgen::spec::GaitSpec;
-use gaitgen::{gait_model, sqp, GaitError, GaitNlp, SqpOptions};
+use gaitgen::{gait_model, sqp, GaitError, GaitModel, GaitNlp, SqpOptions};
 
 gait_model!("models/biped4.urdf");
 gait_model!("models/human.urdf", name = Human, root = "left_sole");
@@ -166,4 +166,73 @@ fn the_working_set_gives_the_whole_qps_steps() {
     let same =
         |a: f64, b: f64| (a.is_nan() && b.is_nan()) || (a - b).abs() <= 1e-6 * b.abs().max(1e-3);
     assert!(same(whole.0, working.0) && same(whole.1, working.1));
+}
+
+/// `[mirror]`: the periodicity rows are `q_j(T) - s_j q_m(j)(-T)` and the same for the
+/// velocities, evaluated here from the polynomials directly; a joint paired twice is an error.
+#[test]
+fn mirror_rows_are_the_periodicity_defects() {
+    let text = std::fs::read_to_string("models/human.gait.toml").unwrap()
+        + "\n[mirror]\npairs = { left_knee = \"right_knee\", right_hip_flexion = \"left_hip_flexion\" }\n\
+           negate = [\"lumbar_rotation\"]\n";
+    let s = GaitSpec::from_toml(&text).expect("spec");
+    let problem = s.problem(&Human).expect("problem");
+    let nlp = GaitNlp::new(&Human, &problem).unwrap();
+    let d1 = problem.degree + 1;
+    let c: Vec<f64> = (0..15 * d1)
+        .map(|r| 0.1 + 0.37 * ((r * 7) % 11) as f64 - 1.3)
+        .collect();
+    let half = problem.half_period;
+    // q_j^(d)(t) of the flattened coefficients (powers of t in seconds).
+    let value = |j: usize, d: usize, t: f64| -> f64 {
+        (d..d1)
+            .map(|k| {
+                let falling = (k + 1 - d..=k).product::<usize>() as f64;
+                c[j * d1 + k] * falling * t.powi((k - d) as i32)
+            })
+            .sum()
+    };
+    let index = |n: &str| Human::JOINT_NAMES.iter().position(|j| *j == n).unwrap();
+    let image = |j: usize| match Human::JOINT_NAMES[j] {
+        "left_knee" => index("right_knee"),
+        "right_knee" => index("left_knee"),
+        "left_hip_flexion" => index("right_hip_flexion"),
+        "right_hip_flexion" => index("left_hip_flexion"),
+        _ => j,
+    };
+    let rows: Vec<_> = nlp
+        .constraints(&c)
+        .into_iter()
+        .filter(|r| r.name.starts_with("mirror: "))
+        .collect();
+    assert_eq!(rows.len(), 30, "positions and velocities of 15 joints");
+    for (r, row) in rows.iter().enumerate() {
+        let (d, j) = (r / 15, r % 15);
+        let sign = if Human::JOINT_NAMES[j] == "lumbar_rotation" {
+            -1.0
+        } else {
+            1.0
+        };
+        let expected = value(j, d, half) - sign * value(image(j), d, -half);
+        assert!(
+            row.name.contains(Human::JOINT_NAMES[image(j)]),
+            "{}",
+            row.name
+        );
+        assert!(
+            (row.value - expected).abs() <= 1e-12 * expected.abs().max(1.0),
+            "{}: {} against {expected}",
+            row.name,
+            row.value
+        );
+        assert_eq!(row.bound, gaitgen::Bound::Eq(0.0));
+    }
+    let twice = text.replace(
+        "right_hip_flexion = \"left_hip_flexion\"",
+        "right_knee = \"left_hip_flexion\"",
+    );
+    match GaitSpec::from_toml(&twice).and_then(|s| s.problem(&Human).map(|_| ())) {
+        Err(GaitError::InvalidProblem(m)) => assert!(m.contains("mirror.pairs"), "{m}"),
+        other => panic!("expected an error naming mirror.pairs, got {other:?}"),
+    }
 }

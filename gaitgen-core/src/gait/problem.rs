@@ -15,6 +15,20 @@ pub enum Quantity {
     Joint(usize),
     /// A linear combination `sum c_j q_j` of joint positions.
     JointCombination(Vec<(usize, f64)>),
+    /// The mirror defect `q_joint^(d)(t) - sign * q_image^(d)(-t)` of the `derivative` d
+    /// (0: positions, 1: velocities). At `t = T` it vanishes when the step ends in the image of
+    /// its start under the relabelling that swaps the legs: the symmetry of a periodic walk,
+    /// where each step is the last one mirrored. Linear in the coefficients.
+    Mirror {
+        /// The joint at `t`.
+        joint: usize,
+        /// The joint it takes its value from at `-t` (its partner on the other leg, or itself).
+        image: usize,
+        /// `-1` for a joint whose sign the mirror reverses (a trunk's bending or rotation).
+        sign: f64,
+        /// 0 (positions) or 1 (velocities).
+        derivative: usize,
+    },
     /// Coordinate `axis` (0 = x, 1 = y, 2 = z) of a frame's position, root frame (m).
     Frame {
         /// Frame index (see `GaitModel::FRAME_NAMES`).
@@ -46,7 +60,10 @@ pub enum Quantity {
 impl Quantity {
     /// Whether the quantity is linear in the coefficients (joint quantities are).
     pub fn is_linear(&self) -> bool {
-        matches!(self, Quantity::Joint(_) | Quantity::JointCombination(_))
+        matches!(
+            self,
+            Quantity::Joint(_) | Quantity::JointCombination(_) | Quantity::Mirror { .. }
+        )
     }
 }
 
@@ -220,6 +237,17 @@ impl<const N: usize> GaitProblem<N> {
                     if v.iter().any(|(j, c)| *j >= N || !c.is_finite()) =>
                 {
                     return Err(format!("{what}: bad joint combination {v:?}"))
+                }
+                Quantity::Mirror {
+                    joint,
+                    image,
+                    sign,
+                    derivative,
+                } if *joint >= N || *image >= N || !sign.is_finite() || *derivative > 1 => {
+                    return Err(format!(
+                        "{what}: bad mirror (joint {joint}, image {image}, sign {sign}, \
+                         derivative {derivative})"
+                    ))
                 }
                 Quantity::Frame { frame, axis } if *frame >= frames || *axis > 2 => {
                     return Err(format!("{what}: no frame {frame} / axis {axis}"))

@@ -354,7 +354,7 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
                     self.chain(space, At::Row(k), [&d, &zero, &zero], &mut row);
                     rot[r][col]
                 }
-                Quantity::Joint(_) | Quantity::JointCombination(_) => {
+                Quantity::Joint(_) | Quantity::JointCombination(_) | Quantity::Mirror { .. } => {
                     unreachable!("linear rows are eliminated")
                 }
             };
@@ -501,16 +501,25 @@ pub(super) fn basis(t: f64, half: f64, d1: usize) -> Vec<[f64; 3]> {
 
 /// The coefficient row of a linear quantity at time `t`.
 pub(super) fn linear_row(q: &Quantity, t: f64, half: f64, d1: usize, nx: usize) -> DVector<f64> {
-    let b = basis(t, half, d1);
     let mut a = DVector::zeros(nx);
-    let terms: Vec<(usize, f64)> = match q {
-        Quantity::Joint(j) => vec![(*j, 1.0)],
-        Quantity::JointCombination(v) => v.clone(),
+    // Terms `c * q_j^(d)(t_j)`: (joint, coefficient, time, derivative).
+    let terms: Vec<(usize, f64, f64, usize)> = match q {
+        Quantity::Joint(j) => vec![(*j, 1.0, t, 0)],
+        Quantity::JointCombination(v) => v.iter().map(|&(j, c)| (j, c, t, 0)).collect(),
+        Quantity::Mirror {
+            joint,
+            image,
+            sign,
+            derivative,
+        } => vec![
+            (*joint, 1.0, t, *derivative),
+            (*image, -sign, -t, *derivative),
+        ],
         _ => Vec::new(),
     };
-    for (j, c) in terms {
-        for (k, bk) in b.iter().enumerate() {
-            a[j * d1 + k] += c * bk[0];
+    for (j, c, t, d) in terms {
+        for (k, bk) in basis(t, half, d1).iter().enumerate() {
+            a[j * d1 + k] += c * bk[d];
         }
     }
     a

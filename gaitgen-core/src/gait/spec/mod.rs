@@ -44,6 +44,11 @@
 //! frame = "trunk"
 //! max_tilt = 0.2
 //!
+//! [mirror]                  # a periodic walk: the step ends in its start's mirror image
+//! pairs = { left_knee = "right_knee" }   # q_j(T) = s_j q_m(j)(-T), m swapping the pairs
+//! negate = ["lumbar_bending"]            # s_j = -1 (default: none)
+//! velocities = true                      # the same for the joint velocities, default true
+//!
 //! [posture]                 # the standing pose the start is sought near (default q = 0)
 //! stance_ankle = 1.5708
 //!
@@ -113,6 +118,9 @@ pub struct GaitSpec {
     /// An upright frame (the torso).
     #[serde(default)]
     pub upright: Option<Upright>,
+    /// One step of a periodic walk: the step ends in its start's mirror image.
+    #[serde(default)]
+    pub mirror: Option<Mirror>,
     /// Cost weights.
     #[serde(default)]
     pub weights: Weights,
@@ -213,6 +221,26 @@ pub struct Upright {
     pub frame: String,
     /// Largest lean of its z axis from the vertical, forward and sideways (rad).
     pub max_tilt: f64,
+}
+
+/// A periodic walk's symmetry: each step is the last one with the legs swapped, so the step
+/// ends in the mirror image of its start, `q_j(T) = s_j q_m(j)(-T)` for every joint `j` (and the
+/// same for the velocities), where `m` swaps the paired joints and `s_j = -1` for the negated
+/// ones. Without it a model with a stance knee may sink through the step: nothing else keeps
+/// its centre of mass from falling, and a fall takes less torque than a step.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Mirror {
+    /// The joints the mirror swaps, each pair named once, either way round.
+    pub pairs: BTreeMap<String, String>,
+    /// The joints whose sign the mirror reverses: those turning about a forward or vertical
+    /// axis that both sides share (a lumbar joint's bending and rotation), and a pair's joints
+    /// when the two sides' axes are not mirror images.
+    #[serde(default)]
+    pub negate: Vec<String>,
+    /// Mirror the joint velocities too (default true): a smooth periodic walk.
+    #[serde(default = "yes")]
+    pub velocities: bool,
 }
 
 /// The cost weights `w_i` of eq 20.
@@ -546,6 +574,46 @@ impl GaitSpec {
                 when,
                 bound,
             );
+        }
+        if let Some(m) = &self.mirror {
+            let mut image: Vec<usize> = (0..N).collect();
+            for (a, b) in &m.pairs {
+                let (ja, jb) = (joint(a, "mirror.pairs")?, joint(b, "mirror.pairs")?);
+                if ja == jb || image[ja] != ja || image[jb] != jb {
+                    return Err(invalid(format!(
+                        "mirror.pairs: `{a} = \"{b}\"` pairs a joint with itself or with a \
+                         second partner"
+                    )));
+                }
+                image[ja] = jb;
+                image[jb] = ja;
+            }
+            let mut sign = [1.0; N];
+            for n in &m.negate {
+                sign[joint(n, "mirror.negate")?] = -1.0;
+            }
+            let orders: &[usize] = if m.velocities { &[0, 1] } else { &[0] };
+            for &derivative in orders {
+                let d = ["", "d/dt "][derivative];
+                for j in 0..N {
+                    let s = if sign[j] < 0.0 { "-" } else { "" };
+                    c(
+                        format!(
+                            "mirror: {d}{}(T) = {s}{d}{}(-T)",
+                            M::JOINT_NAMES[j],
+                            M::JOINT_NAMES[image[j]]
+                        ),
+                        Quantity::Mirror {
+                            joint: j,
+                            image: image[j],
+                            sign: sign[j],
+                            derivative,
+                        },
+                        When::End,
+                        Bound::Eq(0.0),
+                    );
+                }
+            }
         }
         if let Some(u) = &self.upright {
             let fr = frame(&u.frame, "upright.frame")?;
