@@ -7,7 +7,9 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use gaitgen::paper::{self, PaperOptions};
 use gaitgen::sqp::{self, SqpOptions};
-use gaitgen::{gait_model, GaitModel, RneaDerivatives, TreeModel, ZmpDerivatives};
+use gaitgen::{
+    gait_model, ForceDerivatives, GaitModel, RneaDerivatives, TreeModel, ZmpDerivatives,
+};
 use std::hint::black_box;
 
 gait_model!("models/biped4.urdf");
@@ -95,6 +97,24 @@ impl GaitModel<4> for FdBiped4 {
             dzmp_dq: fd(f, x, 0),
             dzmp_dqd: fd(f, x, 1),
             dzmp_dqdd: fd(f, x, 2),
+        }
+    }
+    fn support_force(&self, q: &[f64; 4], qd: &[f64; 4], qdd: &[f64; 4]) -> [f64; 3] {
+        Biped4.support_force(q, qd, qdd)
+    }
+    fn support_force_derivatives(
+        &self,
+        q: &[f64; 4],
+        qd: &[f64; 4],
+        qdd: &[f64; 4],
+    ) -> ForceDerivatives<4> {
+        let f = |a: &[f64; 4], b: &[f64; 4], c: &[f64; 4]| Biped4.support_force(a, b, c);
+        let x = [*q, *qd, *qdd];
+        ForceDerivatives {
+            force: Biped4.support_force(q, qd, qdd),
+            dforce_dq: fd(f, x, 0),
+            dforce_dqd: fd(f, x, 1),
+            dforce_dqdd: fd(f, x, 2),
         }
     }
 }

@@ -27,7 +27,7 @@ pub use gait::{paper, problem, quadrature, spec, trajectory};
 pub use model::{arith, tree, trig};
 pub use report::plot;
 
-pub use model::{GaitModel, RneaDerivatives, ZmpDerivatives};
+pub use model::{ForceDerivatives, GaitModel, RneaDerivatives, ZmpDerivatives};
 pub use problem::{Bound, Constraint, GaitProblem, Quantity, When};
 pub use quadrature::Quadrature;
 pub use sqp::{

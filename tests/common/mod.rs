@@ -139,6 +139,35 @@ pub fn check_against_oracle_on<M: GaitModel<N>, const N: usize>(model: M, seed: 
             TOL,
             &what("dzmp/dqdd"),
         );
+
+        let f = model.support_force(&q, &qd, &qdd);
+        assert_close(
+            &f,
+            &oracle::support_force(tree, &q, &qd, &qdd),
+            TOL,
+            &what("support force"),
+        );
+        let fd = model.support_force_derivatives(&q, &qd, &qdd);
+        let (f_o, [fq, fqd, fqdd]) = oracle::support_force_derivatives(tree, &q, &qd, &qdd);
+        assert_close(
+            &fd.force,
+            &f_o,
+            TOL,
+            &what("support_force_derivatives.force"),
+        );
+        assert_close(&flat(&fd.dforce_dq), &flat_vec(&fq), TOL, &what("df/dq"));
+        assert_close(&flat(&fd.dforce_dqd), &flat_vec(&fqd), TOL, &what("df/dqd"));
+        assert_close(
+            &flat(&fd.dforce_dqdd),
+            &flat_vec(&fqdd),
+            TOL,
+            &what("df/dqdd"),
+        );
+        // At rest the foot carries the weight: f = -m g, whatever the posture.
+        let zero = [0.0; N];
+        let rest = model.support_force(&q, &zero, &zero);
+        let weight = M::GRAVITY.map(|g| -M::TOTAL_MASS * g);
+        assert_close(&rest, &weight, TOL, &what("support force at rest"));
     }
 }
 

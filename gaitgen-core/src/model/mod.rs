@@ -34,6 +34,20 @@ pub struct ZmpDerivatives<const N: usize> {
     pub dzmp_dqdd: [[f64; N]; 3],
 }
 
+/// The support force with its Jacobians, as returned by
+/// [`GaitModel::support_force_derivatives`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ForceDerivatives<const N: usize> {
+    /// The force the stance foot transmits to the moving bodies, root frame (N).
+    pub force: [f64; 3],
+    /// `d force / d q`.
+    pub dforce_dq: [[f64; N]; 3],
+    /// `d force / d qd`.
+    pub dforce_dqd: [[f64; N]; 3],
+    /// `d force / d qdd`.
+    pub dforce_dqdd: [[f64; N]; 3],
+}
+
 /// The gradient `d R[row][col] / d q` of an entry of a frame's rotation `R` (root axes), from the
 /// frame's angular Jacobian `w`: `d R / d q_j = [omega_j]x R`, `omega_j` the column `j` of `w`.
 pub fn rotation_entry_gradient<const N: usize>(
@@ -109,6 +123,18 @@ pub trait GaitModel<const N: usize> {
     fn zmp(&self, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> [f64; 3];
     /// ZMP with its exact Jacobians.
     fn zmp_derivatives(&self, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> ZmpDerivatives<N>;
+    /// The support force: what the stance foot transmits to the moving bodies (N, root
+    /// frame), the rate of change of their momentum less gravity, `f = m (a_com - g)`. Its part
+    /// along the upward normal is the normal force the ZMP divides by; a foot on the ground can
+    /// only push, so a gait needs it positive.
+    fn support_force(&self, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> [f64; 3];
+    /// The support force with its exact Jacobians.
+    fn support_force_derivatives(
+        &self,
+        q: &[f64; N],
+        qd: &[f64; N],
+        qdd: &[f64; N],
+    ) -> ForceDerivatives<N>;
 
     /// Index of the frame called `name`.
     fn frame_index(name: &str) -> Option<usize> {

@@ -123,6 +123,25 @@ pub fn zmp_derivatives(
     (z, jac)
 }
 
+/// The support force (the root wrench's force, root frame).
+pub fn support_force(tree: &TreeModel, q: &[f64], qd: &[f64], qdd: &[f64]) -> [f64; 3] {
+    rnea::rnea(tree, q, qd, qdd).root_force
+}
+
+/// The support force and its Jacobians (`[axis][joint]`).
+pub fn support_force_derivatives(
+    tree: &TreeModel,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> ([f64; 3], [Vec<Vec<f64>>; 3]) {
+    let f = support_force(tree, q, qd, qdd);
+    let jac = jacobians(q, qd, qdd, 3, |q, qd, qdd| {
+        rnea::rnea(tree, q, qd, qdd).root_force.to_vec()
+    });
+    (f, jac)
+}
+
 /// World position of a frame.
 pub fn frame_position(tree: &TreeModel, frame: usize, q: &[f64]) -> [f64; 3] {
     kinematics::frame_position(tree, frame, q)

@@ -79,6 +79,11 @@ pub struct Program {
     pub zmp: V3,
     /// Its Jacobians.
     pub zmp_jac: Jacobians,
+    /// The support force: what the stance foot transmits to the moving bodies (the rate of
+    /// change of their momentum less gravity), root frame; the ZMP divides by its normal part.
+    pub support_force: V3,
+    /// Its Jacobians.
+    pub support_force_jac: Jacobians,
     /// The lane graph of the four-lane Jacobians below, over `graph`'s scalars.
     pub lanes: LaneGraph,
     /// `tau_jac` along q and qd in lanes, which the fused code computes (built when asked
@@ -151,6 +156,14 @@ impl Program {
         if closed_zmp_dqdd {
             zmp_jac.dqdd = zmp_dqdd;
         }
+        let support_force = dynamics.root_force;
+        let mut support_force_jac = derivatives::jacobians(&mut g, &support_force, tree.dof());
+        // d f / d qdd is the CRBA's (the total mass times the centre of mass's Jacobian), when
+        // that is smaller than the sweep.
+        let force_dqdd = zmp::force_dqdd(&crba.root_wrench_dqdd);
+        if operations(&g, &force_dqdd) < operations(&g, &support_force_jac.dqdd) {
+            support_force_jac.dqdd = force_dqdd;
+        }
         // The same Jacobians with four inputs to a lane node, for the AVX2 code (d tau / d qdd
         // stays the scalar mass matrix there, bit-identical to it).
         let mut lg = LaneGraph::new();
@@ -177,6 +190,8 @@ impl Program {
             gcom,
             zmp,
             zmp_jac,
+            support_force,
+            support_force_jac,
             graph: g,
             tree,
         })

@@ -54,6 +54,14 @@ pub fn zmp_dqdd(
     jac
 }
 
+/// `d f / d qdd`, `[axis][coordinate]`, of the support force `f`: the force parts of the root
+/// wrench's `qdd` derivatives.
+pub fn force_dqdd(wrench_dqdd: &[(V3, V3)]) -> Vec<Vec<Id>> {
+    (0..3)
+        .map(|k| wrench_dqdd.iter().map(|(_, df)| df[k]).collect())
+        .collect()
+}
+
 /// The GCOM: the centre of mass projected along gravity onto the ground plane (eq 11).
 pub fn ground_projection(g: &mut Graph, tree: &Tree, com: V3) -> V3 {
     let e = g.v_const(up(tree));

@@ -322,6 +322,8 @@ struct Bodies {
     zmp: Body,
     zmp_d: Body,
     zmp_d_lanes: Option<Body>,
+    force: Body,
+    force_d: Body,
 }
 
 /// The trait's methods (with their doc comments and counts) and the inherent items they call.
@@ -469,6 +471,28 @@ fn trait_methods(
             &b.zmp_d,
             b.zmp_d_lanes.as_ref(),
         ),
+        (
+            doc(
+                "Support force: what the stance foot transmits to the moving bodies, root frame.",
+                b.force.counts,
+            ),
+            "support_force",
+            params(b.force.uses, n),
+            quote!([f64; 3]),
+            &b.force,
+            None,
+        ),
+        (
+            doc(
+                "Support force and its exact Jacobians w.r.t. q, qd, qdd.",
+                b.force_d.counts,
+            ),
+            "support_force_derivatives",
+            params(b.force_d.uses, n),
+            quote!(#krate::ForceDerivatives<#n>),
+            &b.force_d,
+            None,
+        ),
     ];
     methods
         .into_iter()
@@ -517,6 +541,8 @@ pub fn model(
     let gcom_b = Outputs::scalar(p.gcom.to_vec());
     let zmp_b = Outputs::scalar(p.zmp.to_vec());
     let zmp_d_b = jac_body(&p.zmp, &p.zmp_jac);
+    let force_b = Outputs::scalar(p.support_force.to_vec());
+    let force_d_b = jac_body(&p.support_force, &p.support_force_jac);
     // The fused (AVX2) code of a Jacobian along q, qd and qdd carries four derivatives to a
     // register: a quarter of the instructions, in three independent chains (one per input
     // family) that the CPU overlaps. Measured on biped4, `rnea_derivatives` 107 -> 93 ns and
@@ -616,6 +642,14 @@ pub fn model(
         p.zmp_lanes.as_ref(),
         &zmp_d_ret,
     );
+    let force = e.body(&force_b, "support_force", ariths, &|o| {
+        array(o, &p.support_force)
+    });
+    let force_d = e.body(&force_d_b, "support_force_derivatives", ariths, &|o| {
+        let f = array(o, &p.support_force);
+        let [dq, dqd, dqdd] = jacobian_matrices(o, &p.support_force_jac, None, dof);
+        quote!(#krate::ForceDerivatives { force: #f, dforce_dq: #dq, dforce_dqd: #dqd, dforce_dqdd: #dqdd })
+    });
 
     // Frames: one straight-line arm per frame.
     let n_frames = tree.frames.len();
@@ -698,6 +732,8 @@ pub fn model(
         zmp,
         zmp_d,
         zmp_d_lanes,
+        force,
+        force_d,
     };
     let (inherent, methods) = trait_methods(krate, &n, &bodies, fused);
 
