@@ -172,7 +172,9 @@ fn the_working_set_gives_the_whole_qps_steps() {
 /// velocities, evaluated here from the polynomials directly; a joint paired twice is an error.
 #[test]
 fn mirror_rows_are_the_periodicity_defects() {
-    let text = std::fs::read_to_string("models/human.gait.toml").unwrap()
+    // The bundled step with its own mirror table instead of the file's.
+    let file = std::fs::read_to_string("models/human.gait.toml").unwrap();
+    let text = file.split("\n[mirror]").next().unwrap().to_string()
         + "\n[mirror]\npairs = { left_knee = \"right_knee\", right_hip_flexion = \"left_hip_flexion\" }\n\
            negate = [\"lumbar_rotation\"]\n";
     let s = GaitSpec::from_toml(&text).expect("spec");
@@ -234,5 +236,51 @@ fn mirror_rows_are_the_periodicity_defects() {
     match GaitSpec::from_toml(&twice).and_then(|s| s.problem(&Human).map(|_| ())) {
         Err(GaitError::InvalidProblem(m)) => assert!(m.contains("mirror.pairs"), "{m}"),
         other => panic!("expected an error naming mirror.pairs, got {other:?}"),
+    }
+}
+
+/// The bundled human step (`models/human.gait.toml`) converges, to a step of a periodic walk with
+/// the foot pressing: checked on the returned trajectory, with the interpreted oracle's support
+/// force, not with the SQP's rows.
+#[test]
+fn the_human_step_converges_to_a_periodic_pressing_step() {
+    let s = GaitSpec::read(std::path::Path::new("models/human.gait.toml")).expect("spec");
+    let problem = s.problem(&Human).expect("problem");
+    let sol = sqp::solve(&Human, &problem, &SqpOptions::default()).expect("a gait");
+    assert!(sol.converged, "KKT {:.1e}", sol.kkt_residual);
+    assert!(sol.kkt_residual <= 1e-6 && sol.max_violation <= 1e-8);
+    let m = s.mirror.as_ref().expect("the human spec has a mirror");
+    let index = |n: &str| Human::joint_index(n).unwrap();
+    let half = problem.half_period;
+    let (q0, qd0, _) = sol.trajectory.state(-half);
+    let (q1, qd1, _) = sol.trajectory.state(half);
+    for (j, name) in Human::JOINT_NAMES.iter().enumerate() {
+        let image = m
+            .pairs
+            .iter()
+            .find_map(|(a, b)| match (a == name, b == name) {
+                (true, _) => Some(index(b)),
+                (_, true) => Some(index(a)),
+                _ => None,
+            })
+            .unwrap_or(j);
+        let sign = if m.negate.iter().any(|n| n == name) {
+            -1.0
+        } else {
+            1.0
+        };
+        assert!((q1[j] - sign * q0[image]).abs() <= 1e-9, "{name}(T)");
+        assert!((qd1[j] - sign * qd0[image]).abs() <= 1e-8, "d/dt {name}(T)");
+    }
+    let least = s.support.unwrap().min_normal_force.unwrap();
+    let weight = -Human::TOTAL_MASS * Human::GRAVITY[2];
+    for t in gaitgen::trajectory::uniform_grid(half, problem.grid) {
+        let (q, qd, qdd) = sol.trajectory.state(t);
+        let f = gaitgen::oracle::support_force(&Human::TREE, &q, &qd, &qdd);
+        assert!(
+            f[2] >= least * weight - 1e-6 * weight,
+            "normal force {} N at t = {t}",
+            f[2]
+        );
     }
 }

@@ -41,6 +41,13 @@ pub enum Quantity {
         /// Coordinate.
         axis: usize,
     },
+    /// Coordinate `axis` of the support force (N): what the stance foot transmits to the
+    /// moving bodies (`GaitModel::support_force`). Its vertical part is the normal force,
+    /// which a foot on the ground keeps positive.
+    SupportForce {
+        /// Coordinate.
+        axis: usize,
+    },
     /// Generalised force of joint `j` (N m or N), from the inverse dynamics (eq 5): the
     /// actuation the motion demands.
     Torque(usize),
@@ -252,7 +259,7 @@ impl<const N: usize> GaitProblem<N> {
                 Quantity::Frame { frame, axis } if *frame >= frames || *axis > 2 => {
                     return Err(format!("{what}: no frame {frame} / axis {axis}"))
                 }
-                Quantity::Zmp { axis } if *axis > 2 => {
+                Quantity::Zmp { axis } | Quantity::SupportForce { axis } if *axis > 2 => {
                     return Err(format!("{what}: no axis {axis}"))
                 }
                 Quantity::Torque(j) if *j >= N => return Err(format!("{what}: no joint {j}")),

@@ -4,7 +4,9 @@
 
 use super::qp::Qp;
 use super::GaitError;
-use crate::model::{rotation_entry_gradient, GaitModel, RneaDerivatives, ZmpDerivatives};
+use crate::model::{
+    rotation_entry_gradient, ForceDerivatives, GaitModel, RneaDerivatives, ZmpDerivatives,
+};
 use crate::problem::{Bound, GaitProblem, Quantity};
 use crate::trajectory::Trajectory;
 use clarabel::solver::SolverStatus;
@@ -156,6 +158,10 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
                     } else {
                         let unit = match c.quantity {
                             Quantity::Torque(_) => target.abs().max(1.0),
+                            // In units of the weight.
+                            Quantity::SupportForce { .. } => {
+                                M::TOTAL_MASS * M::GRAVITY.iter().map(|g| g * g).sum::<f64>().sqrt()
+                            }
                             _ => 1.0,
                         };
                         rows.push(Row {
@@ -320,6 +326,7 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
         // Torque and ZMP rows at one instant (each joint's, each bound's) share one evaluation.
         let mut torques: HashMap<u64, RneaDerivatives<N>> = HashMap::new();
         let mut zmps: HashMap<u64, ZmpDerivatives<N>> = HashMap::new();
+        let mut forces: HashMap<u64, ForceDerivatives<N>> = HashMap::new();
         let mut g = Vec::with_capacity(self.rows.len());
         let mut gx = DMatrix::zeros(self.rows.len(), cols);
         for (k, rw) in self.rows.iter().enumerate() {
@@ -338,6 +345,18 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
                     let da = [&d.dzmp_dq[axis], &d.dzmp_dqd[axis], &d.dzmp_dqdd[axis]];
                     self.chain(space, At::Row(k), da, &mut row);
                     d.zmp[axis]
+                }
+                Quantity::SupportForce { axis } => {
+                    let d = forces
+                        .entry(rw.t.to_bits())
+                        .or_insert_with(|| self.model.support_force_derivatives(&q, &qd, &qdd));
+                    let da = [
+                        &d.dforce_dq[axis],
+                        &d.dforce_dqd[axis],
+                        &d.dforce_dqdd[axis],
+                    ];
+                    self.chain(space, At::Row(k), da, &mut row);
+                    d.force[axis]
                 }
                 Quantity::Torque(j) => {
                     let d = torques

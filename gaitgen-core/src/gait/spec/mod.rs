@@ -30,6 +30,7 @@
 //! right = 0.05              # c, optional (3D)
 //! left = 0.05               # d, optional (3D)
 //! zmp = true                # the ZMP inside it on the grid, default true
+//! min_normal_force = 0.2    # the normal force >= 0.2 of the weight on the grid, optional
 //!
 //! [[equal]]                 # sum_j c_j q_j = value on the grid (eq 28: theta1 = -theta2)
 //! joints = { stance_ankle = 1.0, stance_hip = 1.0 }
@@ -171,6 +172,11 @@ pub struct Support {
     /// Keep the ZMP inside on the grid.
     #[serde(default = "yes")]
     pub zmp: bool,
+    /// The normal force at least this fraction of the weight on the grid. A foot can only push
+    /// on the ground, and the ZMP (the moment divided by the normal force) means nothing where
+    /// the normal force is not positive.
+    #[serde(default)]
+    pub min_normal_force: Option<f64>,
 }
 
 /// `sum_j c_j q_j = value` on the grid.
@@ -470,6 +476,28 @@ impl GaitSpec {
                     );
                 }
             }
+        }
+        if let Some(fraction) = self.support.and_then(|s| s.min_normal_force) {
+            if !(fraction.is_finite() && fraction >= 0.0) {
+                return Err(invalid(format!(
+                    "support.min_normal_force must be a non-negative fraction of the weight, \
+                     got {fraction}"
+                )));
+            }
+            // The normal is against gravity: `up` is its axis, `sign` its direction on it.
+            let sign = -M::GRAVITY[up].signum();
+            let weight = M::TOTAL_MASS * M::GRAVITY.iter().map(|g| g * g).sum::<f64>().sqrt();
+            let least = fraction * weight;
+            c(
+                format!("normal force >= {fraction} weight"),
+                Quantity::SupportForce { axis: up },
+                When::Grid,
+                if sign > 0.0 {
+                    Bound::Ge(least)
+                } else {
+                    Bound::Le(-least)
+                },
+            );
         }
         if let Some(s) = self.support.filter(|s| s.zmp) {
             c(
