@@ -7,6 +7,9 @@ use super::{GaitError, SqpOptions, StartReport, RHO_MAX};
 use crate::model::GaitModel;
 use nalgebra::{DMatrix, DVector};
 
+/// The penalty kept above the multipliers' l1 norm by this factor when it is lowered.
+const PENALTY_MARGIN: f64 = 2.0;
+
 /// The outcome of one start.
 pub(super) struct Run {
     pub(super) y: DVector<f64>,
@@ -103,6 +106,18 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                 continue;
             }
             elastic_before = None;
+            if t <= 1e-9 {
+                // The QP met its linearised rows: its multipliers say how large the penalty
+                // must be (the l-infinity merit is exact above their l1 norm). One raised far
+                // above that by the start's infeasibility makes every later violation of
+                // round-off size outweigh the cost, and the steps shrink to nothing: lower it.
+                let need = sigma
+                    * duals[..self.rows.len()]
+                        .iter()
+                        .map(|d| d.abs())
+                        .sum::<f64>();
+                rho = rho.min((PENALTY_MARGIN * need).max(opts.initial_penalty));
+            }
             let phi = sigma * e.cost + rho * e.max_viol;
             // The model's reduction, evaluated exactly at the step (not from the QP objective,
             // which carries the interior-point tolerance).
