@@ -118,7 +118,8 @@ fn stroke(color: RGBColor, width: f64) -> ShapeStyle {
 
 /// Tick labels: as many decimals as the axis's span needs, and no `-0`.
 fn tick(v: f64, span: f64) -> String {
-    let decimals = (-(span / 5.0).log10().floor()).clamp(0.0, 6.0) as usize;
+    // Plotters puts about ten labels on an axis, at steps of 1, 2 or 5 times a power of ten.
+    let decimals = (-(span / 10.0).log10().floor()).clamp(0.0, 6.0) as usize;
     let text = format!("{v:.decimals$}");
     match text.strip_prefix('-') {
         Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
