@@ -284,3 +284,13 @@ fn the_human_step_converges_to_a_periodic_pressing_step() {
         );
     }
 }
+
+/// A coefficient vector of the wrong length is a panic that says so, not an index error.
+#[test]
+#[should_panic(expected = "45 coefficients given, the NLP has N * (degree + 1) = 60")]
+fn gait_nlp_names_a_wrong_coefficient_count() {
+    let s = GaitSpec::read(std::path::Path::new("models/human.gait.toml")).expect("spec");
+    let problem = s.problem(&Human).expect("problem");
+    let nlp = GaitNlp::new(&Human, &problem).unwrap();
+    nlp.cost(&[0.0; 45]);
+}

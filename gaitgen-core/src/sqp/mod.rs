@@ -202,6 +202,13 @@ impl<'a, M: GaitModel<N>, const N: usize> GaitNlp<'a, M, N> {
 
     /// Seconds-basis coefficients to the internal normalised-time ones.
     fn to_internal(&self, c: &[f64]) -> DVector<f64> {
+        assert_eq!(
+            c.len(),
+            self.variables(),
+            "GaitNlp: {} coefficients given, the NLP has N * (degree + 1) = {}",
+            c.len(),
+            self.variables()
+        );
         DVector::from_fn(self.variables(), |r, _| c[r] * self.chain_factor(r))
     }
 
@@ -211,6 +218,9 @@ impl<'a, M: GaitModel<N>, const N: usize> GaitNlp<'a, M, N> {
     }
 
     /// The cost J (eq 20) and its gradient.
+    ///
+    /// # Panics
+    /// If `c` does not hold [`GaitNlp::variables`] coefficients.
     pub fn cost(&self, c: &[f64]) -> (f64, Vec<f64>) {
         let e = self.0.eval_x(&self.to_internal(c), Space::Full);
         let g = e.jx.transpose() * &e.r * 2.0;
@@ -224,6 +234,9 @@ impl<'a, M: GaitModel<N>, const N: usize> GaitNlp<'a, M, N> {
 
     /// Every scalar constraint row with its value and gradient: linear joint rows first, then
     /// frame and ZMP rows.
+    ///
+    /// # Panics
+    /// If `c` does not hold [`GaitNlp::variables`] coefficients.
     pub fn constraints(&self, c: &[f64]) -> Vec<ConstraintRow> {
         let x = self.to_internal(c);
         let e = self.0.eval_x(&x, Space::Full);
