@@ -269,8 +269,12 @@ fn the_human_step_converges_to_a_periodic_pressing_step() {
         } else {
             1.0
         };
-        assert!((q1[j] - sign * q0[image]).abs() <= 1e-9, "{name}(T)");
-        assert!((qd1[j] - sign * qd0[image]).abs() <= 1e-8, "d/dt {name}(T)");
+        // The mirror rows are eliminated exactly: only round-off remains.
+        assert!((q1[j] - sign * q0[image]).abs() <= 1e-12, "{name}(T)");
+        assert!(
+            (qd1[j] - sign * qd0[image]).abs() <= 1e-12,
+            "d/dt {name}(T)"
+        );
     }
     let least = s.support.unwrap().min_normal_force.unwrap();
     let weight = -Human::TOTAL_MASS * Human::GRAVITY[2];
@@ -278,7 +282,8 @@ fn the_human_step_converges_to_a_periodic_pressing_step() {
         let (q, qd, qdd) = sol.trajectory.state(t);
         let f = gaitgen::oracle::support_force(&Human::TREE, &q, &qd, &qdd);
         assert!(
-            f[2] >= least * weight - 1e-6 * weight,
+            // Within the SQP's feasibility tolerance (1e-8, the rows in units of the weight).
+            f[2] >= least * weight - 1e-8 * weight,
             "normal force {} N at t = {t}",
             f[2]
         );

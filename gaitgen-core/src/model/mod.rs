@@ -136,6 +136,12 @@ pub trait GaitModel<const N: usize> {
         qdd: &[f64; N],
     ) -> ForceDerivatives<N>;
 
+    /// Weight of the moving bodies (N), `TOTAL_MASS |GRAVITY|`: the normal force a foot
+    /// carries at rest.
+    fn weight() -> f64 {
+        Self::TOTAL_MASS * Self::GRAVITY.iter().map(|g| g * g).sum::<f64>().sqrt()
+    }
+
     /// Index of the frame called `name`.
     fn frame_index(name: &str) -> Option<usize> {
         Self::FRAME_NAMES.iter().position(|&f| f == name)

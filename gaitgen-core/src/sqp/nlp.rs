@@ -159,9 +159,7 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
                         let unit = match c.quantity {
                             Quantity::Torque(_) => target.abs().max(1.0),
                             // In units of the weight.
-                            Quantity::SupportForce { .. } => {
-                                M::TOTAL_MASS * M::GRAVITY.iter().map(|g| g * g).sum::<f64>().sqrt()
-                            }
+                            Quantity::SupportForce { .. } => M::weight(),
                             _ => 1.0,
                         };
                         rows.push(Row {

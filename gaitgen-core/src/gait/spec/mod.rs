@@ -486,8 +486,7 @@ impl GaitSpec {
             }
             // The normal is against gravity: `up` is its axis, `sign` its direction on it.
             let sign = -M::GRAVITY[up].signum();
-            let weight = M::TOTAL_MASS * M::GRAVITY.iter().map(|g| g * g).sum::<f64>().sqrt();
-            let least = fraction * weight;
+            let least = fraction * M::weight();
             c(
                 format!("normal force >= {fraction} weight"),
                 Quantity::SupportForce { axis: up },
