@@ -149,11 +149,12 @@ fn human_nlp_gradients_match_finite_differences() {
 }
 
 /// The working set leaves the SQP's steps unchanged: the human's first iterations with QPs solved
-/// whole and on the working set reach the same point, to the QPs' accuracy. Their penalties run
-/// up to 1e6 against a cost of 1, and Clarabel ends most of them `AlmostSolved` (its reduced
-/// tolerances, 5e-5 on the gap) rather than at 1e-10: the points agree to 1e-5 (measured
-/// 7.7e-6), checked to 1e-4. A working set that does not put back the rows a solution violates
-/// ends at a violation of 111 instead of 0.035.
+/// whole and on the working set reach the same point. Their penalties run up to 1e6 against a
+/// cost of 1, and Clarabel ends most of them `AlmostSolved` (its reduced tolerances, 5e-5 on the
+/// gap); polished onto their active sets, the QPs' solutions are exact where the polish succeeds
+/// and the points agree to 2e-10 (measured; 7.7e-6 before the polish), checked to 1e-8. A
+/// working set that does not put back the rows a solution violates ends at a violation of 111
+/// instead of 0.035.
 #[test]
 fn the_working_set_gives_the_whole_qps_steps() {
     let s = GaitSpec::read(std::path::Path::new("models/human.gait.toml")).expect("spec");
@@ -173,7 +174,7 @@ fn the_working_set_gives_the_whole_qps_steps() {
     let (whole, working) = (run(usize::MAX), run(300));
     eprintln!("whole QPs {whole:?}, working set {working:?}");
     let same =
-        |a: f64, b: f64| (a.is_nan() && b.is_nan()) || (a - b).abs() <= 1e-4 * b.abs().max(1e-3);
+        |a: f64, b: f64| (a.is_nan() && b.is_nan()) || (a - b).abs() <= 1e-8 * b.abs().max(1e-3);
     assert!(same(whole.0, working.0) && same(whole.1, working.1));
 }
 

@@ -2,7 +2,8 @@
 //! elastic, the linear inequalities hard, a Euclidean trust region.
 
 use super::nlp::{Eval, Nlp, Sense};
-use super::qp::{Qp, QpSolution};
+use super::polish::ElasticQp;
+use super::qp::{tracing, Qp, QpSolution};
 use super::GaitError;
 use crate::model::GaitModel;
 use nalgebra::{DMatrix, DVector};
@@ -36,6 +37,8 @@ pub(super) struct Elastic {
     qp: Option<(Vec<usize>, Qp)>,
     /// Per A row: the nonlinear row it linearises and the orientation of its gradient.
     oriented: Vec<(usize, f64)>,
+    /// Per inequality row (up to `t >= 0`): for an equality's two oriented rows, the other.
+    partner: Vec<Option<usize>>,
     /// Every row: linearised nonlinear rows, linear rows, `t >= 0`, the trust region's cone
     /// `(radius, p)`.
     a: DMatrix<f64>,
@@ -55,8 +58,11 @@ pub(super) struct Elastic {
 }
 
 /// A row is in the working set when a step this long (on the normalised coefficients, along its
-/// gradient) would reach its bound; others join when a solution violates them.
-const SCREEN: f64 = 0.01;
+/// gradient) would reach its bound; others join when a solution violates them. With exact
+/// (polished) QP solutions the working set changes the cost of a QP, not its solution; over 67
+/// human steps (docs/gait-spec.md, section 6) 3e-4 held about 40 rows where 1e-2 held 80, and
+/// converged in all of them.
+const SCREEN: f64 = 3e-4;
 
 impl Elastic {
     /// The QP of `nlp` in `ny` reduced variables; with more than `working_set_rows` linearised
@@ -80,6 +86,13 @@ impl Elastic {
         let ne = oriented.len();
         let lin_start = ne;
         let tr_start = lin_start + nlp.lin.len() + 1;
+        let mut partner = vec![None; tr_start];
+        for r in 1..ne {
+            if oriented[r].0 == oriented[r - 1].0 {
+                partner[r] = Some(r - 1);
+                partner[r - 1] = Some(r);
+            }
+        }
         let nrow = tr_start + 1 + ny;
         let nvar = ny + 1;
         let mut a = DMatrix::zeros(nrow, nvar);
@@ -102,6 +115,7 @@ impl Elastic {
         Elastic {
             qp: None,
             oriented,
+            partner,
             a,
             pattern,
             p: DMatrix::zeros(nvar, nvar),
@@ -173,11 +187,27 @@ impl Elastic {
                 for (i, &r) in rows.iter().enumerate() {
                     z[r] = sol.z[i];
                 }
+                // The exact minimiser on the rows the interior point holds, when it solves
+                // the whole QP (see `polish`).
+                let qp = ElasticQp {
+                    p: &self.p,
+                    q: &self.q,
+                    a: &self.a,
+                    b: &self.b,
+                    rows: self.tr_start,
+                    partner: &self.partner,
+                    radius,
+                };
+                let polished = qp.polish(&sol.x, &z);
+                if tracing() {
+                    eprintln!("    polished: {}", polished.is_some());
+                }
+                let (x, z) = polished.unwrap_or((sol.x.clone(), z));
                 let largest = z.amax();
                 for (r, b) in self.binding.iter_mut().enumerate() {
                     *b = z[r] > 1e-9 * largest;
                 }
-                return Ok(Some(QpSolution { z, ..sol }));
+                return Ok(Some(QpSolution { x, z, ..sol }));
             }
         }
     }

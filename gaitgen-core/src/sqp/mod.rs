@@ -18,7 +18,8 @@
 //!
 //! One module per piece: `nlp` (the problem in reduced variables: values, Jacobians, the
 //! null space of the linear equalities, the projection of a start), `elastic` (the QP of an
-//! iteration), `run` (one start: the trust-region, penalty and merit rules), `correction`
+//! iteration), `polish` (its interior-point solution made exact on the active set it
+//! identifies), `run` (one start: the trust-region, penalty and merit rules), `correction`
 //! (the least-norm second-order correction of a rejected step), `secant` (the quasi-Newton
 //! curvature of the global phase), `certificate` (the Lagrangian's curvature near a solution
 //! and the KKT residual that stops the iteration), and `qp` (Clarabel with a fixed sparsity
@@ -28,6 +29,7 @@ mod certificate;
 mod correction;
 mod elastic;
 mod nlp;
+mod polish;
 mod qp;
 mod rng;
 mod run;

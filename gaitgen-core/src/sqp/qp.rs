@@ -14,6 +14,11 @@ use nalgebra::{DMatrix, DVector};
 /// Whether `GAITGEN_TRACE` is set (read once).
 static TRACE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
 
+/// Whether `GAITGEN_TRACE` asks for each QP's outcome on stderr.
+pub(super) fn tracing() -> bool {
+    *TRACE.get_or_init(|| std::env::var_os("GAITGEN_TRACE").is_some())
+}
+
 /// A fixed sparsity pattern over a dense matrix.
 #[derive(Clone, Debug)]
 struct Pattern {
@@ -225,7 +230,7 @@ impl Qp {
             retry = equilibrated.solution;
             sol = &retry;
         }
-        if *TRACE.get_or_init(|| std::env::var_os("GAITGEN_TRACE").is_some()) {
+        if tracing() {
             eprintln!(
                 "clarabel: {:?} in {} iterations, {:.1} us ({} rows)",
                 sol.status,

@@ -139,23 +139,41 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
             let curved = model_curvature.map_or(0.0, |c| 0.5 * p.dot(&(c * &p)));
             let pred = rho * (e.max_viol - self.linearised_violation(&e, &y, &p))
                 - (sigma * (2.0 * e.r.dot(&(&e.jr * &p)) + (&e.jr * &p).norm_squared() + curved));
-            if pred <= 1e-15 * phi {
+            // Round-off of the merit function: the cost to ~1e-13 relative, the constraints to
+            // ~1e-12 m (amplified by the penalty). Reductions below it are noise, not failure.
+            let noise = 1e-13 * sigma * e.cost + rho * 1e-12;
+            // A step the model does not favour was solved loosely by the QP. Far from a
+            // solution a smaller trust region gives a better-conditioned QP. Close to one (a
+            // feasible point, a step below 1e-6) the model's reduction is itself round-off:
+            // the step is judged by the merit function alone, taken if that does not rise
+            // above its round-off (shrinking the region there only made the QPs worse, and a
+            // degenerate optimum went uncertified).
+            let unjudged = pred <= 1e-15 * phi;
+            if unjudged && !(near(step, &e) && step <= 1e-6) {
                 if step <= 1e-10 {
                     break; // the model predicts no progress: stationary up to round-off
                 }
-                // A step the model itself does not favour: the QP was solved loosely. A smaller
-                // trust region gives a better-conditioned QP.
-                radius = 0.5 * length;
+                radius = 0.5 * length.min(radius);
+                if radius < 1e-12 {
+                    break;
+                }
                 continue;
             }
             let merit = |t: &Option<Values>| match t {
                 Some(t) => sigma * t.cost + rho * t.max_viol,
                 None => f64::INFINITY,
             };
-            // Round-off of the merit function: the cost to ~1e-13 relative, the constraints to
-            // ~1e-12 m (amplified by the penalty). Reductions below it are noise, not failure.
-            let noise = 1e-13 * sigma * e.cost + rho * 1e-12;
-            let ratio_of = |t: &Option<Values>| (phi - merit(t) + noise) / pred;
+            let ratio_of = |t: &Option<Values>| {
+                if unjudged {
+                    if merit(t) <= phi + noise {
+                        1.0
+                    } else {
+                        -1.0
+                    }
+                } else {
+                    (phi - merit(t) + noise) / pred
+                }
+            };
             let mut y_new = &y + &p;
             // The trial point's values alone: its derivatives only if it is taken.
             let mut trial = self.values(&y_new);
@@ -217,7 +235,13 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
             };
             if let Some(t) = taken {
                 let taken_step = &y_new - &y;
-                secant.update(&taken_step, &self.secant_pair(&e, &t, &taken_step, &duals));
+                // Only a step whose QP met its linearised rows gives a secant pair: an elastic
+                // QP's multipliers are the penalty's (up to 1e6 against a cost of 1), and a pair
+                // built with them made `S` 8,000 times the Gauss-Newton Hessian, after which
+                // Clarabel failed on every QP (seen at 1.4 m/s, step length 0.42 m).
+                if sol[ny] <= 1e-9 {
+                    secant.update(&taken_step, &self.secant_pair(&e, &t, &taken_step, &duals));
+                }
                 y = y_new;
                 e = t;
                 last_taken = true;

@@ -1,0 +1,429 @@
+//! Polishing an interior-point solution of the elastic QP: the exact minimiser on the active
+//! set the interior point identifies.
+//!
+//! An interior-point method approaches the solution from inside the cones and stops at a
+//! tolerance; on the SQP's QPs (a penalty of up to 1e6 against a cost of 1, rows whose
+//! gradients differ by orders of magnitude) Clarabel often stops short of it, with residuals of
+//! 1e-6 or more. The rows it holds at their bounds are clear well before that: a row whose
+//! multiplier exceeds its slack is active. On those rows the QP is an equality-constrained one,
+//! solved here by one dense KKT system; the result is the QP's exact solution whenever it
+//! passes the first-order conditions of the whole QP (every row satisfied, every multiplier of
+//! the right sign), and is discarded otherwise. This is the polishing step of OSQP (Stellato
+//! et al., "OSQP: an operator splitting solver for quadratic programs", Math. Prog. Comp.
+//! 2020, section 5.2), for an interior point, with the elastic variable and the trust region's
+//! ball.
+
+use nalgebra::{DMatrix, DVector};
+
+/// The elastic QP `min p'Hp/2 + g'p + rho t  s.t.  A (p, t) <= b,  |p|_2 <= radius` as the
+/// polish reads it: variables `(p, t)`, `t` last; the inequality rows of `a`, `b` first (any
+/// rows after them, the ball's cone, are ignored), the last of them `t >= 0`.
+pub(super) struct ElasticQp<'a> {
+    pub(super) p: &'a DMatrix<f64>,
+    pub(super) q: &'a DVector<f64>,
+    pub(super) a: &'a DMatrix<f64>,
+    pub(super) b: &'a DVector<f64>,
+    /// How many of `a`'s rows are inequalities (`t >= 0` the last).
+    pub(super) rows: usize,
+    /// Per row, for an equality's two oriented rows, the other one.
+    pub(super) partner: &'a [Option<usize>],
+    pub(super) radius: f64,
+}
+
+/// Relative tolerance of the multipliers' signs and of the ball's radius.
+const TOLERANCE: f64 = 1e-9;
+
+/// Relative tolerance of the polished point's rows: round-off, as the working set's test. A
+/// looser one lets the polished step violate a row by more than the SQP's iterates do near a
+/// solution, and the step's predicted reduction of the merit function turns negative.
+const FEASIBLE: f64 = 1e-12;
+
+/// A row is active when its multiplier exceeds its slack this many times (at an interior
+/// point near a solution the ratio is large for active rows, small for inactive ones, and near
+/// one for degenerate ones, which join if the polished point violates them).
+const ACTIVE: f64 = 1e3;
+
+/// Rounds of adding the rows a polished point violates.
+const ROUNDS: usize = 3;
+
+/// One row of the KKT system: an inequality of `a`, or an equality (both oriented rows of one,
+/// with the elastic variable at zero: one row, a multiplier of either sign).
+#[derive(Clone, Copy, PartialEq)]
+enum Held {
+    Inequality(usize),
+    Equality(usize),
+}
+
+impl ElasticQp<'_> {
+    /// The polished primal point and multipliers from the interior point's `x` and `z`
+    /// (`z` in Clarabel's layout: one per inequality row, then the ball's cone `(z_0, z_v)`),
+    /// or `None` when the active set it gives does not solve the QP.
+    pub(super) fn polish(
+        &self,
+        x: &DVector<f64>,
+        z: &DVector<f64>,
+    ) -> Option<(DVector<f64>, DVector<f64>)> {
+        let ny = x.len() - 1;
+        let ax = self.a.rows(0, self.rows) * x;
+        let mut active: Vec<bool> = (0..self.rows)
+            .map(|r| z[r] > 0.0 && z[r] > ACTIVE * (self.b[r] - ax[r]))
+            .collect();
+        // An elastic variable at round-off is zero (the SQP's own test, `t <= 1e-9`): its
+        // bound is held, and an equality's two rows are then one.
+        let t_row = self.rows - 1;
+        active[t_row] |= x[ny] <= 1e-9;
+        // The ball binds when its multiplier exceeds its slack; its term in the Lagrangian's
+        // gradient is then `mu p` with `mu = z_0 / radius` (complementarity puts `z_v` along
+        // `-p`), refined below until `|p| = radius`.
+        let z0 = z[self.rows];
+        let mu0 = if z0 > self.radius - x.rows(0, ny).norm() {
+            z0 / self.radius
+        } else {
+            0.0
+        };
+        for _ in 0..ROUNDS {
+            let (xp, held, lambda, mu) = self.solve_active(&active, x, ny, mu0)?;
+            let axp = self.a.rows(0, self.rows) * &xp;
+            // Every row (those left out of the system as dependent too), to the round-off of
+            // evaluating it.
+            let violated: Vec<usize> = (0..self.rows)
+                .filter(|&r| {
+                    let size: f64 = (0..xp.len()).map(|c| (self.a[(r, c)] * xp[c]).abs()).sum();
+                    let roundoff = FEASIBLE * (1.0 + self.b[r].abs() + size);
+                    axp[r] > self.b[r] + roundoff
+                })
+                .collect();
+            if violated.iter().any(|&r| active[r]) {
+                return None;
+            }
+            if !violated.is_empty() {
+                for r in violated {
+                    active[r] = true;
+                }
+                continue;
+            }
+            return self.multipliers(&xp, &held, &lambda, mu, z.len());
+        }
+        None
+    }
+
+    /// The minimiser on the rows `active` hold at their bounds, with the ball's multiplier
+    /// (from `mu0`, made exact); the rows of the system and their multipliers.
+    #[allow(clippy::type_complexity)]
+    fn solve_active(
+        &self,
+        active: &[bool],
+        x: &DVector<f64>,
+        ny: usize,
+        mu0: f64,
+    ) -> Option<(DVector<f64>, Vec<Held>, DVector<f64>, f64)> {
+        let t_row = self.rows - 1;
+        // With `t >= 0` held, `t = 0` and leaves the system; an equality's two rows are then
+        // one (they are each other's negatives), with a multiplier of either sign.
+        let t_zero = active[t_row];
+        let n = if t_zero { ny } else { ny + 1 };
+        let mut held = Vec::new();
+        for r in 0..t_row {
+            match self.partner[r] {
+                // At `t = 0` both rows of an equality are at their bounds when either is: the
+                // first of the two stands for both.
+                Some(o) if t_zero => {
+                    if r < o && (active[r] || active[o]) {
+                        held.push(Held::Equality(r));
+                    }
+                }
+                _ => {
+                    if active[r] {
+                        held.push(Held::Inequality(r));
+                    }
+                }
+            }
+        }
+        let row_of = |h: &Held| match *h {
+            Held::Inequality(r) | Held::Equality(r) => r,
+        };
+        // Rows whose gradients depend on those before them are left out with a zero
+        // multiplier: the same frame's height held by an equality at the step's end and by an
+        // inequality on the grid, the mirror's twelve end-pose equalities of rank six. Their
+        // bounds must then follow from the others' (`polish` checks every row). Equalities go
+        // first, so that an inequality is what gives way; among inequalities the smallest
+        // slack at the interior point first, so that of two rows with one gradient the tighter
+        // stays (an end-pose row and its mirror image, whose linearisations agree only to
+        // second order).
+        let ax = self.a.rows(0, self.rows) * x;
+        let slack = |h: &Held| match *h {
+            Held::Equality(_) => f64::NEG_INFINITY,
+            Held::Inequality(r) => self.b[r] - ax[r],
+        };
+        held.sort_by(|a, b| slack(a).total_cmp(&slack(b)));
+        let mut basis: Vec<DVector<f64>> = Vec::new();
+        held.retain(|h| {
+            let row = self.a.row(row_of(h)).columns(0, n).transpose();
+            let mut v = row.clone();
+            for u in &basis {
+                let c = u.dot(&v);
+                v.axpy(-c, u, 1.0);
+            }
+            let independent = v.norm() > 1e-6 * row.norm();
+            if independent {
+                basis.push(v.normalize());
+            }
+            independent
+        });
+        let m = held.len();
+        let mut kkt = DMatrix::zeros(n + m, n + m);
+        kkt.view_mut((0, 0), (n, n))
+            .copy_from(&self.p.view((0, 0), (n, n)));
+        for (i, h) in held.iter().enumerate() {
+            let r = row_of(h);
+            for c in 0..n {
+                kkt[(n + i, c)] = self.a[(r, c)];
+                kkt[(c, n + i)] = self.a[(r, c)];
+            }
+        }
+        let mut rhs = DVector::zeros(n + m);
+        rhs.rows_mut(0, n).copy_from(&(-self.q.rows(0, n)));
+        for (i, h) in held.iter().enumerate() {
+            rhs[n + i] = self.b[row_of(h)];
+        }
+        // One solve when the ball does not bind; when it does, Newton on its multiplier until
+        // `|p| = radius`.
+        let mut mu = mu0;
+        for _ in 0..8 {
+            let mut k = kkt.clone();
+            for j in 0..ny {
+                k[(j, j)] += mu;
+            }
+            let (sol, lu) = solve_refined(&k, &rhs)?;
+            let p = sol.rows(0, ny);
+            let length = p.norm();
+            let inside = mu == 0.0 && length <= self.radius;
+            if inside || (mu > 0.0 && (length - self.radius).abs() <= TOLERANCE * self.radius) {
+                let mut xp = DVector::zeros(ny + 1);
+                xp.rows_mut(0, n).copy_from(&sol.rows(0, n));
+                return Some((xp, held, sol.rows(n, m).into_owned(), mu));
+            }
+            if mu0 == 0.0 {
+                // The interior point has the minimiser inside the ball; outside it, the active
+                // rows leave `P` singular on their null space and this is not its minimiser.
+                return None;
+            }
+            // Newton on `1/radius - 1/|p(mu)|` (Moré and Sorensen's secular equation), with
+            // `d p / d mu` from the same factorisation: `K (dp, dlambda) = (-p, 0)`.
+            let mut dr = DVector::zeros(n + m);
+            dr.rows_mut(0, ny).copy_from(&(-p));
+            let dp = lu.solve(&dr)?;
+            let slope = p.dot(&dp.rows(0, ny)) / length.powi(3);
+            if slope >= 0.0 || !slope.is_finite() {
+                return None;
+            }
+            mu = (mu - (1.0 / self.radius - 1.0 / length) / slope).max(0.0);
+        }
+        None
+    }
+
+    /// The multipliers in Clarabel's layout, if they satisfy the QP's sign conditions
+    /// (inequalities and `t >= 0` non-negative).
+    fn multipliers(
+        &self,
+        xp: &DVector<f64>,
+        held: &[Held],
+        lambda: &DVector<f64>,
+        mu: f64,
+        len: usize,
+    ) -> Option<(DVector<f64>, DVector<f64>)> {
+        let ny = xp.len() - 1;
+        let t_row = self.rows - 1;
+        let largest = lambda.amax().max(mu * self.radius).max(1.0);
+        let mut zp = DVector::zeros(len);
+        for (h, &l) in held.iter().zip(lambda.iter()) {
+            match *h {
+                Held::Inequality(r) => {
+                    if l < -TOLERANCE * largest {
+                        return None;
+                    }
+                    zp[r] = l.max(0.0);
+                }
+                Held::Equality(r) => {
+                    let o = self.partner[r].expect("an equality has two rows");
+                    zp[r] = l.max(0.0);
+                    zp[o] = (-l).max(0.0);
+                }
+            }
+        }
+        // `t`'s own condition: `rho + sum_r z_r a_(r,t) - z_t = 0` (the `t >= 0` row's
+        // coefficient is -1), so `z_t = rho + sum_r z_r a_(r,t)` must be non-negative; with
+        // `t > 0` it is the held rows' condition and comes out zero.
+        let zt = self.q[ny] + (0..t_row).map(|r| zp[r] * self.a[(r, ny)]).sum::<f64>();
+        if xp[ny] == 0.0 {
+            if zt < -TOLERANCE * largest {
+                return None;
+            }
+            zp[t_row] = zt.max(0.0);
+        }
+        zp[self.rows] = mu * self.radius;
+        for j in 0..ny {
+            zp[self.rows + 1 + j] = -mu * xp[j];
+        }
+        Some((xp.clone(), zp))
+    }
+}
+
+/// `k x = rhs` by LU, regularised by `1e-14` of `k`'s largest entry (active rows can be
+/// dependent) and refined three times against `k` itself; with the factorisation.
+fn solve_refined(
+    k: &DMatrix<f64>,
+    rhs: &DVector<f64>,
+) -> Option<(
+    DVector<f64>,
+    nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
+)> {
+    let scale = k.amax().max(1.0);
+    let mut regularised = k.clone();
+    for i in 0..k.nrows() {
+        regularised[(i, i)] += 1e-14 * scale;
+    }
+    let lu = regularised.lu();
+    let mut sol = lu.solve(rhs)?;
+    for _ in 0..3 {
+        let residual = rhs - k * &sol;
+        sol += lu.solve(&residual)?;
+    }
+    sol.iter().all(|v| v.is_finite()).then_some((sol, lu))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ElasticQp;
+    use nalgebra::{dmatrix, dvector, DMatrix, DVector};
+
+    /// `min |p|^2/2 - p_0 - p_1 + rho t` on the rows of `a`, `b` (the last `-t <= 0`), with the
+    /// ball `|p| <= radius`; `p` has two coordinates.
+    fn polished(
+        q: [f64; 2],
+        rows: DMatrix<f64>,
+        b: DVector<f64>,
+        partner: &[Option<usize>],
+        radius: f64,
+        x: DVector<f64>,
+        z: DVector<f64>,
+    ) -> Option<(DVector<f64>, DVector<f64>)> {
+        let p = dmatrix![1.0, 0.0, 0.0; 0.0, 1.0, 0.0; 0.0, 0.0, 0.0];
+        let q = dvector![q[0], q[1], 10.0];
+        let qp = ElasticQp {
+            p: &p,
+            q: &q,
+            a: &rows,
+            b: &b,
+            rows: rows.nrows(),
+            partner,
+            radius,
+        };
+        qp.polish(&x, &z)
+    }
+
+    /// `p_0 <= 0.5` binds: the solution is `p = (0.5, 1)`, `t = 0`, with multiplier 0.5 on the
+    /// row and `rho - 0.5` on `t >= 0`. From a point 1e-5 off (where an interior point stops),
+    /// the polish lands on it to round-off.
+    #[test]
+    fn an_interior_point_is_polished_onto_its_active_set() {
+        let a = dmatrix![1.0, 0.0, -1.0; 0.0, 0.0, -1.0];
+        let (x, z) = (
+            dvector![0.5 - 1e-5, 1.0 + 1e-5, 1e-10],
+            dvector![0.5 + 1e-5, 9.5, 1e-6, 0.0, 0.0],
+        );
+        let (xp, zp) = polished(
+            [-1.0, -1.0],
+            a,
+            dvector![0.5, 0.0],
+            &[None, None],
+            10.0,
+            x,
+            z,
+        )
+        .expect("a polished point");
+        assert_eq!(xp, dvector![0.5, 1.0, 0.0]);
+        assert!(
+            (zp[0] - 0.5).abs() <= 1e-15 && (zp[1] - 9.5).abs() <= 1e-14,
+            "{zp}"
+        );
+        assert_eq!(zp[2], 0.0);
+    }
+
+    /// The equality `p_0 = 0.3` as its two oriented rows: the interior point spreads the
+    /// multiplier over both (0.8 and 0.1); the polish gives the one multiplier, 0.7, to the
+    /// row it binds.
+    #[test]
+    fn an_equality_gets_one_multiplier() {
+        let a = dmatrix![1.0, 0.0, -1.0; -1.0, 0.0, -1.0; 0.0, 0.0, -1.0];
+        let b = dvector![0.3, -0.3, 0.0];
+        let (x, z) = (
+            dvector![0.3 + 1e-6, 1.0, 1e-10],
+            dvector![0.8, 0.1, 9.1, 0.0, 0.0, 0.0],
+        );
+        let partner = [Some(1), Some(0), None];
+        let (xp, zp) =
+            polished([-1.0, -1.0], a, b, &partner, 10.0, x, z).expect("a polished point");
+        assert!((&xp - dvector![0.3, 1.0, 0.0]).amax() <= 1e-15, "{xp}");
+        assert!((zp[0] - 0.7).abs() <= 1e-15 && zp[1] == 0.0, "{zp}");
+        assert!((zp[2] - 9.3).abs() <= 1e-14, "{zp}");
+    }
+
+    /// A frame bounded twice at one instant (`p_0 <= 0.5` and `p_0 <= 0.6`, one gradient), both
+    /// active by the interior point's multipliers: the tighter row stays, the other's
+    /// multiplier is zero.
+    #[test]
+    fn of_two_rows_with_one_gradient_the_tighter_stays() {
+        let a = dmatrix![1.0, 0.0, -1.0; 1.0, 0.0, -1.0; 0.0, 0.0, -1.0];
+        let b = dvector![0.6, 0.5, 0.0];
+        let (x, z) = (
+            dvector![0.5 - 1e-7, 1.0, 1e-10],
+            dvector![200.0, 0.5, 9.5, 0.0, 0.0, 0.0],
+        );
+        let (xp, zp) = polished([-1.0, -1.0], a, b, &[None, None, None], 10.0, x, z)
+            .expect("a polished point");
+        assert!((&xp - dvector![0.5, 1.0, 0.0]).amax() <= 1e-15, "{xp}");
+        assert!(zp[0] == 0.0 && (zp[1] - 0.5).abs() <= 1e-15, "{zp}");
+    }
+
+    /// The ball binding, `min |p|^2/2 - 2 p_0 - 2 p_1` in `|p| <= 1`: the minimiser is
+    /// `(1, 1) / sqrt 2` with the ball's multiplier `mu = 2 sqrt 2 - 1`; from the interior
+    /// point's estimate 2.0 Newton on the secular equation finds it.
+    #[test]
+    fn the_ball_multiplier_is_made_exact() {
+        let a = dmatrix![0.0, 0.0, -1.0];
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        let (x, z) = (
+            dvector![h - 1e-6, h - 1e-6, 0.0],
+            dvector![10.0, 2.0, -1.4, -1.4],
+        );
+        let (xp, zp) =
+            polished([-2.0, -2.0], a, dvector![0.0], &[None], 1.0, x, z).expect("a polished point");
+        assert!((&xp - dvector![h, h, 0.0]).amax() <= 1e-15, "{xp}");
+        let mu = 2.0 * std::f64::consts::SQRT_2 - 1.0;
+        assert!((zp[1] - mu).abs() <= 1e-12, "{zp}");
+    }
+
+    /// An active set that is wrong: the interior point's multiplier on `p_0 >= 0.5`, which the
+    /// minimiser `p_0 = 1` leaves inactive (held, its multiplier would be -0.5). No polished
+    /// point; and none when the minimiser on the active rows leaves the ball the interior point
+    /// found inactive.
+    #[test]
+    fn a_point_that_does_not_solve_the_qp_is_refused() {
+        let a = dmatrix![-1.0, 0.0, -1.0; 0.0, 0.0, -1.0];
+        let (x, z) = (dvector![0.5, 1.0, 0.0], dvector![1.0, 9.0, 0.0, 0.0, 0.0]);
+        let b = dvector![-0.5, 0.0];
+        assert!(polished(
+            [-1.0, -1.0],
+            a.clone(),
+            b.clone(),
+            &[None, None],
+            10.0,
+            x,
+            z
+        )
+        .is_none());
+        let (x, z) = (dvector![0.1, 0.1, 0.0], dvector![0.0, 10.0, 0.0, 0.0, 0.0]);
+        assert!(polished([-1.0, -1.0], a, b, &[None, None], 0.5, x, z).is_none());
+    }
+}
