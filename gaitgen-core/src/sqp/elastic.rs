@@ -6,6 +6,7 @@ use super::polish::ElasticQp;
 use super::qp::{tracing, Qp, QpSolution};
 use super::GaitError;
 use crate::model::GaitModel;
+use clarabel::solver::SolverStatus;
 use nalgebra::{DMatrix, DVector};
 
 /// The QP of one SQP iteration, with an l-infinity elastic variable `t`:
@@ -55,6 +56,9 @@ pub(super) struct Elastic {
     binding: Vec<bool>,
     /// Whether the QP is large enough for the working set.
     use_working_set: bool,
+    /// The last QP's active rows (of those up to `t >= 0`) and its ball's multiplier over the
+    /// radius, when its solution was exact.
+    guess: Option<(Vec<bool>, f64)>,
 }
 
 /// A row is in the working set when a step this long (on the normalised coefficients, along its
@@ -126,11 +130,42 @@ impl Elastic {
             working: vec![false; dense_rows],
             binding: vec![false; dense_rows],
             use_working_set: dense_rows > working_set_rows,
+            guess: None,
         }
     }
 
-    /// Solves the QP on the working set, growing it until the solution satisfies every row.
+    /// The QP as the polish reads it, with this trust region.
+    fn exact(&self, radius: f64) -> ElasticQp<'_> {
+        ElasticQp {
+            p: &self.p,
+            q: &self.q,
+            a: &self.a,
+            b: &self.b,
+            rows: self.tr_start,
+            partner: &self.partner,
+            radius,
+        }
+    }
+
+    /// Solves the QP: on the last QP's active set if that gives its solution, by Clarabel on
+    /// the working set otherwise, growing it until the solution satisfies every row.
     fn solve_working(&mut self, ny: usize, radius: f64) -> Result<Option<QpSolution>, GaitError> {
+        let nrow = self.a.nrows();
+        let nvar = self.a.ncols();
+        // The last QP's active set, when its solution was exact: successive QPs of a run often
+        // share it, and the minimiser on it, checked against every row and sign, is this QP's
+        // solution without an interior point.
+        if let Some((active, mu)) = &self.guess {
+            let predicted =
+                self.exact(radius)
+                    .solve_on(active.clone(), &DVector::zeros(nvar), *mu, nrow);
+            if tracing() {
+                eprintln!("    active set kept: {}", predicted.is_some());
+            }
+            if let Some((x, z)) = predicted {
+                return Ok(Some(self.finish(x, z, SolverStatus::Solved, radius, true)));
+            }
+        }
         let candidates = self.working.len();
         // Rows near their bounds, and those the last QP found binding (every row when the
         // working set is off for this QP's size).
@@ -140,8 +175,6 @@ impl Elastic {
                 || self.binding[r]
                 || self.b[r] <= self.a.row(r).columns(0, ny).norm() * reach;
         }
-        let nrow = self.a.nrows();
-        let nvar = self.a.ncols();
         loop {
             let rows: Vec<usize> = (0..candidates)
                 .filter(|&r| self.working[r])
@@ -169,7 +202,23 @@ impl Elastic {
             }
             .map_err(GaitError::Solver)?;
             if !sol.usable() {
+                self.guess = None;
                 return Ok(None);
+            }
+            // The multipliers of every row of `a`, zero off the working set.
+            let mut z = DVector::zeros(nrow);
+            for (i, &r) in rows.iter().enumerate() {
+                z[r] = sol.z[i];
+            }
+            // The exact minimiser on the rows the interior point holds, checked against every
+            // row (those off the working set too): when it passes, it is the whole QP's
+            // solution and the working set need not grow.
+            let polished = self.exact(radius).polish(&sol.x, &z);
+            if tracing() {
+                eprintln!("    polished: {}", polished.is_some());
+            }
+            if let Some((x, z)) = polished {
+                return Ok(Some(self.finish(x, z, sol.status, radius, true)));
             }
             let mut grown = false;
             for r in 0..candidates {
@@ -182,34 +231,32 @@ impl Elastic {
                 }
             }
             if !grown {
-                // The multipliers of every row of `a`, zero off the working set.
-                let mut z = DVector::zeros(nrow);
-                for (i, &r) in rows.iter().enumerate() {
-                    z[r] = sol.z[i];
-                }
-                // The exact minimiser on the rows the interior point holds, when it solves
-                // the whole QP (see `polish`).
-                let qp = ElasticQp {
-                    p: &self.p,
-                    q: &self.q,
-                    a: &self.a,
-                    b: &self.b,
-                    rows: self.tr_start,
-                    partner: &self.partner,
-                    radius,
-                };
-                let polished = qp.polish(&sol.x, &z);
-                if tracing() {
-                    eprintln!("    polished: {}", polished.is_some());
-                }
-                let (x, z) = polished.unwrap_or((sol.x.clone(), z));
-                let largest = z.amax();
-                for (r, b) in self.binding.iter_mut().enumerate() {
-                    *b = z[r] > 1e-9 * largest;
-                }
-                return Ok(Some(QpSolution { x, z, ..sol }));
+                return Ok(Some(self.finish(sol.x, z, sol.status, radius, false)));
             }
         }
+    }
+
+    /// Records a QP's solution: the rows it binds (for the next working set and the
+    /// correction), and its active set for the next QP when the solution is exact.
+    fn finish(
+        &mut self,
+        x: DVector<f64>,
+        z: DVector<f64>,
+        status: SolverStatus,
+        radius: f64,
+        exact: bool,
+    ) -> QpSolution {
+        let largest = z.amax();
+        for (r, b) in self.binding.iter_mut().enumerate() {
+            *b = z[r] > 1e-9 * largest;
+        }
+        let ny = x.len() - 1;
+        self.guess = exact.then(|| {
+            let mut active: Vec<bool> = (0..self.tr_start).map(|r| z[r] > 0.0).collect();
+            active[self.tr_start - 1] |= x[ny] == 0.0;
+            (active, z[self.tr_start] / radius)
+        });
+        QpSolution { x, z, status }
     }
 
     /// Solves the QP at `y`; with `soc = (g(y + p), p)`, the second-order-correction QP whose

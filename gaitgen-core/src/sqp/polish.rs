@@ -81,6 +81,22 @@ impl ElasticQp<'_> {
         } else {
             0.0
         };
+        self.solve_on(active, x, mu0, z.len())
+    }
+
+    /// The QP's solution and multipliers (in Clarabel's layout, `len` entries) from a guess of
+    /// its active rows (`t >= 0` among them for `t = 0`) and of the ball's multiplier over the
+    /// radius, `mu0`; `x` orders dependent rows by their slack there. Rows the minimiser on the
+    /// guess violates join it, for a few rounds; `None` if the guess does not give the QP's
+    /// solution (see [`ElasticQp::polish`]).
+    pub(super) fn solve_on(
+        &self,
+        mut active: Vec<bool>,
+        x: &DVector<f64>,
+        mu0: f64,
+        len: usize,
+    ) -> Option<(DVector<f64>, DVector<f64>)> {
+        let ny = x.len() - 1;
         for _ in 0..ROUNDS {
             let (xp, held, lambda, mu) = self.solve_active(&active, x, ny, mu0)?;
             let axp = self.a.rows(0, self.rows) * &xp;
@@ -102,7 +118,7 @@ impl ElasticQp<'_> {
                 }
                 continue;
             }
-            return self.multipliers(&xp, &held, &lambda, mu, z.len());
+            return self.multipliers(&xp, &held, &lambda, mu, len);
         }
         None
     }
@@ -348,6 +364,36 @@ mod tests {
             "{zp}"
         );
         assert_eq!(zp[2], 0.0);
+    }
+
+    /// The last QP's active set (the row and `t >= 0`) as a guess, with no interior point:
+    /// the minimiser on it is the QP's solution; a guess that leaves a row out which the
+    /// solution needs is completed from the rows the minimiser violates.
+    #[test]
+    fn a_guessed_active_set_solves_the_qp() {
+        let a = dmatrix![1.0, 0.0, -1.0; 0.0, 1.0, -1.0; 0.0, 0.0, -1.0];
+        let b = dvector![0.5, 2.0, 0.0];
+        let (p, q) = (
+            dmatrix![1.0, 0.0, 0.0; 0.0, 1.0, 0.0; 0.0, 0.0, 0.0],
+            dvector![-1.0, -1.0, 10.0],
+        );
+        let qp = ElasticQp {
+            p: &p,
+            q: &q,
+            a: &a,
+            b: &b,
+            rows: 3,
+            partner: &[None, None, None],
+            radius: 10.0,
+        };
+        let zero = DVector::zeros(3);
+        for guess in [vec![true, false, true], vec![false, false, true]] {
+            let (xp, zp) = qp
+                .solve_on(guess, &zero, 0.0, 6)
+                .expect("the QP's solution");
+            assert_eq!(xp, dvector![0.5, 1.0, 0.0]);
+            assert!((zp[0] - 0.5).abs() <= 1e-15 && zp[1] == 0.0, "{zp}");
+        }
     }
 
     /// The equality `p_0 = 0.3` as its two oriented rows: the interior point spreads the
