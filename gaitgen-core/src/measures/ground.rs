@@ -19,7 +19,7 @@
 //!   joint extended: `sum_i m_i (sum of the joint offsets from the root to body i + |c_i|) / M`
 //!   (the triangle inequality bounds the centre of mass's horizontal distance by it).
 
-use super::{dbar_lim, Foot};
+use super::{dbar_lim, Foot, ON_SOLE};
 use crate::model::GaitModel;
 use crate::quadrature::Quadrature;
 use crate::trajectory::Trajectory;
@@ -54,8 +54,10 @@ impl Sole {
         }
     }
 
+    /// Whether `(x, y)` is on the sole, to round-off ([`ON_SOLE`]).
     fn contains(&self, x: f64, y: f64) -> bool {
-        x >= -self.heel && x <= self.toe && y >= -self.right && y <= self.left
+        let e = ON_SOLE;
+        x >= -self.heel - e && x <= self.toe + e && y >= -self.right - e && y <= self.left + e
     }
 }
 
@@ -72,7 +74,7 @@ pub struct SoleMeasures {
     pub dgm_sagittal: f64,
     /// The bound K (eq 17) from the model's reach.
     pub k: f64,
-    /// Whether the ZMP stays on the sole throughout.
+    /// Whether the ZMP stays on the sole throughout (to round-off, 1e-9 m).
     pub zmp_in_support: bool,
     /// Whether the GCOM stays on the sole throughout (static walking).
     pub gcom_in_support: bool,
@@ -234,4 +236,26 @@ pub fn stance_ankle<M: GaitModel<N>, const N: usize>() -> Vec<usize> {
     }
     joints.reverse();
     joints
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Sole;
+
+    /// A ZMP resting on the toe edge (an active bound of an optimum) lands a few 1e-11 m either
+    /// side of it: on the sole. A micrometre past the edge is off it.
+    #[test]
+    fn the_sole_edge_is_on_the_sole_to_round_off() {
+        let sole = Sole {
+            name: "stance".into(),
+            heel: 0.0649,
+            toe: 0.1945,
+            right: 0.0481,
+            left: 0.0481,
+        };
+        assert!(sole.contains(0.194_500_000_014_4, 0.0));
+        assert!(sole.contains(-0.0649, -0.048_100_000_01));
+        assert!(!sole.contains(0.1945 + 1e-6, 0.0));
+        assert!(!sole.contains(0.0, 0.0481 + 1e-6));
+    }
 }

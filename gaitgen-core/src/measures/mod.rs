@@ -130,7 +130,7 @@ pub struct FootMeasures {
     pub dgm: f64,
     /// Its bound K (eq 17).
     pub k: f64,
-    /// Whether `ZMP_x in [-a, b]` throughout.
+    /// Whether `ZMP_x in [-a, b]` throughout (to round-off, 1e-9 m).
     pub zmp_in_support: bool,
     /// Whether `GCOM_x in [-a, b]` throughout (static walking).
     pub gcom_in_support: bool,
@@ -159,6 +159,10 @@ pub struct GaitMeasures {
 
 /// Samples used for the extrema and support-region checks.
 const DENSE: usize = 401;
+
+/// How far past a sole's edge (m) a point still counts as on it: round-off. An optimum's ZMP
+/// often rests on an edge (an active bound), and its samples land a few 1e-11 m either side.
+pub(crate) const ON_SOLE: f64 = 1e-9;
 
 /// The cost J of eq 20, `int sum_i w_i tau_i^2 dt`, by the rule `cost_rule`.
 pub fn cost<M: GaitModel<N>, const N: usize>(
@@ -223,7 +227,7 @@ pub fn evaluate<M: GaitModel<N>, const N: usize>(
         .iter()
         .map(|foot| {
             let lim = limit_rms(rms, half, foot.a, foot.b);
-            let inside = |x: f64| x >= -foot.a && x <= foot.b;
+            let inside = |x: f64| x >= -foot.a - ON_SOLE && x <= foot.b + ON_SOLE;
             FootMeasures {
                 foot: *foot,
                 dbar_lim: lim,
