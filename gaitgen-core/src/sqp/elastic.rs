@@ -4,7 +4,7 @@
 use super::nlp::{Eval, Nlp, Sense};
 use super::polish::ElasticQp;
 use super::qp::{tracing, Qp, QpSolution};
-use super::GaitError;
+use super::{binding, GaitError};
 use crate::model::GaitModel;
 use clarabel::solver::SolverStatus;
 use nalgebra::{DMatrix, DVector};
@@ -246,10 +246,8 @@ impl Elastic {
         radius: f64,
         exact: bool,
     ) -> QpSolution {
-        let largest = z.amax();
-        for (r, b) in self.binding.iter_mut().enumerate() {
-            *b = z[r] > 1e-9 * largest;
-        }
+        let rows = self.binding.len();
+        self.binding.copy_from_slice(&binding(z.as_slice())[..rows]);
         let ny = x.len() - 1;
         self.guess = exact.then(|| {
             let mut active: Vec<bool> = (0..self.tr_start).map(|r| z[r] > 0.0).collect();

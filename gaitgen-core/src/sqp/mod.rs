@@ -53,6 +53,10 @@ fn binding(duals: &[f64]) -> Vec<bool> {
     duals.iter().map(|d| d.abs() > BINDING * largest).collect()
 }
 
+/// The elastic variable at or below this is zero: the QP met its linearised rows (the penalty
+/// follows its multipliers, the step gives a secant pair, the polish holds `t >= 0`).
+const ELASTIC_ZERO: f64 = 1e-9;
+
 /// Largest penalty on the constraint violation, against the cost scaled to O(1).
 const RHO_MAX: f64 = 1e6;
 

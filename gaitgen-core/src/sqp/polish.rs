@@ -13,6 +13,7 @@
 //! 2020, section 5.2), for an interior point, with the elastic variable and the trust region's
 //! ball.
 
+use super::ELASTIC_ZERO;
 use nalgebra::{DMatrix, DVector};
 
 /// The elastic QP `min p'Hp/2 + g'p + rho t  s.t.  A (p, t) <= b,  |p|_2 <= radius` as the
@@ -48,7 +49,7 @@ const ROUNDS: usize = 3;
 
 /// One row of the KKT system: an inequality of `a`, or an equality (both oriented rows of one,
 /// with the elastic variable at zero: one row, a multiplier of either sign).
-#[derive(Clone, Copy, PartialEq)]
+#[derive(Clone, Copy)]
 enum Held {
     Inequality(usize),
     Equality(usize),
@@ -68,10 +69,10 @@ impl ElasticQp<'_> {
         let mut active: Vec<bool> = (0..self.rows)
             .map(|r| z[r] > 0.0 && z[r] > ACTIVE * (self.b[r] - ax[r]))
             .collect();
-        // An elastic variable at round-off is zero (the SQP's own test, `t <= 1e-9`): its
-        // bound is held, and an equality's two rows are then one.
+        // An elastic variable at round-off is zero (the SQP's own test): its bound is held, and
+        // an equality's two rows are then one.
         let t_row = self.rows - 1;
-        active[t_row] |= x[ny] <= 1e-9;
+        active[t_row] |= x[ny] <= ELASTIC_ZERO;
         // The ball binds when its multiplier exceeds its slack; its term in the Lagrangian's
         // gradient is then `mu p` with `mu = z_0 / radius` (complementarity puts `z_v` along
         // `-p`), refined below until `|p| = radius`.
@@ -97,8 +98,9 @@ impl ElasticQp<'_> {
         len: usize,
     ) -> Option<(DVector<f64>, DVector<f64>)> {
         let ny = x.len() - 1;
+        let slack = self.b.rows(0, self.rows) - self.a.rows(0, self.rows) * x;
         for _ in 0..ROUNDS {
-            let (xp, held, lambda, mu) = self.solve_active(&active, x, ny, mu0)?;
+            let (xp, held, lambda, mu) = self.solve_active(&active, &slack, ny, mu0)?;
             let axp = self.a.rows(0, self.rows) * &xp;
             // Every row (those left out of the system as dependent too), to the round-off of
             // evaluating it.
@@ -124,12 +126,13 @@ impl ElasticQp<'_> {
     }
 
     /// The minimiser on the rows `active` hold at their bounds, with the ball's multiplier
-    /// (from `mu0`, made exact); the rows of the system and their multipliers.
+    /// (from `mu0`, made exact); the rows of the system and their multipliers. `slack` (per
+    /// row, at the guess's point) orders dependent rows.
     #[allow(clippy::type_complexity)]
     fn solve_active(
         &self,
         active: &[bool],
-        x: &DVector<f64>,
+        slack: &DVector<f64>,
         ny: usize,
         mu0: f64,
     ) -> Option<(DVector<f64>, Vec<Held>, DVector<f64>, f64)> {
@@ -166,12 +169,11 @@ impl ElasticQp<'_> {
         // slack at the interior point first, so that of two rows with one gradient the tighter
         // stays (an end-pose row and its mirror image, whose linearisations agree only to
         // second order).
-        let ax = self.a.rows(0, self.rows) * x;
-        let slack = |h: &Held| match *h {
+        let order = |h: &Held| match *h {
             Held::Equality(_) => f64::NEG_INFINITY,
-            Held::Inequality(r) => self.b[r] - ax[r],
+            Held::Inequality(r) => slack[r],
         };
-        held.sort_by(|a, b| slack(a).total_cmp(&slack(b)));
+        held.sort_by(|a, b| order(a).total_cmp(&order(b)));
         let mut basis: Vec<DVector<f64>> = Vec::new();
         held.retain(|h| {
             let row = self.a.row(row_of(h)).columns(0, n).transpose();

@@ -4,7 +4,7 @@
 use super::elastic::{Elastic, Step};
 use super::nlp::{Eval, Nlp, Values};
 use super::secant::Secant;
-use super::{GaitError, SqpOptions, StartReport, RHO_MAX};
+use super::{GaitError, SqpOptions, StartReport, ELASTIC_ZERO, RHO_MAX};
 use crate::model::GaitModel;
 use nalgebra::{DMatrix, DVector};
 
@@ -112,7 +112,8 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
             last_step = step;
             last_taken = false;
             let t = sol[ny];
-            if t > 1e-9 && rho < RHO_MAX && elastic_before.is_none_or(|prev| t < 0.9 * prev) {
+            let met = t <= ELASTIC_ZERO;
+            if !met && rho < RHO_MAX && elastic_before.is_none_or(|prev| t < 0.9 * prev) {
                 // The elastic variable is positive: the QP violates the linearised constraints.
                 // Raise the penalty and re-solve while that still reduces the violation; when it
                 // no longer does, the trust region (not the penalty) limits the step: take it.
@@ -121,7 +122,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                 continue;
             }
             elastic_before = None;
-            if t <= 1e-9 {
+            if met {
                 // The QP met its linearised rows: its multipliers say how large the penalty
                 // must be (the l-infinity merit is exact above their l1 norm). One raised far
                 // above that by the start's infeasibility makes every later violation of
@@ -239,7 +240,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                 // QP's multipliers are the penalty's (up to 1e6 against a cost of 1), and a pair
                 // built with them made `S` 8,000 times the Gauss-Newton Hessian, after which
                 // Clarabel failed on every QP (seen at 1.4 m/s, step length 0.42 m).
-                if sol[ny] <= 1e-9 {
+                if met {
                     secant.update(&taken_step, &self.secant_pair(&e, &t, &taken_step, &duals));
                 }
                 y = y_new;
