@@ -212,6 +212,14 @@ fn mirror_rows_are_the_periodicity_defects() {
         "right_hip_flexion" => index("left_hip_flexion"),
         _ => j,
     };
+    // This table is not the model's symmetry (the ankles and the other hip joints are not
+    // swapped): the swing foot's rows at `T` stay.
+    for row in ["right_sole x(T) = sl", "right_sole flat (z_x(T) = 0)"] {
+        assert!(
+            problem.constraints.iter().any(|c| c.name == row),
+            "{row} kept"
+        );
+    }
     let rows: Vec<_> = nlp
         .constraints(&c)
         .into_iter()
@@ -285,6 +293,31 @@ fn the_human_step_converges_to_a_periodic_pressing_step() {
             (qd1[j] - sign * qd0[image]).abs() <= 1e-12,
             "d/dt {name}(T)"
         );
+    }
+    // The mirror reflects the human's feet, so the problem leaves out the swing foot's rows at
+    // `T` (implied by those at `-T`): the step must land it all the same, flat, `sl` ahead, on
+    // the ground, at the step width.
+    let ends: Vec<_> = problem
+        .constraints
+        .iter()
+        .filter(|c| c.name.starts_with("right_sole") && c.when == gaitgen::When::End)
+        .map(|c| &c.name)
+        .collect();
+    assert!(ends.is_empty(), "rows at T: {ends:?}");
+    let sole = Human::frame_index("right_sole").unwrap();
+    let p = gaitgen::oracle::frame_position(&Human::TREE, sole, &q1);
+    let r = gaitgen::oracle::frame_rotation(&Human::TREE, sole, &q1);
+    let landing = [s.step_length, s.step_width.unwrap(), 0.0];
+    for axis in 0..3 {
+        let gap = (p[axis] - landing[axis]).abs();
+        assert!(gap <= 1e-8, "right_sole at T, axis {axis}: {} m", p[axis]);
+        for col in 0..3 {
+            let identity = if axis == col { 1.0 } else { 0.0 };
+            assert!(
+                (r[axis][col] - identity).abs() <= 1e-8,
+                "rotation at T: {r:?}"
+            );
+        }
     }
     let least = s.support.unwrap().min_normal_force.unwrap();
     let weight = -Human::TOTAL_MASS * Human::GRAVITY[2];

@@ -45,7 +45,7 @@ const FEASIBLE: f64 = 1e-12;
 const ACTIVE: f64 = 1e3;
 
 /// Rounds of adding the rows a polished point violates.
-const ROUNDS: usize = 3;
+const ROUNDS: usize = 10;
 
 /// One row of the KKT system: an inequality of `a`, or an equality (both oriented rows of one,
 /// with the elastic variable at zero: one row, a multiplier of either sign).
@@ -99,8 +99,10 @@ impl ElasticQp<'_> {
     ) -> Option<(DVector<f64>, DVector<f64>)> {
         let ny = x.len() - 1;
         let slack = self.b.rows(0, self.rows) - self.a.rows(0, self.rows) * x;
+        let mut mu = mu0;
         for _ in 0..ROUNDS {
-            let (xp, held, lambda, mu) = self.solve_active(&active, &slack, ny, mu0)?;
+            let (xp, held, lambda, mu_p) = self.solve_active(&active, &slack, ny, mu)?;
+            mu = mu_p;
             let axp = self.a.rows(0, self.rows) * &xp;
             // Every row (those left out of the system as dependent too), to the round-off of
             // evaluating it.
@@ -120,7 +122,14 @@ impl ElasticQp<'_> {
                 }
                 continue;
             }
-            return self.multipliers(&xp, &held, &lambda, mu, len);
+            match self.multipliers(&xp, &held, &lambda, mu, len) {
+                Ok(solution) => return Some(solution),
+                Err(wrong) => {
+                    for r in wrong {
+                        active[r] = false;
+                    }
+                }
+            }
         }
         None
     }
@@ -221,11 +230,6 @@ impl ElasticQp<'_> {
                 xp.rows_mut(0, n).copy_from(&sol.rows(0, n));
                 return Some((xp, held, sol.rows(n, m).into_owned(), mu));
             }
-            if mu0 == 0.0 {
-                // The interior point has the minimiser inside the ball; outside it, the active
-                // rows leave `P` singular on their null space and this is not its minimiser.
-                return None;
-            }
             // Newton on `1/radius - 1/|p(mu)|` (Moré and Sorensen's secular equation), with
             // `d p / d mu` from the same factorisation: `K (dp, dlambda) = (-p, 0)`.
             let mut dr = DVector::zeros(n + m);
@@ -249,16 +253,17 @@ impl ElasticQp<'_> {
         lambda: &DVector<f64>,
         mu: f64,
         len: usize,
-    ) -> Option<(DVector<f64>, DVector<f64>)> {
+    ) -> Result<(DVector<f64>, DVector<f64>), Vec<usize>> {
         let ny = xp.len() - 1;
         let t_row = self.rows - 1;
+        let mut wrong = Vec::new();
         let largest = lambda.amax().max(mu * self.radius).max(1.0);
         let mut zp = DVector::zeros(len);
         for (h, &l) in held.iter().zip(lambda.iter()) {
             match *h {
                 Held::Inequality(r) => {
                     if l < -TOLERANCE * largest {
-                        return None;
+                        wrong.push(r);
                     }
                     zp[r] = l.max(0.0);
                 }
@@ -275,7 +280,7 @@ impl ElasticQp<'_> {
         let zt = self.q[ny] + (0..t_row).map(|r| zp[r] * self.a[(r, ny)]).sum::<f64>();
         if xp[ny] == 0.0 {
             if zt < -TOLERANCE * largest {
-                return None;
+                wrong.push(t_row);
             }
             zp[t_row] = zt.max(0.0);
         }
@@ -283,12 +288,16 @@ impl ElasticQp<'_> {
         for j in 0..ny {
             zp[self.rows + 1 + j] = -mu * xp[j];
         }
-        Some((xp.clone(), zp))
+        if !wrong.is_empty() {
+            return Err(wrong);
+        }
+        Ok((xp.clone(), zp))
     }
 }
 
 /// `k x = rhs` by LU, regularised by `1e-14` of `k`'s largest entry (active rows can be
-/// dependent) and refined three times against `k` itself; with the factorisation.
+/// dependent) and refined three times against `k` itself; with the factorisation. `None`
+/// unless the refined solution solves `k` itself to round-off.
 fn solve_refined(
     k: &DMatrix<f64>,
     rhs: &DVector<f64>,
@@ -307,7 +316,11 @@ fn solve_refined(
         let residual = rhs - k * &sol;
         sol += lu.solve(&residual)?;
     }
-    sol.iter().all(|v| v.is_finite()).then_some((sol, lu))
+    // A singular `k` (a guess's rows leaving `P` singular on their null space) has no exact
+    // solution: the regularised one is not a KKT point.
+    let size = k.amax() * sol.amax() + rhs.amax();
+    let exact = (rhs - k * &sol).amax() <= 1e-9 * size;
+    (exact && sol.iter().all(|v| v.is_finite())).then_some((sol, lu))
 }
 
 #[cfg(test)]
@@ -453,25 +466,55 @@ mod tests {
     }
 
     /// An active set that is wrong: the interior point's multiplier on `p_0 >= 0.5`, which the
-    /// minimiser `p_0 = 1` leaves inactive (held, its multiplier would be -0.5). No polished
-    /// point; and none when the minimiser on the active rows leaves the ball the interior point
-    /// found inactive.
+    /// minimiser `p_0 = 1` leaves inactive (held, its multiplier comes out -0.5). The row is
+    /// let go and the minimiser on the rest, `p = (1, 1)`, is the solution. Without the row, in a
+    /// ball of radius 0.5 that the interior point found inactive, the ball joins:
+    /// `p = (1, 1) / (2 sqrt 2)`.
     #[test]
-    fn a_point_that_does_not_solve_the_qp_is_refused() {
+    fn a_wrong_active_set_is_corrected() {
         let a = dmatrix![-1.0, 0.0, -1.0; 0.0, 0.0, -1.0];
         let (x, z) = (dvector![0.5, 1.0, 0.0], dvector![1.0, 9.0, 0.0, 0.0, 0.0]);
         let b = dvector![-0.5, 0.0];
-        assert!(polished(
+        let (xp, zp) =
+            polished([-1.0, -1.0], a, b, &[None, None], 10.0, x, z).expect("the QP's solution");
+        assert!((&xp - dvector![1.0, 1.0, 0.0]).amax() <= 1e-15, "{xp}");
+        assert!(zp[0] == 0.0 && (zp[1] - 10.0).abs() <= 1e-14, "{zp}");
+        let (x, z) = (dvector![0.1, 0.1, 0.0], dvector![10.0, 0.0, 0.0, 0.0]);
+        let (xp, zp) = polished(
             [-1.0, -1.0],
-            a.clone(),
-            b.clone(),
-            &[None, None],
-            10.0,
+            dmatrix![0.0, 0.0, -1.0],
+            dvector![0.0],
+            &[None],
+            0.5,
             x,
-            z
+            z,
         )
-        .is_none());
-        let (x, z) = (dvector![0.1, 0.1, 0.0], dvector![0.0, 10.0, 0.0, 0.0, 0.0]);
-        assert!(polished([-1.0, -1.0], a, b, &[None, None], 0.5, x, z).is_none());
+        .expect("the QP's solution");
+        // On the ball to Newton's tolerance (1e-9 of the radius).
+        let h = 0.25 * std::f64::consts::SQRT_2;
+        assert!((&xp - dvector![h, h, 0.0]).amax() <= 1e-9 * 0.5, "{xp}");
+        // Stationarity: `p - (1, 1) + mu p = 0`, so `mu = 1 / h - 1`.
+        assert!((zp[1] / 0.5 - (1.0 / h - 1.0)).abs() <= 1e-8, "{zp}");
+    }
+
+    /// A guess whose system is singular (no curvature, `min -p_0 - p_1 + rho t` with only
+    /// `t >= 0` held and no estimate of the ball's multiplier) has no minimiser on it: the
+    /// regularised solve's answer is refused, not returned.
+    #[test]
+    fn a_singular_guess_is_refused() {
+        let (p, q) = (DMatrix::zeros(3, 3), dvector![-1.0, -1.0, 10.0]);
+        let (a, b) = (dmatrix![0.0, 0.0, -1.0], dvector![0.0]);
+        let qp = ElasticQp {
+            p: &p,
+            q: &q,
+            a: &a,
+            b: &b,
+            rows: 1,
+            partner: &[None],
+            radius: 1.0,
+        };
+        assert!(qp
+            .solve_on(vec![true], &DVector::zeros(3), 0.0, 5)
+            .is_none());
     }
 }

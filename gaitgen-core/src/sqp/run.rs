@@ -24,6 +24,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
     /// One SQP run from `y0`.
     pub(super) fn run(&self, y0: DVector<f64>, opts: &SqpOptions) -> Result<Run, GaitError> {
         let trace = std::env::var_os("GAITGEN_TRACE").is_some();
+        let started = std::time::Instant::now();
         let ny = self.ny();
         let mut y = self.project(&y0)?;
         let mut e = self.eval(&y).ok_or_else(|| {
@@ -78,8 +79,13 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
             let length = p.norm();
             if trace {
                 eprintln!(
-                    "it {iterations:3} J {:.10} viol {:.2e} radius {:.2e} rho {:.1e} |p| {:.2e}",
-                    e.cost, e.max_viol, radius, rho, step
+                    "{:7.2} ms: it {iterations:3} J {:.10} viol {:.2e} radius {:.2e} rho {:.1e} |p| {:.2e}",
+                    started.elapsed().as_secs_f64() * 1e3,
+                    e.cost,
+                    e.max_viol,
+                    radius,
+                    rho,
+                    step
                 );
             }
             // Near a solution, check the first-order conditions themselves, with the QP's

@@ -61,7 +61,10 @@
 //!
 //! The start is [`start::initial_guess`]: inverse kinematics at `-T`, `0` and `T`.
 
+mod mirror;
 pub mod start;
+
+pub use mirror::Mirror;
 
 use crate::model::GaitModel;
 use crate::paper::{passivity_weights, vertical_axis};
@@ -229,26 +232,6 @@ pub struct Upright {
     pub max_tilt: f64,
 }
 
-/// A periodic walk's symmetry: each step is the last one with the legs swapped, so the step
-/// ends in the mirror image of its start, `q_j(T) = s_j q_m(j)(-T)` for every joint `j` (and the
-/// same for the velocities), where `m` swaps the paired joints and `s_j = -1` for the negated
-/// ones. Without it a model with a stance knee may sink through the step: nothing else keeps
-/// its centre of mass from falling, and a fall takes less torque than a step.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Mirror {
-    /// The joints the mirror swaps, each pair named once, either way round.
-    pub pairs: BTreeMap<String, String>,
-    /// The joints whose sign the mirror reverses: those turning about a forward or vertical
-    /// axis that both sides share (a lumbar joint's bending and rotation), and a pair's joints
-    /// when the two sides' axes are not mirror images.
-    #[serde(default)]
-    pub negate: Vec<String>,
-    /// Mirror the joint velocities too (default true): a smooth periodic walk.
-    #[serde(default = "yes")]
-    pub velocities: bool,
-}
-
 /// The cost weights `w_i` of eq 20.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -354,7 +337,7 @@ impl GaitSpec {
         model: &M,
     ) -> Result<GaitProblem<N>, GaitError> {
         self.validate()?;
-        let mut problem = self.constraints::<M, N>()?;
+        let mut problem = self.constraints(model)?;
         problem.initial = start::initial_guess(model, self, &problem)?;
         Ok(problem)
     }
@@ -402,14 +385,40 @@ impl GaitSpec {
     }
 
     /// The problem without its start (`initial` zero).
-    fn constraints<M: GaitModel<N>, const N: usize>(&self) -> Result<GaitProblem<N>, GaitError> {
+    fn constraints<M: GaitModel<N>, const N: usize>(
+        &self,
+        model: &M,
+    ) -> Result<GaitProblem<N>, GaitError> {
         let frame = frame_named::<M, N>;
         let joint = joint_named::<M, N>;
         let (fwd, lat, up) = Self::axes::<M, N>();
         let swing = frame(&self.swing_foot.frame, "swing_foot.frame")?;
+        let mirror = match &self.mirror {
+            Some(m) => Some((m, m.joints::<M, N>()?)),
+            None => None,
+        };
+        // The swing foot's pose at `T` follows from its pose at `-T` when the mirror reflects
+        // it and that pose is fixed: its position, width and flat sole, on the ground (the
+        // reflection of a raised foot is sunk below it). Its rows at `T` are then left out
+        // (see `mirror`).
+        let end_implied = self.step_width.is_some()
+            && self.swing_foot.flat
+            && self.initial_height == 0.0
+            && mirror
+                .as_ref()
+                .is_some_and(|(_, map)| map.reflects_pose(model, swing, lat));
         let (sl, sh, eps) = (self.step_length, self.step_height, self.step_height_tol);
         let mut out = Vec::new();
         let mut c = |name: String, quantity: Quantity, when: When, bound: Bound| {
+            let on_swing_foot = match quantity {
+                Quantity::Frame { frame, .. } | Quantity::FrameRotation { frame, .. } => {
+                    frame == swing
+                }
+                _ => false,
+            };
+            if end_implied && on_swing_foot && when == When::End {
+                return;
+            }
             out.push(Constraint {
                 name,
                 quantity,
@@ -438,12 +447,16 @@ impl GaitSpec {
             When::End,
             Bound::Eq(0.0),
         );
-        c(
-            format!("{f} height >= 0"),
-            pos(up),
-            When::Grid,
-            Bound::Ge(0.0),
-        );
+        // Between the ends, whose heights are set (`initial_height` is not negative).
+        let grid = crate::trajectory::uniform_grid(self.half_period(), self.grid);
+        for &t in grid.iter().skip(1).take(grid.len().saturating_sub(2)) {
+            c(
+                format!("{f} height >= 0 at t = {t:+.4} s"),
+                pos(up),
+                When::At(t),
+                Bound::Ge(0.0),
+            );
+        }
         c(
             format!("{f} height(0) = sh +- eps"),
             pos(up),
@@ -602,44 +615,9 @@ impl GaitSpec {
                 bound,
             );
         }
-        if let Some(m) = &self.mirror {
-            let mut image: Vec<usize> = (0..N).collect();
-            for (a, b) in &m.pairs {
-                let (ja, jb) = (joint(a, "mirror.pairs")?, joint(b, "mirror.pairs")?);
-                if ja == jb || image[ja] != ja || image[jb] != jb {
-                    return Err(invalid(format!(
-                        "mirror.pairs: `{a} = \"{b}\"` pairs a joint with itself or with a \
-                         second partner"
-                    )));
-                }
-                image[ja] = jb;
-                image[jb] = ja;
-            }
-            let mut sign = [1.0; N];
-            for n in &m.negate {
-                sign[joint(n, "mirror.negate")?] = -1.0;
-            }
-            let orders: &[usize] = if m.velocities { &[0, 1] } else { &[0] };
-            for &derivative in orders {
-                let d = ["", "d/dt "][derivative];
-                for j in 0..N {
-                    let s = if sign[j] < 0.0 { "-" } else { "" };
-                    c(
-                        format!(
-                            "mirror: {d}{}(T) = {s}{d}{}(-T)",
-                            M::JOINT_NAMES[j],
-                            M::JOINT_NAMES[image[j]]
-                        ),
-                        Quantity::Mirror {
-                            joint: j,
-                            image: image[j],
-                            sign: sign[j],
-                            derivative,
-                        },
-                        When::End,
-                        Bound::Eq(0.0),
-                    );
-                }
+        if let Some((m, map)) = &mirror {
+            for row in m.constraints::<M, N>(map) {
+                c(row.name, row.quantity, row.when, row.bound);
             }
         }
         if let Some(u) = &self.upright {
