@@ -8,13 +8,25 @@ use super::{binding, GaitError, BINDING};
 use crate::model::GaitModel;
 use nalgebra::{DMatrix, DVector};
 
+/// An eigenvalue of the binding rows' `A' A` at or below this fraction of the largest is a free
+/// direction of the step (singular values below 1e-5 of the largest: dependent rows, such as a
+/// frame's height held by an equality and an inequality at one instant, count once).
+const FREE: f64 = 1e-10;
+
 impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
     /// The curvature that the Gauss-Newton Hessian `2 Jr' Jr` leaves out at `y`, for the QPs
-    /// of the last iterations: the Hessian of the Lagrangian `J + sum lambda_k g_k`
-    /// (multipliers `duals` from the last QP) by forward differences of its exact gradient,
-    /// convexified along the binding constraints' gradients, minus Gauss-Newton. With it the
-    /// SQP converges quadratically instead of linearly. `None` when the Hessian is not
-    /// positive definite on the binding constraints' null space (Gauss-Newton alone is used).
+    /// of the last iterations: the Hessian `H` of the Lagrangian `J + sum lambda_k g_k`
+    /// (multipliers `duals` from the last QP), convexified along the binding constraints'
+    /// gradients, minus Gauss-Newton. With it the SQP converges quadratically instead of
+    /// linearly. `None` when `H` is not positive definite on the binding constraints' null
+    /// space (Gauss-Newton alone is used).
+    ///
+    /// `H` is differenced (forward differences of the Lagrangian's exact gradient) only along
+    /// an orthonormal basis `Z` of that null space: `H Z` gives every block of `H` but the one
+    /// between two directions across it, `Y' H Y`, which does not change a step that holds the
+    /// binding rows (their linearisation fixes its `Y` part). `H ~ H Z Z' + Z Z' H - Z Z' H Z Z'`
+    /// is then as good as `H` for the Newton step, from as many gradients as free directions
+    /// (on the human step, 5 of 30).
     pub(super) fn curvature(
         &self,
         e: &Eval,
@@ -22,31 +34,42 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
         duals: &[f64],
     ) -> Option<DMatrix<f64>> {
         let ny = y.len();
-        let gradient = |e: &Eval| self.lagrangian_gradient(e, duals);
-        let g0 = gradient(e);
-        let mut h = DMatrix::zeros(ny, ny);
-        for j in 0..ny {
-            let dy = 1e-7 * y[j].abs().max(1.0);
-            let mut yj = y.clone();
-            yj[j] += dy;
-            let ej = self.eval(&yj)?;
-            h.set_column(j, &((gradient(&ej) - &g0) / dy));
-        }
-        let h = (&h + h.transpose()) * 0.5;
-        // Convexify where the QP does not move: along the gradients `A` of the binding
-        // constraints (those with multipliers), `H + c A' A` is positive definite for large
-        // enough c exactly when H is on their null space (Finsler), and equals H there.
+        let gradient = |y: &DVector<f64>| self.lagrangian_gradient_at(y, duals);
+        let g0 = gradient(y)?;
+        // The binding constraints' gradients `A`, through `A' A`.
         let mut ata = DMatrix::zeros(ny, ny);
         for (k, _) in binding(duals).iter().enumerate().filter(|(_, &b)| b) {
             let a = self.constraint_gradient(e, k);
             ata += &a * a.transpose();
         }
+        let eigen = ata.clone().symmetric_eigen();
+        let largest = eigen.eigenvalues.amax();
+        let free: Vec<usize> = (0..ny)
+            .filter(|&i| eigen.eigenvalues[i] <= FREE * largest)
+            .collect();
+        let z = DMatrix::from_fn(ny, free.len(), |r, c| eigen.eigenvectors[(r, free[c])]);
+        let step = 1e-7 * y.amax().max(1.0);
+        let mut hz = DMatrix::zeros(ny, free.len());
+        for c in 0..free.len() {
+            let gj = gradient(&(y + z.column(c) * step))?;
+            hz.set_column(c, &((gj - &g0) / step));
+        }
+        // Beyond Gauss-Newton along `Z`, and across: zero between two directions across `Z`.
+        let gn = e.gauss_newton();
+        let dz = hz - &gn * &z;
+        let ztd = z.transpose() * &dz;
+        let reduced = (&ztd + ztd.transpose()) * 0.5;
+        let beyond = &dz * z.transpose() + &z * dz.transpose() - &z * reduced * z.transpose();
+        let h = &gn + &beyond;
+        // Convexify where the QP does not move: along the gradients `A` of the binding
+        // constraints, `H + c A' A` is positive definite for large enough c exactly when H is on
+        // their null space (Finsler), and equals H there.
         let scale = h.amax() / ata.amax().max(1e-300);
         let hc = [1e-4, 1e-2, 1.0, 1e2].iter().find_map(|&c| {
             let hc = &h + &ata * (c * scale);
             hc.clone().cholesky().map(|_| hc)
         });
-        Some(hc? - e.gauss_newton())
+        Some(hc? - gn)
     }
 
     /// The largest violation of the linearised constraints after the step `p` from `y`.

@@ -67,6 +67,14 @@ pub(super) struct Nlp<'a, M, const N: usize> {
     pub(super) row_basis: Vec<Vec<[f64; 3]>>,
 }
 
+/// The dynamics at one instant, shared by the rows there (each joint's torque, each bound's ZMP).
+#[derive(Default)]
+struct Shared<const N: usize> {
+    torques: HashMap<u64, RneaDerivatives<N>>,
+    zmps: HashMap<u64, ZmpDerivatives<N>>,
+    forces: HashMap<u64, ForceDerivatives<N>>,
+}
+
 /// A quadrature node, or the time of a nonlinear row.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) enum At {
@@ -381,65 +389,114 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
             }
         }
         // Torque and ZMP rows at one instant (each joint's, each bound's) share one evaluation.
-        let mut torques: HashMap<u64, RneaDerivatives<N>> = HashMap::new();
-        let mut zmps: HashMap<u64, ZmpDerivatives<N>> = HashMap::new();
-        let mut forces: HashMap<u64, ForceDerivatives<N>> = HashMap::new();
+        let mut shared = Shared::default();
         let mut g = Vec::with_capacity(self.rows.len());
         let mut gx = DMatrix::zeros(self.rows.len(), cols);
         for (k, rw) in self.rows.iter().enumerate() {
-            let (q, qd, qdd) = self.state(x, &self.row_basis[k]);
-            let zero = [0.0; N];
-            let v = match rw.quantity {
-                Quantity::Frame { frame, axis } => {
-                    let jac = self.model.frame_jacobian(frame, &q);
-                    self.chain(At::Row(k), [&jac[axis], &zero, &zero], &mut row);
-                    self.model.frame_position(frame, &q)[axis]
-                }
-                Quantity::Zmp { axis } => {
-                    let d = zmps
-                        .entry(rw.t.to_bits())
-                        .or_insert_with(|| self.model.zmp_derivatives(&q, &qd, &qdd));
-                    let da = [&d.dzmp_dq[axis], &d.dzmp_dqd[axis], &d.dzmp_dqdd[axis]];
-                    self.chain(At::Row(k), da, &mut row);
-                    d.zmp[axis]
-                }
-                Quantity::SupportForce { axis } => {
-                    let d = forces
-                        .entry(rw.t.to_bits())
-                        .or_insert_with(|| self.model.support_force_derivatives(&q, &qd, &qdd));
-                    let da = [
-                        &d.dforce_dq[axis],
-                        &d.dforce_dqd[axis],
-                        &d.dforce_dqdd[axis],
-                    ];
-                    self.chain(At::Row(k), da, &mut row);
-                    d.force[axis]
-                }
-                Quantity::Torque(j) => {
-                    let d = torques
-                        .entry(rw.t.to_bits())
-                        .or_insert_with(|| self.model.rnea_derivatives(&q, &qd, &qdd));
-                    let dj = [&d.dtau_dq[j], &d.dtau_dqd[j], &d.dtau_dqdd[j]];
-                    self.chain(At::Row(k), dj, &mut row);
-                    d.tau[j]
-                }
-                Quantity::FrameRotation { frame, row: r, col } => {
-                    let rot = self.model.frame_rotation(frame, &q);
-                    let w = self.model.frame_angular_jacobian(frame, &q);
-                    let d = rotation_entry_gradient(&rot, &w, r, col);
-                    self.chain(At::Row(k), [&d, &zero, &zero], &mut row);
-                    rot[r][col]
-                }
-                Quantity::Joint(_) | Quantity::JointCombination(_) | Quantity::Mirror { .. } => {
-                    unreachable!("linear rows are eliminated")
-                }
-            };
+            let v = self.row_with_gradient(x, k, &mut shared, &mut row);
             for (c, v) in row.iter().enumerate() {
                 gx[(k, c)] = *v / rw.unit;
             }
             g.push(v / rw.unit);
         }
         EvalX { r, jx, g, gx }
+    }
+
+    /// Nonlinear row `k`'s value at `x` (in the quantity's own units), with its gradient in the
+    /// full coefficients written to `row`; rows at one instant share the dynamics in `shared`.
+    fn row_with_gradient(
+        &self,
+        x: &DVector<f64>,
+        k: usize,
+        shared: &mut Shared<N>,
+        row: &mut [f64],
+    ) -> f64 {
+        let rw = &self.rows[k];
+        let (q, qd, qdd) = self.state(x, &self.row_basis[k]);
+        let zero = [0.0; N];
+        match rw.quantity {
+            Quantity::Frame { frame, axis } => {
+                let jac = self.model.frame_jacobian(frame, &q);
+                self.chain(At::Row(k), [&jac[axis], &zero, &zero], row);
+                self.model.frame_position(frame, &q)[axis]
+            }
+            Quantity::Zmp { axis } => {
+                let d = shared
+                    .zmps
+                    .entry(rw.t.to_bits())
+                    .or_insert_with(|| self.model.zmp_derivatives(&q, &qd, &qdd));
+                let da = [&d.dzmp_dq[axis], &d.dzmp_dqd[axis], &d.dzmp_dqdd[axis]];
+                self.chain(At::Row(k), da, row);
+                d.zmp[axis]
+            }
+            Quantity::SupportForce { axis } => {
+                let d = shared
+                    .forces
+                    .entry(rw.t.to_bits())
+                    .or_insert_with(|| self.model.support_force_derivatives(&q, &qd, &qdd));
+                let da = [
+                    &d.dforce_dq[axis],
+                    &d.dforce_dqd[axis],
+                    &d.dforce_dqdd[axis],
+                ];
+                self.chain(At::Row(k), da, row);
+                d.force[axis]
+            }
+            Quantity::Torque(j) => {
+                let d = shared
+                    .torques
+                    .entry(rw.t.to_bits())
+                    .or_insert_with(|| self.model.rnea_derivatives(&q, &qd, &qdd));
+                let dj = [&d.dtau_dq[j], &d.dtau_dqd[j], &d.dtau_dqdd[j]];
+                self.chain(At::Row(k), dj, row);
+                d.tau[j]
+            }
+            Quantity::FrameRotation { frame, row: r, col } => {
+                let rot = self.model.frame_rotation(frame, &q);
+                let w = self.model.frame_angular_jacobian(frame, &q);
+                let d = rotation_entry_gradient(&rot, &w, r, col);
+                self.chain(At::Row(k), [&d, &zero, &zero], row);
+                rot[r][col]
+            }
+            Quantity::Joint(_) | Quantity::JointCombination(_) | Quantity::Mirror { .. } => {
+                unreachable!("linear rows are eliminated")
+            }
+        }
+    }
+
+    /// The gradient (reduced) of the Lagrangian `J + sum lambda_k g_k` at `y` for the nonlinear
+    /// rows' multipliers `duals`, evaluating only the rows whose multiplier is not zero: what
+    /// the curvature's differences need, a fraction of [`Nlp::eval`]'s work. `None` where it is
+    /// not finite.
+    pub(super) fn lagrangian_gradient_at(
+        &self,
+        y: &DVector<f64>,
+        duals: &[f64],
+    ) -> Option<DVector<f64>> {
+        let x = self.x_of(y);
+        let mut grad = DVector::zeros(x.len());
+        let mut row = vec![0.0; x.len()];
+        for (m, &w) in self.weights.iter().enumerate() {
+            let (q, qd, qdd) = self.state(&x, &self.node_basis[m]);
+            let d = self.model.rnea_derivatives(&q, &qd, &qdd);
+            for i in 0..N {
+                // `d (s tau)^2 = 2 s^2 tau d tau`.
+                let s2 = w * self.problem.weights[i];
+                let di = [&d.dtau_dq[i], &d.dtau_dqd[i], &d.dtau_dqdd[i]];
+                self.chain(At::Node(m), di, &mut row);
+                grad.axpy(2.0 * s2 * d.tau[i], &DVector::from_column_slice(&row), 1.0);
+            }
+        }
+        let mut shared = Shared::default();
+        for (k, &l) in duals.iter().enumerate().take(self.rows.len()) {
+            if l != 0.0 {
+                self.row_with_gradient(&x, k, &mut shared, &mut row);
+                let scale = l / self.rows[k].unit;
+                grad.axpy(scale, &DVector::from_column_slice(&row), 1.0);
+            }
+        }
+        let reduced = self.z.transpose() * grad;
+        reduced.iter().all(|v| v.is_finite()).then_some(reduced)
     }
 
     /// The problem's initial guess, in reduced variables.
