@@ -11,7 +11,6 @@ use crate::problem::{Bound, GaitProblem, Quantity};
 use crate::trajectory::Trajectory;
 use clarabel::solver::SolverStatus;
 use nalgebra::{DMatrix, DVector};
-use std::collections::HashMap;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) enum Sense {
@@ -62,17 +61,35 @@ pub(super) struct Nlp<'a, M, const N: usize> {
     pub(super) lin_full: Vec<(String, DVector<f64>, Sense, f64)>,
     /// Quadrature weights.
     pub(super) weights: Vec<f64>,
-    /// The basis at each node and at each nonlinear row's time.
+    /// The basis at each quadrature node, and at each instant of the nonlinear rows (the
+    /// distinct times, in order of first use), with each row's instant.
     pub(super) node_basis: Vec<Vec<[f64; 3]>>,
-    pub(super) row_basis: Vec<Vec<[f64; 3]>>,
+    instant_basis: Vec<Vec<[f64; 3]>>,
+    row_instant: Vec<usize>,
 }
 
-/// The dynamics at one instant, shared by the rows there (each joint's torque, each bound's ZMP).
-#[derive(Default)]
+/// A joint state `(q, qd, qdd)`.
+type State<const N: usize> = ([f64; N], [f64; N], [f64; N]);
+
+/// What the rows at one instant share (each joint's torque, each bound's ZMP): the state, and
+/// the dynamics once a row there needs them.
 struct Shared<const N: usize> {
-    torques: HashMap<u64, RneaDerivatives<N>>,
-    zmps: HashMap<u64, ZmpDerivatives<N>>,
-    forces: HashMap<u64, ForceDerivatives<N>>,
+    states: Vec<State<N>>,
+    torques: Vec<Option<RneaDerivatives<N>>>,
+    zmps: Vec<Option<ZmpDerivatives<N>>>,
+    forces: Vec<Option<ForceDerivatives<N>>>,
+}
+
+impl<const N: usize> Shared<N> {
+    fn new(states: Vec<State<N>>) -> Self {
+        let n = states.len();
+        Shared {
+            states,
+            torques: (0..n).map(|_| None).collect(),
+            zmps: (0..n).map(|_| None).collect(),
+            forces: (0..n).map(|_| None).collect(),
+        }
+    }
 }
 
 /// A quadrature node, or the time of a nonlinear row.
@@ -224,7 +241,17 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
             .rule(-problem.half_period, problem.half_period);
         let half = problem.half_period;
         let node_basis: Vec<_> = rule.nodes.iter().map(|&t| basis(t, half, d1)).collect();
-        let row_basis: Vec<_> = rows.iter().map(|rw| basis(rw.t, half, d1)).collect();
+        let mut times: Vec<f64> = Vec::new();
+        let row_instant = rows
+            .iter()
+            .map(|rw| {
+                times.iter().position(|&t| t == rw.t).unwrap_or_else(|| {
+                    times.push(rw.t);
+                    times.len() - 1
+                })
+            })
+            .collect();
+        let instant_basis = times.iter().map(|&t| basis(t, half, d1)).collect();
         Ok(Nlp {
             model,
             problem,
@@ -236,7 +263,8 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
             lin_full,
             weights: rule.weights,
             node_basis,
-            row_basis,
+            instant_basis,
+            row_instant,
         })
     }
 
@@ -248,7 +276,7 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
         &self.xp + &self.z * y
     }
 
-    pub(super) fn state(&self, x: &DVector<f64>, b: &[[f64; 3]]) -> ([f64; N], [f64; N], [f64; N]) {
+    pub(super) fn state(&self, x: &DVector<f64>, b: &[[f64; 3]]) -> State<N> {
         let mut s = ([0.0; N], [0.0; N], [0.0; N]);
         for i in 0..N {
             for (k, bk) in b.iter().enumerate() {
@@ -261,12 +289,20 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
         s
     }
 
+    /// The state at each instant of the nonlinear rows.
+    fn instant_states(&self, x: &DVector<f64>) -> Vec<State<N>> {
+        self.instant_basis
+            .iter()
+            .map(|b| self.state(x, b))
+            .collect()
+    }
+
     /// Chains `[d/dq, d/dqd, d/dqdd]` rows (per joint) at quadrature node `at` (or nonlinear
     /// row `at`) through the basis into the full coefficients.
     pub(super) fn chain(&self, at: At, d: [&[f64; N]; 3], out: &mut [f64]) {
         let b = match at {
             At::Node(m) => &self.node_basis[m],
-            At::Row(k) => &self.row_basis[k],
+            At::Row(k) => &self.instant_basis[self.row_instant[k]],
         };
         for j in 0..N {
             for (k, bk) in b.iter().enumerate() {
@@ -311,26 +347,28 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
                 cost += w * wi * t * t;
             }
         }
-        let mut torques: HashMap<u64, [f64; N]> = HashMap::new();
-        let mut zmps: HashMap<u64, [f64; 3]> = HashMap::new();
-        let mut forces: HashMap<u64, [f64; 3]> = HashMap::new();
+        let states = self.instant_states(&x);
+        let n = states.len();
+        let mut torques: Vec<Option<[f64; N]>> = vec![None; n];
+        let mut zmps: Vec<Option<[f64; 3]>> = vec![None; n];
+        let mut forces: Vec<Option<[f64; 3]>> = vec![None; n];
         let mut g = Vec::with_capacity(self.rows.len());
         for (k, rw) in self.rows.iter().enumerate() {
-            let (q, qd, qdd) = self.state(&x, &self.row_basis[k]);
-            let at = rw.t.to_bits();
+            let at = self.row_instant[k];
+            let (q, qd, qdd) = &states[at];
             let v = match rw.quantity {
-                Quantity::Frame { frame, axis } => self.model.frame_position(frame, &q)[axis],
-                Quantity::Zmp { axis } => zmps
-                    .entry(at)
-                    .or_insert_with(|| self.model.zmp(&q, &qd, &qdd))[axis],
-                Quantity::SupportForce { axis } => forces
-                    .entry(at)
-                    .or_insert_with(|| self.model.support_force(&q, &qd, &qdd))[axis],
-                Quantity::Torque(j) => torques
-                    .entry(at)
-                    .or_insert_with(|| self.model.rnea(&q, &qd, &qdd))[j],
+                Quantity::Frame { frame, axis } => self.model.frame_position(frame, q)[axis],
+                Quantity::Zmp { axis } => {
+                    zmps[at].get_or_insert_with(|| self.model.zmp(q, qd, qdd))[axis]
+                }
+                Quantity::SupportForce { axis } => {
+                    forces[at].get_or_insert_with(|| self.model.support_force(q, qd, qdd))[axis]
+                }
+                Quantity::Torque(j) => {
+                    torques[at].get_or_insert_with(|| self.model.rnea(q, qd, qdd))[j]
+                }
                 Quantity::FrameRotation { frame, row: r, col } => {
-                    self.model.frame_rotation(frame, &q)[r][col]
+                    self.model.frame_rotation(frame, q)[r][col]
                 }
                 Quantity::Joint(_) | Quantity::JointCombination(_) | Quantity::Mirror { .. } => {
                     unreachable!("linear rows are eliminated")
@@ -389,11 +427,11 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
             }
         }
         // Torque and ZMP rows at one instant (each joint's, each bound's) share one evaluation.
-        let mut shared = Shared::default();
+        let mut shared = Shared::new(self.instant_states(x));
         let mut g = Vec::with_capacity(self.rows.len());
         let mut gx = DMatrix::zeros(self.rows.len(), cols);
         for (k, rw) in self.rows.iter().enumerate() {
-            let v = self.row_with_gradient(x, k, &mut shared, &mut row);
+            let v = self.row_with_gradient(k, &mut shared, &mut row);
             for (c, v) in row.iter().enumerate() {
                 gx[(k, c)] = *v / rw.unit;
             }
@@ -402,17 +440,13 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
         EvalX { r, jx, g, gx }
     }
 
-    /// Nonlinear row `k`'s value at `x` (in the quantity's own units), with its gradient in the
-    /// full coefficients written to `row`; rows at one instant share the dynamics in `shared`.
-    fn row_with_gradient(
-        &self,
-        x: &DVector<f64>,
-        k: usize,
-        shared: &mut Shared<N>,
-        row: &mut [f64],
-    ) -> f64 {
+    /// Nonlinear row `k`'s value (in the quantity's own units) at the states of `shared`, with
+    /// its gradient in the full coefficients written to `row`; rows at one instant share the
+    /// dynamics there.
+    fn row_with_gradient(&self, k: usize, shared: &mut Shared<N>, row: &mut [f64]) -> f64 {
         let rw = &self.rows[k];
-        let (q, qd, qdd) = self.state(x, &self.row_basis[k]);
+        let at = self.row_instant[k];
+        let (q, qd, qdd) = shared.states[at];
         let zero = [0.0; N];
         match rw.quantity {
             Quantity::Frame { frame, axis } => {
@@ -421,19 +455,15 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
                 self.model.frame_position(frame, &q)[axis]
             }
             Quantity::Zmp { axis } => {
-                let d = shared
-                    .zmps
-                    .entry(rw.t.to_bits())
-                    .or_insert_with(|| self.model.zmp_derivatives(&q, &qd, &qdd));
+                let d = shared.zmps[at]
+                    .get_or_insert_with(|| self.model.zmp_derivatives(&q, &qd, &qdd));
                 let da = [&d.dzmp_dq[axis], &d.dzmp_dqd[axis], &d.dzmp_dqdd[axis]];
                 self.chain(At::Row(k), da, row);
                 d.zmp[axis]
             }
             Quantity::SupportForce { axis } => {
-                let d = shared
-                    .forces
-                    .entry(rw.t.to_bits())
-                    .or_insert_with(|| self.model.support_force_derivatives(&q, &qd, &qdd));
+                let d = shared.forces[at]
+                    .get_or_insert_with(|| self.model.support_force_derivatives(&q, &qd, &qdd));
                 let da = [
                     &d.dforce_dq[axis],
                     &d.dforce_dqd[axis],
@@ -443,10 +473,8 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
                 d.force[axis]
             }
             Quantity::Torque(j) => {
-                let d = shared
-                    .torques
-                    .entry(rw.t.to_bits())
-                    .or_insert_with(|| self.model.rnea_derivatives(&q, &qd, &qdd));
+                let d = shared.torques[at]
+                    .get_or_insert_with(|| self.model.rnea_derivatives(&q, &qd, &qdd));
                 let dj = [&d.dtau_dq[j], &d.dtau_dqd[j], &d.dtau_dqdd[j]];
                 self.chain(At::Row(k), dj, row);
                 d.tau[j]
@@ -487,10 +515,10 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
                 grad.axpy(2.0 * s2 * d.tau[i], &DVector::from_column_slice(&row), 1.0);
             }
         }
-        let mut shared = Shared::default();
+        let mut shared = Shared::new(self.instant_states(&x));
         for (k, &l) in duals.iter().enumerate().take(self.rows.len()) {
             if l != 0.0 {
-                self.row_with_gradient(&x, k, &mut shared, &mut row);
+                self.row_with_gradient(k, &mut shared, &mut row);
                 let scale = l / self.rows[k].unit;
                 grad.axpy(scale, &DVector::from_column_slice(&row), 1.0);
             }

@@ -108,9 +108,11 @@ impl ElasticQp<'_> {
             // evaluating it.
             let violated: Vec<usize> = (0..self.rows)
                 .filter(|&r| {
-                    let size: f64 = (0..xp.len()).map(|c| (self.a[(r, c)] * xp[c]).abs()).sum();
-                    let roundoff = FEASIBLE * (1.0 + self.b[r].abs() + size);
-                    axp[r] > self.b[r] + roundoff
+                    axp[r] > self.b[r] && {
+                        let size: f64 =
+                            (0..xp.len()).map(|c| (self.a[(r, c)] * xp[c]).abs()).sum();
+                        axp[r] > self.b[r] + FEASIBLE * (1.0 + self.b[r].abs() + size)
+                    }
                 })
                 .collect();
             if violated.iter().any(|&r| active[r]) {
@@ -305,7 +307,8 @@ fn solve_refined(
     DVector<f64>,
     nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
 )> {
-    let scale = k.amax().max(1.0);
+    let largest = k.amax();
+    let scale = largest.max(1.0);
     let mut regularised = k.clone();
     for i in 0..k.nrows() {
         regularised[(i, i)] += 1e-14 * scale;
@@ -318,7 +321,7 @@ fn solve_refined(
     }
     // A singular `k` (a guess's rows leaving `P` singular on their null space) has no exact
     // solution: the regularised one is not a KKT point.
-    let size = k.amax() * sol.amax() + rhs.amax();
+    let size = largest * sol.amax() + rhs.amax();
     let exact = (rhs - k * &sol).amax() <= 1e-9 * size;
     (exact && sol.iter().all(|v| v.is_finite())).then_some((sol, lu))
 }
