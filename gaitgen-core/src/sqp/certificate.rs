@@ -22,11 +22,11 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
     /// space (Gauss-Newton alone is used).
     ///
     /// `H` is differenced (forward differences of the Lagrangian's exact gradient) only along
-    /// an orthonormal basis `Z` of that null space: `H Z` gives every block of `H` but the one
-    /// between two directions across it, `Y' H Y`, which does not change a step that holds the
-    /// binding rows (their linearisation fixes its `Y` part). `H ~ H Z Z' + Z Z' H - Z Z' H Z Z'`
-    /// is then as good as `H` for the Newton step, from as many gradients as free directions
-    /// (on the human step, 5 of 30).
+    /// an orthonormal basis `Z` of that null space, the directions the step is free in (18 of 30
+    /// on the human step). With `D = H - 2 Jr' Jr`, `D Z` gives every block of `D` but the one
+    /// between two directions across the null space, `Y' D Y`, which does not change a step that
+    /// holds the binding rows (their linearisation fixes its `Y` part); that block is taken as
+    /// zero: `D ~ D Z Z' + Z Z' D - Z Z' D Z Z'`.
     pub(super) fn curvature(
         &self,
         e: &Eval,

@@ -512,15 +512,16 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
                 let s2 = w * self.problem.weights[i];
                 let di = [&d.dtau_dq[i], &d.dtau_dqd[i], &d.dtau_dqdd[i]];
                 self.chain(At::Node(m), di, &mut row);
-                grad.axpy(2.0 * s2 * d.tau[i], &DVector::from_column_slice(&row), 1.0);
+                let c = 2.0 * s2 * d.tau[i];
+                grad.iter_mut().zip(&row).for_each(|(g, r)| *g += c * r);
             }
         }
         let mut shared = Shared::new(self.instant_states(&x));
         for (k, &l) in duals.iter().enumerate().take(self.rows.len()) {
             if l != 0.0 {
                 self.row_with_gradient(k, &mut shared, &mut row);
-                let scale = l / self.rows[k].unit;
-                grad.axpy(scale, &DVector::from_column_slice(&row), 1.0);
+                let c = l / self.rows[k].unit;
+                grad.iter_mut().zip(&row).for_each(|(g, r)| *g += c * r);
             }
         }
         let reduced = self.z.transpose() * grad;

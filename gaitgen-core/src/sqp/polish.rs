@@ -109,8 +109,7 @@ impl ElasticQp<'_> {
             let violated: Vec<usize> = (0..self.rows)
                 .filter(|&r| {
                     axp[r] > self.b[r] && {
-                        let size: f64 =
-                            (0..xp.len()).map(|c| (self.a[(r, c)] * xp[c]).abs()).sum();
+                        let size: f64 = (0..xp.len()).map(|c| (self.a[(r, c)] * xp[c]).abs()).sum();
                         axp[r] > self.b[r] + FEASIBLE * (1.0 + self.b[r].abs() + size)
                     }
                 })
