@@ -1,11 +1,13 @@
 //! The gait optimisation: one SQP solve of the human-like gait from the default start, the full
 //! multi-start, and the same solve with finite-difference derivatives instead of the generated
-//! ones (what the compiler buys).
+//! ones (what the compiler buys); then one step of the bundled 3D human from its specification
+//! (`models/human.gait.toml`, the `human_walk` example's problem) and biped4's from its own.
 //!
 //! `cargo bench --bench sqp`
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use gaitgen::paper::{self, PaperOptions};
+use gaitgen::spec::GaitSpec;
 use gaitgen::sqp::{self, SqpOptions};
 use gaitgen::{
     gait_model, ForceDerivatives, GaitModel, RneaDerivatives, TreeModel, ZmpDerivatives,
@@ -13,6 +15,7 @@ use gaitgen::{
 use std::hint::black_box;
 
 gait_model!("models/biped4.urdf");
+gait_model!("models/human.urdf", name = Human, root = "left_sole");
 
 /// biped4 with every derivative replaced by central differences of the generated values.
 struct FdBiped4;
@@ -147,6 +150,34 @@ fn bench(c: &mut Criterion) {
     g.sample_size(10);
     g.bench_function("16 starts, generated derivatives", |b| {
         b.iter(|| sqp::solve(&Biped4, black_box(&problem), &multi).unwrap())
+    });
+    g.finish();
+    specified(c);
+}
+
+/// One step from a gait specification, from the specification's own start.
+fn specified(c: &mut Criterion) {
+    let read = |path: &str| GaitSpec::read(std::path::Path::new(path)).expect("spec reads");
+    let human = read("models/human.gait.toml")
+        .problem(&Human)
+        .expect("problem");
+    let biped4 = read("models/biped4.gait.toml")
+        .problem(&Biped4)
+        .expect("problem");
+    let opts = SqpOptions::default();
+    let h = sqp::solve(&Human, &human, &opts).unwrap();
+    let b = sqp::solve(&Biped4, &biped4, &opts).unwrap();
+    eprintln!(
+        "specified: human {} iterations / {} QPs (J = {:.5}, KKT {:.1e}); biped4 {} / {} (J = {:.5})",
+        h.iterations, h.qp_solves, h.cost, h.kkt_residual, b.iterations, b.qp_solves, b.cost
+    );
+    let mut g = c.benchmark_group("sqp/specified");
+    g.sample_size(20);
+    g.bench_function("human step, models/human.gait.toml", |b| {
+        b.iter(|| sqp::solve(&Human, black_box(&human), &opts).unwrap())
+    });
+    g.bench_function("biped4, models/biped4.gait.toml", |b| {
+        b.iter(|| sqp::solve(&Biped4, black_box(&biped4), &opts).unwrap())
     });
     g.finish();
 }
