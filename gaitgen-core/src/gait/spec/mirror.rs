@@ -27,6 +27,11 @@ use std::collections::BTreeMap;
 /// same for the velocities), where `m` swaps the paired joints and `s_j = -1` for the negated
 /// ones. Without it a model with a stance knee may sink through the step: nothing else keeps
 /// its centre of mass from falling, and a fall takes less torque than a step.
+///
+/// When the mirror is the model's own symmetry (checked on its kinematics) and the start's pose
+/// is fixed (`step_width`, a `flat` swing foot, `initial_height = 0`), the swing foot's pose at
+/// `T` follows from its pose at `-T`, and the problem leaves its rows at `T` out: the same set
+/// of gaits, without rows whose linearisations contradict the start's to second order.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Mirror {
