@@ -333,6 +333,30 @@ fn the_human_step_converges_to_a_periodic_pressing_step() {
     }
 }
 
+/// The swing foot's rows at `T` are left out only when the mirror implies them: with the bundled
+/// (symmetric) mirror and the foot starting on the ground; a raised start (whose reflection would
+/// end below the ground) or no mirror keeps them.
+#[test]
+fn the_end_pose_is_left_out_only_where_the_mirror_implies_it() {
+    let file = std::fs::read_to_string("models/human.gait.toml").unwrap();
+    let at_end = |text: &str| -> usize {
+        let s = GaitSpec::from_toml(text).expect("spec");
+        let problem = s.problem(&Human).expect("problem");
+        problem
+            .constraints
+            .iter()
+            .filter(|c| c.name.starts_with("right_sole") && c.when == gaitgen::When::End)
+            .count()
+    };
+    assert_eq!(at_end(&file), 0);
+    let raised = file.replace("initial_height = 0.0 ", "initial_height = 0.02 ");
+    assert_ne!(raised, file);
+    // x, height, y and the three flat-sole entries.
+    assert_eq!(at_end(&raised), 6);
+    let unmirrored = file.split("\n[mirror]").next().unwrap().to_string() + "\n";
+    assert_eq!(at_end(&unmirrored), 6);
+}
+
 /// A coefficient vector of the wrong length is a panic that says so, not an index error.
 #[test]
 #[should_panic(expected = "45 coefficients given, the NLP has N * (degree + 1) = 60")]
