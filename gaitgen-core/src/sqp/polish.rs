@@ -44,7 +44,8 @@ const FEASIBLE: f64 = 1e-12;
 /// one for degenerate ones, which join if the polished point violates them).
 const ACTIVE: f64 = 1e3;
 
-/// Rounds of adding the rows a polished point violates.
+/// Rounds of repairing a guess (rows the minimiser violates join it, rows with multipliers of
+/// the wrong sign leave it).
 const ROUNDS: usize = 10;
 
 /// One row of the KKT system: an inequality of `a`, or an equality (both oriented rows of one,
@@ -87,9 +88,12 @@ impl ElasticQp<'_> {
 
     /// The QP's solution and multipliers (in Clarabel's layout, `len` entries) from a guess of
     /// its active rows (`t >= 0` among them for `t = 0`) and of the ball's multiplier over the
-    /// radius, `mu0`; `x` orders dependent rows by their slack there. Rows the minimiser on the
-    /// guess violates join it, for a few rounds; `None` if the guess does not give the QP's
-    /// solution (see [`ElasticQp::polish`]).
+    /// radius, `mu0`; `x` orders dependent rows by their slack there. The guess is repaired for
+    /// up to [`ROUNDS`] rounds, a primal-dual active-set step: the rows the minimiser violates
+    /// join it, or, when it violates none, the rows whose multipliers have the wrong sign leave
+    /// it (the ball joins through its multiplier, from zero, when the minimiser leaves it).
+    /// `None` if no round gives the QP's solution, or a dependent row left out of the system is
+    /// violated.
     pub(super) fn solve_on(
         &self,
         mut active: Vec<bool>,
@@ -214,8 +218,8 @@ impl ElasticQp<'_> {
         for (i, h) in held.iter().enumerate() {
             rhs[n + i] = self.b[row_of(h)];
         }
-        // One solve when the ball does not bind; when it does, Newton on its multiplier until
-        // `|p| = radius`.
+        // One solve when the ball does not bind; when it does (or the minimiser leaves it),
+        // Newton on its multiplier until `|p| = radius`.
         let mut mu = mu0;
         for _ in 0..8 {
             let mut k = kkt.clone();
@@ -246,7 +250,7 @@ impl ElasticQp<'_> {
     }
 
     /// The multipliers in Clarabel's layout, if they satisfy the QP's sign conditions
-    /// (inequalities and `t >= 0` non-negative).
+    /// (inequalities and `t >= 0` non-negative); otherwise the rows whose sign is wrong.
     fn multipliers(
         &self,
         xp: &DVector<f64>,

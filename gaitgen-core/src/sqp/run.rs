@@ -3,6 +3,7 @@
 
 use super::elastic::{Elastic, Step};
 use super::nlp::{Eval, Nlp, Values};
+use super::qp::tracing;
 use super::secant::Secant;
 use super::{GaitError, SqpOptions, StartReport, ELASTIC_ZERO, RHO_MAX};
 use crate::model::GaitModel;
@@ -23,7 +24,7 @@ pub(super) struct Run {
 impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
     /// One SQP run from `y0`.
     pub(super) fn run(&self, y0: DVector<f64>, opts: &SqpOptions) -> Result<Run, GaitError> {
-        let trace = std::env::var_os("GAITGEN_TRACE").is_some();
+        let trace = tracing();
         let started = std::time::Instant::now();
         let ny = self.ny();
         let mut y = self.project(&y0)?;

@@ -148,7 +148,7 @@ impl<const N: usize> JointMirror<N> {
             );
             (0..3).all(|i| {
                 // The inverse's translation `-R' p`, and its rotation `R'`, reflected.
-                let back: f64 = -(0..3).map(|k| r[k][i] * p[k]).sum::<f64>();
+                let back: f64 = -(0..3).map(|m| r[m][i] * p[m]).sum::<f64>();
                 let position = (s(i) * back - pm[i]).abs() <= SYMMETRIC * (1.0 + back.abs());
                 position && (0..3).all(|c| (s(i) * r[c][i] * s(c) - rm[i][c]).abs() <= SYMMETRIC)
             })

@@ -399,8 +399,8 @@ impl GaitSpec {
         };
         // The swing foot's pose at `T` follows from its pose at `-T` when the mirror reflects
         // it and that pose is fixed: its position, width and flat sole, on the ground (the
-        // reflection of a raised foot is sunk below it). Its rows at `T` are then left out
-        // (see `mirror`).
+        // reflection of a raised foot is sunk below it). Its rows at `T` are then left out, at
+        // the end (see `mirror`).
         let end_implied = self.step_width.is_some()
             && self.swing_foot.flat
             && self.initial_height == 0.0
@@ -410,15 +410,6 @@ impl GaitSpec {
         let (sl, sh, eps) = (self.step_length, self.step_height, self.step_height_tol);
         let mut out = Vec::new();
         let mut c = |name: String, quantity: Quantity, when: When, bound: Bound| {
-            let on_swing_foot = match quantity {
-                Quantity::Frame { frame, .. } | Quantity::FrameRotation { frame, .. } => {
-                    frame == swing
-                }
-                _ => false,
-            };
-            if end_implied && on_swing_foot && when == When::End {
-                return;
-            }
             out.push(Constraint {
                 name,
                 quantity,
@@ -645,6 +636,16 @@ impl GaitSpec {
                     Bound::Range(-s, s),
                 );
             }
+        }
+        if end_implied {
+            out.retain(|c| {
+                let on_swing_foot = matches!(
+                    c.quantity,
+                    Quantity::Frame { frame, .. } | Quantity::FrameRotation { frame, .. }
+                        if frame == swing
+                );
+                !(on_swing_foot && c.when == When::End)
+            });
         }
         let weights = self.weights::<M, N>()?;
         let quadrature = match &self.quadrature {
