@@ -424,7 +424,7 @@ fn reproduce(cli: &Cli) -> Result<(), String> {
         write(
             &out,
             &format!("{file}.csv"),
-            &report::csv(&Biped4, traj, &frames, up, 201),
+            &report::csv(&Biped4, traj, &frames, 201),
         )?;
         write(
             &out,

@@ -12,19 +12,22 @@
 //!   in the ground plane;
 //! - [`atlas`]: the gait atlas, every gait of a parameter grid (continuation, resuming,
 //!   shards);
-//! - [`report`]: JSON, CSV and SVG output ([`plot`]).
+//! - [`report`]: JSON and CSV output; SVG figures with the `figures` feature.
 #![deny(missing_docs)]
 
 pub mod atlas;
 pub mod gait;
 pub mod measures;
-pub mod model;
 pub mod oracle;
 pub mod report;
 pub mod sqp;
 
+/// The model layer (`gaitgen-model`): the trait, arithmetic, sines and tree of generated code.
+pub use gaitgen_model as model;
+
 pub use gait::{paper, problem, quadrature, spec, trajectory};
 pub use model::{arith, tree, trig};
+#[cfg(feature = "figures")]
 pub use report::plot;
 
 pub use model::{ForceDerivatives, GaitModel, RneaDerivatives, ZmpDerivatives};

@@ -1,9 +1,10 @@
 //! Stage 1a: the macro's arguments.
 //!
 //! `gait_model!("path/to/model.urdf", name = Ident, root = "left_sole_link",
-//! gravity = [gx, gy, gz], mimic = true, fused = false)`
+//! gravity = [gx, gy, gz], mimic = true, fused = false, crate = ::my_crate::gaitgen)`
 
 use proc_macro2::Span;
+use syn::ext::IdentExt;
 use syn::parse::{Parse, ParseStream};
 use syn::{Ident, LitStr, Token};
 
@@ -23,6 +24,9 @@ pub struct Args {
     /// `fused = false` only the portable arithmetic is emitted: half the code to compile, no
     /// `unsafe` or target-feature code in the expansion, the same results on every machine.
     pub fused: bool,
+    /// The path generated code names the runtime by (default `::gaitgen`): for crates that
+    /// re-export gaitgen, `crate = ::my_robots::gaitgen`.
+    pub krate: Option<syn::Path>,
 }
 
 fn number(input: ParseStream<'_>) -> syn::Result<f64> {
@@ -48,13 +52,15 @@ impl Parse for Args {
             gravity: None,
             mimic: false,
             fused: true,
+            krate: None,
         };
         while !input.is_empty() {
             input.parse::<Token![,]>()?;
             if input.is_empty() {
                 break;
             }
-            let key: Ident = input.parse()?;
+            // `crate` is a keyword: read any identifier.
+            let key = Ident::parse_any(input)?;
             input.parse::<Token![=]>()?;
             match key.to_string().as_str() {
                 "name" => {
@@ -94,12 +100,18 @@ impl Parse for Args {
                 "fused" => {
                     args.fused = input.parse::<syn::LitBool>()?.value;
                 }
+                "crate" => {
+                    if args.krate.is_some() {
+                        return Err(syn::Error::new(key.span(), "`crate` given twice"));
+                    }
+                    args.krate = Some(input.parse()?);
+                }
                 other => {
                     return Err(syn::Error::new(
                         key.span(),
                         format!(
-                        "unknown option `{other}` (expected `name`, `root`, `gravity`, `mimic` or \
-                         `fused`)"
+                        "unknown option `{other}` (expected `name`, `root`, `gravity`, `mimic`, \
+                         `fused` or `crate`)"
                     ),
                     ))
                 }

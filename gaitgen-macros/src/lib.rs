@@ -38,7 +38,10 @@ fn expand(args: &args::Args) -> syn::Result<TokenStream> {
         .map(PathBuf::from)
         .unwrap_or_default();
     let path = dir.join(args.path.value());
-    let krate = quote!(::gaitgen);
+    let krate = match &args.krate {
+        Some(path) => quote!(#path),
+        None => quote!(::gaitgen),
+    };
     let model = compile(&path, args, &krate)?;
     let tracked = path.to_string_lossy().into_owned();
     Ok(quote! {

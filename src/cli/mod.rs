@@ -351,7 +351,7 @@ fn write_outputs<M: GaitModel<N>, const N: usize>(
     let name = M::NAME;
     write(
         &dir.join("trajectory.csv"),
-        &report::csv(model, traj, &[(swing, &spec.swing_foot.frame)], up, 101),
+        &report::csv(model, traj, &[(swing, &spec.swing_foot.frame)], 101),
     )?;
     write(
         &dir.join("stick_sagittal.svg"),

@@ -17,7 +17,7 @@
 //! with an [`Arith::Simd`] token, which [`Fused`] gets by checking the CPU, so holding one proves
 //! that its instructions can run.
 
-use std::sync::atomic::{AtomicU8, Ordering};
+use core::sync::atomic::{AtomicU8, Ordering};
 
 /// Operations of generated code whose rounding may differ between CPUs.
 pub trait Arith {
@@ -137,15 +137,15 @@ impl Arith for Portable {
 impl Arith for Fused {
     #[inline(always)]
     fn mul_add(a: f64, b: f64, c: f64) -> f64 {
-        a.mul_add(b, c)
+        crate::float::mul_add(a, b, c)
     }
     #[inline(always)]
     fn mul_sub(a: f64, b: f64, c: f64) -> f64 {
-        a.mul_add(b, -c)
+        crate::float::mul_add(a, b, -c)
     }
     #[inline(always)]
     fn neg_mul_add(a: f64, b: f64, c: f64) -> f64 {
-        (-a).mul_add(b, c)
+        crate::float::mul_add(-a, b, c)
     }
     #[inline(always)]
     fn sin_cos<const K: usize>(x: [f64; K]) -> [(f64, f64); K] {
@@ -219,7 +219,7 @@ pub mod simd {
         #[inline(always)]
         pub fn detect() -> Token {
             assert!(
-                std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma"),
+                crate::arith::cpu_has_avx2_fma(),
                 "gaitgen::arith::Fused lanes need a CPU with AVX2 and FMA"
             );
             Token(())
@@ -330,17 +330,23 @@ pub mod simd {
         /// `self * s + c`, rounded once.
         #[inline(always)]
         pub fn mul_add(self, s: f64, c: F64x4) -> F64x4 {
-            F64x4(super::zip4(self.0, c.0, |x, z| x.mul_add(s, z)))
+            F64x4(super::zip4(self.0, c.0, |x, z| {
+                crate::float::mul_add(x, s, z)
+            }))
         }
         /// `self * s - c`, rounded once.
         #[inline(always)]
         pub fn mul_sub(self, s: f64, c: F64x4) -> F64x4 {
-            F64x4(super::zip4(self.0, c.0, |x, z| x.mul_add(s, -z)))
+            F64x4(super::zip4(self.0, c.0, |x, z| {
+                crate::float::mul_add(x, s, -z)
+            }))
         }
         /// `c - self * s`, rounded once.
         #[inline(always)]
         pub fn neg_mul_add(self, s: f64, c: F64x4) -> F64x4 {
-            F64x4(super::zip4(self.0, c.0, |x, z| (-x).mul_add(s, z)))
+            F64x4(super::zip4(self.0, c.0, |x, z| {
+                crate::float::mul_add(-x, s, z)
+            }))
         }
     }
 
@@ -393,12 +399,23 @@ pub fn fused_available() -> bool {
 
 #[cold]
 fn decide() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    let fused = std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma");
-    #[cfg(not(target_arch = "x86_64"))]
-    let fused = false;
+    let fused = cpu_has_avx2_fma();
     CHOICE.store(if fused { 2 } else { 1 }, Ordering::Relaxed);
     fused
+}
+
+/// Whether this CPU runs AVX2 and FMA instructions: asked at run time with `std`, known from
+/// the target's features without it (where no run-time detection exists).
+#[inline]
+pub fn cpu_has_avx2_fma() -> bool {
+    #[cfg(all(target_arch = "x86_64", feature = "std"))]
+    return std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma");
+    #[cfg(not(all(target_arch = "x86_64", feature = "std")))]
+    return cfg!(all(
+        target_arch = "x86_64",
+        target_feature = "avx2",
+        target_feature = "fma"
+    ));
 }
 
 /// Runs the [`Portable`] code from now on (`true`) or lets the CPU decide again (`false`),
@@ -447,7 +464,7 @@ mod tests {
         let fnma = Portable::to_array(Portable::l_neg_mul_add(la, s, lb));
         assert_eq!(fnma, p(|x, y| y - x * 3.0));
         #[cfg(target_arch = "x86_64")]
-        if !(std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")) {
+        if !cpu_has_avx2_fma() {
             return; // no AVX2 lanes to test on this CPU
         }
         let t = Fused::simd();

@@ -4,7 +4,7 @@
 //! sines and cosines of `K` angles together, in straight-line code over arrays that the compiler
 //! vectorises: Cody-Waite reduction by `pi/2` in three parts, then the fdlibm minimax kernels on
 //! `[-pi/4, pi/4]` (errors below 1 ulp there), evaluated by Estrin's scheme for latency. Arguments beyond `2^19 pi/2` in magnitude, or not
-//! finite, take `f64::sin_cos` (one predictable branch for the whole array).
+//! finite, take the library's `sin` and `cos` (std's, or `libm`'s without it) (one predictable branch for the whole array).
 //!
 //! On x86-64 CPUs with AVX2 and FMA, [`x86::sin_cos`] runs the same algorithm four angles to a
 //! register with fused multiply-adds; [`crate::arith::Fused`] calls it.
@@ -14,7 +14,7 @@
 const PIO2_1: f64 = 1.5707963267341256;
 const PIO2_2: f64 = 6.077100506303966e-11;
 const PIO2_2T: f64 = 2.0222662487959506e-21;
-const TWO_OVER_PI: f64 = std::f64::consts::FRAC_2_PI;
+const TWO_OVER_PI: f64 = core::f64::consts::FRAC_2_PI;
 /// Largest argument reduced here.
 const LIMIT: f64 = 823549.6645827173; // 2^19 * pi / 2
 
@@ -35,7 +35,7 @@ const C6: f64 = -1.1359647557788195e-11;
 #[inline]
 pub fn sin_cos<const K: usize>(x: [f64; K]) -> [(f64, f64); K] {
     if !x.iter().all(|v| v.abs() <= LIMIT) {
-        return x.map(f64::sin_cos);
+        return x.map(crate::float::sin_cos);
     }
     // Round to nearest by the 1.5 * 2^52 shift: exact below 2^51, and no libm call. The
     // shifted value's low mantissa bits are then `n mod 4` (two's complement for n < 0).
@@ -43,17 +43,17 @@ pub fn sin_cos<const K: usize>(x: [f64; K]) -> [(f64, f64); K] {
     let shifted = x.map(|v| v * TWO_OVER_PI + SHIFT);
     let n = shifted.map(|s| s - SHIFT);
     let r: [f64; K] =
-        std::array::from_fn(|k| ((x[k] - n[k] * PIO2_1) - n[k] * PIO2_2) - n[k] * PIO2_2T);
+        core::array::from_fn(|k| ((x[k] - n[k] * PIO2_1) - n[k] * PIO2_2) - n[k] * PIO2_2T);
     let z = r.map(|r| r * r);
     // The kernels' tails by Estrin's scheme (a shorter dependency chain than Horner's; the
     // leading terms, which carry the accuracy, are added last as in fdlibm).
-    let s: [f64; K] = std::array::from_fn(|k| {
+    let s: [f64; K] = core::array::from_fn(|k| {
         let (r, z) = (r[k], z[k]);
         let z2 = z * z;
         let p = (S2 + z * S3) + z2 * ((S4 + z * S5) + z2 * S6);
         r + r * z * (S1 + z * p)
     });
-    let c: [f64; K] = std::array::from_fn(|k| {
+    let c: [f64; K] = core::array::from_fn(|k| {
         let z = z[k];
         let z2 = z * z;
         let p = z2 * ((C1 + z * C2) + z2 * ((C3 + z * C4) + z2 * (C5 + z * C6)));
@@ -63,7 +63,7 @@ pub fn sin_cos<const K: usize>(x: [f64; K]) -> [(f64, f64); K] {
     });
     // Quadrant q = n mod 4: (sin, cos) = (s, c), (c, -s), (-s, -c), (-c, s); by bit masks, so
     // that it vectorises.
-    std::array::from_fn(|k| {
+    core::array::from_fn(|k| {
         let q = shifted[k].to_bits();
         let odd = (q & 1).wrapping_neg();
         let (sb, cb) = (s[k].to_bits(), c[k].to_bits());
@@ -132,7 +132,7 @@ pub mod x86 {
     }
 
     /// `(sin x_k, cos x_k)` for every `k`, four at a time (the last group padded with zeros).
-    /// Same results as [`super::sin_cos`] to an ulp; the same fallback to `f64::sin_cos`.
+    /// Same results as [`super::sin_cos`] to an ulp; the same fallback for large arguments.
     ///
     /// # Safety
     ///
@@ -142,7 +142,7 @@ pub mod x86 {
     #[inline]
     pub fn sin_cos<const K: usize>(x: [f64; K]) -> [(f64, f64); K] {
         if !x.iter().all(|v| v.abs() <= LIMIT) {
-            return x.map(f64::sin_cos);
+            return x.map(crate::float::sin_cos);
         }
         let mut out = [(0.0, 0.0); K];
         for (xs, os) in x.chunks(4).zip(out.chunks_mut(4)) {
@@ -191,7 +191,7 @@ mod tests {
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn the_avx2_kernel_agrees_with_libm_and_the_portable_one() {
-        if !(is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma")) {
+        if !crate::arith::cpu_has_avx2_fma() {
             return; // nothing to check on this CPU: the portable path is the only one used
         }
         let mut worst: f64 = 0.0;

@@ -1,12 +1,23 @@
 //! What generated code is: the [`GaitModel`] trait `gait_model!` implements, with what the
 //! generated code calls and carries: [`arith`] (its two arithmetics, portable and fused),
 //! [`trig`] (sines and cosines) and [`tree`] (the static model description for the oracle).
+//!
+//! `#![no_std]` and without allocation, so that a compiled model runs on firmware. The default
+//! feature `std` adds the run-time choice of the fused (AVX2 and FMA) code on x86-64; without
+//! it, the fused code runs only where the target itself has AVX2 and FMA
+//! (`-C target-feature=+avx2,+fma`), and the portable code everywhere else.
+#![no_std]
+#![deny(missing_docs)]
+
+#[cfg(any(feature = "std", test))]
+extern crate std;
 
 pub mod arith;
+mod float;
 pub mod tree;
 pub mod trig;
 
-use crate::tree::TreeModel;
+pub use crate::tree::TreeModel;
 
 /// Joint torques with their exact Jacobians. Element `[i][j]` is `d tau_i / d x_j`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -57,7 +68,7 @@ pub fn rotation_entry_gradient<const N: usize>(
     col: usize,
 ) -> [f64; N] {
     let (a, b) = ((row + 1) % 3, (row + 2) % 3);
-    std::array::from_fn(|j| w[a][j] * rot[b][col] - w[b][j] * rot[a][col])
+    core::array::from_fn(|j| w[a][j] * rot[b][col] - w[b][j] * rot[a][col])
 }
 
 /// A fixed-base kinematic tree with `N` movable joints, compiled by `gait_model!`.
@@ -139,7 +150,7 @@ pub trait GaitModel<const N: usize> {
     /// Weight of the moving bodies (N), `TOTAL_MASS |GRAVITY|`: the normal force a foot
     /// carries at rest.
     fn weight() -> f64 {
-        Self::TOTAL_MASS * Self::GRAVITY.iter().map(|g| g * g).sum::<f64>().sqrt()
+        Self::TOTAL_MASS * float::sqrt(Self::GRAVITY.iter().map(|g| g * g).sum::<f64>())
     }
 
     /// Index of the frame called `name`.

@@ -101,7 +101,7 @@ impl TreeModel {
 
     /// Upward unit normal of the ground plane, `-g / |g|`.
     pub fn up(&self) -> [f64; 3] {
-        let n = self.gravity.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let n = crate::float::sqrt(self.gravity.iter().map(|x| x * x).sum::<f64>());
         self.gravity.map(|x| -x / n)
     }
 }
