@@ -15,8 +15,10 @@ use gaitgen::gait_model;
 gait_model!("models/human.urdf", name = Human, root = "left_sole");
 
 fn main() {
+    // The bundled files by absolute path, so that the example runs from any folder.
+    let root = env!("CARGO_MANIFEST_DIR");
     cli::run_with::<Human, 15>(Defaults {
-        spec: Some("models/human.gait.toml".into()),
-        out: Some("target/human_walk".into()),
+        spec: Some(format!("{root}/models/human.gait.toml").into()),
+        out: Some(format!("{root}/target/human_walk").into()),
     });
 }

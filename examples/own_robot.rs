@@ -4,6 +4,7 @@
 //!
 //! ```text
 //! cargo run --release --example own_robot -- --spec models/biped4.gait.toml --out target/own_robot
+//! cargo run --release --example own_robot    # the bundled specification, from any folder
 //! ```
 //!
 //! For a humanoid URDF rooted at its pelvis, name the sole link:
@@ -16,5 +17,11 @@ use gaitgen::gait_model;
 gait_model!("models/biped4.urdf", name = MyRobot);
 
 fn main() {
-    gaitgen::cli::run::<MyRobot, 4>();
+    // In your crate: `gaitgen::cli::run::<MyRobot, 4>()`, the specification given by `--spec`.
+    // Here the bundled one is the default, found from any folder.
+    let spec = concat!(env!("CARGO_MANIFEST_DIR"), "/models/biped4.gait.toml");
+    gaitgen::cli::run_with::<MyRobot, 4>(gaitgen::cli::Defaults {
+        spec: Some(spec.into()),
+        out: None,
+    });
 }

@@ -278,6 +278,8 @@ fn reproduce(cli: &Cli) -> Result<(), String> {
             sol.converged,
             sol.kkt_residual
         );
+        let between = gaitgen::cli::between_grid_line(sol.between_grid.as_ref());
+        println!("{}", between.trim_start_matches('\n'));
         println!(
             "  {:<24} {:>10} {:>12} {:>8} {:>12} {:>8}",
             "Table IV", "paper", "integrals", "diff", "11 samples", "diff"

@@ -220,6 +220,37 @@ mod any_model {
     }
 }
 
+/// A bundled example (built by `cargo test` beside the tests) run from a folder that is not the
+/// repository's finds its model and specification all the same.
+#[test]
+fn examples_find_their_bundled_files_from_any_folder() {
+    let exe = std::env::current_exe().unwrap();
+    let examples = exe.parent().unwrap().parent().unwrap().join("examples");
+    let dir = std::env::temp_dir().join(format!("gaitgen-examples-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let json = dir.join("step.json");
+    for example in ["human_walk", "own_robot"] {
+        let out = Command::new(examples.join(example))
+            .args(["--starts", "1", "--json"])
+            .arg(&json)
+            .current_dir(&dir)
+            .output()
+            .unwrap_or_else(|e| panic!("{example} in {}: {e}", examples.display()));
+        assert!(
+            out.status.success(),
+            "{example}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        assert_eq!(v["converged"], serde_json::Value::Bool(true), "{example}");
+        // What the grid leaves out is reported, with the constraint and the time.
+        assert!(v["between_grid"]["violation"].as_f64().unwrap() >= 0.0);
+        assert!(v["between_grid"]["constraint"].is_string());
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn help_and_version_succeed() {
     let out = gaitgen(&["--version"]);

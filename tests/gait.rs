@@ -424,3 +424,69 @@ fn the_thread_count_does_not_change_the_gait() {
     assert_eq!(one, three);
     assert_eq!(one.starts.len(), options().starts);
 }
+
+/// A joint that meets `q <= 0` at every point of a 3-point grid and rises between them:
+/// `q(t) = t^2 (T^2 - t^2)`, whose largest value `T^4 / 4` lies at `t = +-T / sqrt 2`. The
+/// sampling finds it (to the sampling's resolution), an `Interior` bound leaves the ends out,
+/// and the swing ankle's height (a frame quantity) is evaluated from the kinematics.
+#[test]
+fn the_worst_violation_between_grid_points_is_found() {
+    let half = 0.5;
+    let mut coefficients: [Vec<f64>; 4] = std::array::from_fn(|_| vec![0.0; 5]);
+    coefficients[3] = vec![0.0, 0.0, half * half, 0.0, -1.0];
+    let traj = gaitgen::Trajectory {
+        half_period: half,
+        coefficients,
+    };
+    let knee = Biped4::JOINT_SWING_KNEE;
+    let mut problem = gaitgen::GaitProblem {
+        half_period: half,
+        degree: 4,
+        weights: [1.0; 4],
+        quadrature: gaitgen::Quadrature::default(),
+        grid: 3,
+        constraints: vec![Constraint {
+            name: "knee <= 0".into(),
+            quantity: Quantity::Joint(knee),
+            when: When::Grid,
+            bound: Bound::Le(0.0),
+        }],
+        initial: std::array::from_fn(|_| Vec::new()),
+    };
+    for t in [-half, 0.0, half] {
+        let q = traj.state(t).0;
+        assert!(q[knee].abs() < 1e-15, "on the grid the bound holds");
+    }
+    let worst = problem
+        .worst_between_grid(&Biped4, &traj, 10)
+        .expect("a grid constraint");
+    let peak = half.powi(4) / 4.0;
+    assert_eq!(worst.constraint, "knee <= 0");
+    assert!((worst.violation - peak).abs() < 1e-3 * peak, "{worst:?}");
+    assert!((worst.t.abs() - 0.7 * half).abs() < 1e-12, "{worst:?}");
+    // Finer sampling comes closer to the peak, never above it.
+    let fine = problem.worst_between_grid(&Biped4, &traj, 1000).unwrap();
+    assert!(fine.violation >= worst.violation && fine.violation <= peak * (1.0 + 1e-12));
+    // `q >= 0` in the interior only: the ends' value (0) and the interior's (positive) hold.
+    problem.constraints[0].when = When::Interior;
+    problem.constraints[0].bound = Bound::Ge(0.0);
+    let none = problem.worst_between_grid(&Biped4, &traj, 10).unwrap();
+    assert_eq!(none.violation, 0.0, "{none:?}");
+    // A frame quantity: the swing ankle held at or above 10 m is violated everywhere, worst
+    // where it is lowest.
+    problem.constraints[0] = Constraint {
+        name: "ankle high".into(),
+        quantity: Quantity::Frame {
+            frame: Biped4::FRAME_SWING_ANKLE,
+            axis: 2,
+        },
+        when: When::Grid,
+        bound: Bound::Ge(10.0),
+    };
+    let high = problem.worst_between_grid(&Biped4, &traj, 10).unwrap();
+    let z = Biped4.frame_position(Biped4::FRAME_SWING_ANKLE, &traj.state(high.t).0)[2];
+    assert!((high.violation - (10.0 - z)).abs() < 1e-12, "{high:?}");
+    // No grid constraint: nothing to report.
+    problem.constraints[0].when = When::Start;
+    assert!(problem.worst_between_grid(&Biped4, &traj, 10).is_none());
+}

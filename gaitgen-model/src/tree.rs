@@ -1,7 +1,7 @@
 //! The static description of a kinematic tree that `gait_model!` emits beside the generated code.
 //!
 //! It carries the validated model (bodies in generalised-coordinate order, merged inertias,
-//! frames) so that the interpreted algorithms of [`crate::oracle`] can run the same model with
+//! frames) so that the interpreted algorithms of `gaitgen::oracle` can run the same model with
 //! loops: the independent check of the generated code, and the baseline of the benchmarks.
 
 /// A rigid transform: `x_parent = rot * x_child + pos`.

@@ -127,6 +127,9 @@ pub struct StepReport {
     pub kkt_residual: f64,
     /// Largest constraint violation (m, rad, or fraction of a torque limit).
     pub max_violation: f64,
+    /// The worst violation between the grid's points, sampled finely (same units): what the
+    /// grid leaves out.
+    pub between_grid: Option<crate::problem::SampledViolation>,
     /// T (s).
     pub half_period: f64,
     /// Joint names, the order of `coefficients`.
@@ -267,7 +270,7 @@ fn step<M: GaitModel<N> + Default + Sync, const N: usize>(
     println!(
         "{}: one step at {} m/s, step length {} m (T = {:.3} s)\n  cost {:.5}  PGM {:.4}  DGM \
          {:.4} (sagittal {:.4})  K {:.2}  ZMP on the sole: {}\n  {} in {} iterations, {} QPs, \
-         {:.1} ms (KKT {:.1e}, violation {:.1e}){}",
+         {:.1} ms (KKT {:.1e}, violation {:.1e}){}{}",
         M::NAME,
         spec.speed,
         spec.step_length,
@@ -288,6 +291,7 @@ fn step<M: GaitModel<N> + Default + Sync, const N: usize>(
         solve_ms,
         report.kkt_residual,
         report.max_violation,
+        between_grid_line(report.between_grid.as_ref()),
         match (&out, &json_path) {
             (Some(d), _) => format!(
                 "\n  wrote figures, trajectory.csv and step.json to {}",
@@ -298,6 +302,18 @@ fn step<M: GaitModel<N> + Default + Sync, const N: usize>(
         }
     );
     Ok(())
+}
+
+/// The summary's line on what the grid leaves out: the worst violation between its points.
+pub fn between_grid_line(b: Option<&crate::problem::SampledViolation>) -> String {
+    match b {
+        Some(b) if b.violation > 0.0 => format!(
+            "\n  between the grid's points: `{}` off by {:.1e} at t = {:+.4} s",
+            b.constraint, b.violation, b.t
+        ),
+        Some(_) => "\n  between the grid's points: every constraint holds".into(),
+        None => String::new(),
+    }
 }
 
 fn step_report<M: GaitModel<N>, const N: usize>(
@@ -322,6 +338,7 @@ fn step_report<M: GaitModel<N>, const N: usize>(
         qp_solves: sol.qp_solves,
         kkt_residual: sol.kkt_residual,
         max_violation: sol.max_violation,
+        between_grid: sol.between_grid.clone(),
         half_period: sol.trajectory.half_period,
         joints: M::JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
         coefficients: sol.trajectory.coefficients.to_vec(),

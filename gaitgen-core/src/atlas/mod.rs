@@ -123,6 +123,9 @@ pub struct CellResult<const N: usize> {
     pub kkt_residual: f64,
     /// Largest constraint violation of the returned gait, or of the best infeasible point.
     pub max_violation: f64,
+    /// The returned gait's worst violation between the grid's points
+    /// ([`GaitSolution::between_grid`]).
+    pub between_grid: Option<crate::problem::SampledViolation>,
     /// The gait.
     pub gait: Option<Trajectory<N>>,
 }

@@ -64,6 +64,8 @@ impl Manifest {
                 "warm",
                 "kkt_residual",
                 "max_violation",
+                "between_grid_violation",
+                "between_grid_constraint",
             ]
             .map(String::from),
         );
@@ -116,6 +118,10 @@ fn row<const N: usize>(cell: &CellResult<N>, measures: usize) -> Result<String, 
     f.push(cell.warm.to_string());
     f.push(num(cell.kkt_residual));
     f.push(num(cell.max_violation));
+    match &cell.between_grid {
+        Some(b) => f.extend([num(b.violation), b.constraint.clone()]),
+        None => f.extend([String::new(), String::new()]),
+    }
     csv_line(&f)
 }
 
@@ -513,8 +519,8 @@ mod tests {
         let m = manifest();
         std::fs::write(dir.join("atlas.json"), serde_json::to_string(&m).unwrap()).unwrap();
         let header = csv_line(&m.header()).unwrap();
-        let failed = "0,1,0.5,not_converged,QP solver failure,,0,3,1.0,false,,\n";
-        let solved = "1,1,0.6,converged,,2.5,4,4,1.0,true,1e-7,1e-12\n";
+        let failed = "0,1,0.5,not_converged,QP solver failure,,0,3,1.0,false,,,,\n";
+        let solved = "1,1,0.6,converged,,2.5,4,4,1.0,true,1e-7,1e-12,3e-4,knee <= 0\n";
         std::fs::write(
             dir.join("atlas.csv"),
             header.clone() + failed + solved + "2,1,",

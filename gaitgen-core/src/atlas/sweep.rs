@@ -312,6 +312,7 @@ impl<const N: usize> CellResult<N> {
             warm,
             kkt_residual: s.kkt_residual,
             max_violation: s.max_violation,
+            between_grid: s.between_grid,
             gait: Some(s.trajectory),
         }
     }
@@ -342,6 +343,7 @@ impl<const N: usize> CellResult<N> {
             warm: false,
             kkt_residual: f64::NAN,
             max_violation: violation,
+            between_grid: None,
             gait: None,
         }
     }

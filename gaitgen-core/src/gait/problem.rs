@@ -1,4 +1,4 @@
-//! The gait optimisation problem (eqs 18-28), for any [`GaitModel`](crate::GaitModel).
+//! The gait optimisation problem (eqs 18-28), for any [`GaitModel`].
 //!
 //! Decision variables are the polynomial coefficients of every joint (eq 19). The cost is the
 //! weighted torque integral of eq 20, integrated by a chosen [`Quadrature`]. Constraints name a
@@ -6,7 +6,9 @@
 //! times at which it applies and a bound; joint quantities are linear in the coefficients and are
 //! kept exact, frame, ZMP and torque quantities are linearised at every SQP iteration.
 
+use crate::model::GaitModel;
 use crate::quadrature::Quadrature;
+use crate::trajectory::Trajectory;
 
 /// A scalar function of the motion at one instant.
 #[derive(Clone, Debug, PartialEq)]
@@ -87,6 +89,8 @@ pub enum When {
     At(f64),
     /// At every point of the problem's time grid `t_i`.
     Grid,
+    /// At the grid's points between its ends (the ends left to their own constraints).
+    Interior,
 }
 
 /// The admissible values.
@@ -135,6 +139,77 @@ impl Bound {
     }
 }
 
+/// The steps of each grid interval at which a solved gait's grid constraints are checked
+/// ([`GaitProblem::worst_between_grid`]).
+pub const BETWEEN_GRID_STEPS: usize = 10;
+
+/// The worst violation of a constraint found by sampling a gait.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct SampledViolation {
+    /// The constraint's name.
+    pub constraint: String,
+    /// When (s).
+    pub t: f64,
+    /// How far outside its bound (see [`Constraint::scaled_violation`]); 0 when every sample
+    /// holds.
+    pub violation: f64,
+}
+
+/// One instant of a trajectory, with the dynamics evaluated once, on first use.
+struct Instant<'a, M, const N: usize> {
+    model: &'a M,
+    traj: &'a Trajectory<N>,
+    t: f64,
+    state: ([f64; N], [f64; N], [f64; N]),
+    tau: Option<[f64; N]>,
+    zmp: Option<[f64; 3]>,
+    force: Option<[f64; 3]>,
+}
+
+impl<'a, M: GaitModel<N>, const N: usize> Instant<'a, M, N> {
+    fn new(model: &'a M, traj: &'a Trajectory<N>, t: f64) -> Self {
+        Instant {
+            model,
+            traj,
+            t,
+            state: traj.state(t),
+            tau: None,
+            zmp: None,
+            force: None,
+        }
+    }
+
+    /// The value of `quantity` at this instant.
+    fn value(&mut self, quantity: &Quantity) -> f64 {
+        let (q, qd, qdd) = &self.state;
+        let model = self.model;
+        match *quantity {
+            Quantity::Joint(j) => q[j],
+            Quantity::JointCombination(ref terms) => terms.iter().map(|&(j, c)| c * q[j]).sum(),
+            Quantity::Mirror {
+                joint,
+                image,
+                sign,
+                derivative,
+            } => {
+                let mirrored = self.traj.state(-self.t);
+                let (now, then) = match derivative {
+                    0 => (q[joint], mirrored.0[image]),
+                    _ => (qd[joint], mirrored.1[image]),
+                };
+                now - sign * then
+            }
+            Quantity::Frame { frame, axis } => model.frame_position(frame, q)[axis],
+            Quantity::FrameRotation { frame, row, col } => model.frame_rotation(frame, q)[row][col],
+            Quantity::Zmp { axis } => self.zmp.get_or_insert_with(|| model.zmp(q, qd, qdd))[axis],
+            Quantity::SupportForce { axis } => self
+                .force
+                .get_or_insert_with(|| model.support_force(q, qd, qdd))[axis],
+            Quantity::Torque(j) => self.tau.get_or_insert_with(|| model.rnea(q, qd, qdd))[j],
+        }
+    }
+}
+
 /// One constraint of the gait.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Constraint {
@@ -146,6 +221,25 @@ pub struct Constraint {
     pub when: When,
     /// The bound.
     pub bound: Bound,
+}
+
+impl Constraint {
+    /// How far `v` lies outside the bound, in the units the optimiser's feasibility tolerance
+    /// applies to: metres and radians as they are, a torque as a fraction of its bound (of
+    /// 1 N m at least), a support force as a fraction of the weight `weight` (N).
+    pub fn scaled_violation(&self, v: f64, weight: f64) -> f64 {
+        let unit = |target: f64| match self.quantity {
+            Quantity::Torque(_) => target.abs().max(1.0),
+            Quantity::SupportForce { .. } => weight,
+            _ => 1.0,
+        };
+        match self.bound {
+            Bound::Eq(t) => (v - t).abs() / unit(t),
+            Bound::Le(h) => (v - h).max(0.0) / unit(h),
+            Bound::Ge(l) => (l - v).max(0.0) / unit(l),
+            Bound::Range(l, h) => ((l - v).max(0.0) / unit(l)).max((v - h).max(0.0) / unit(h)),
+        }
+    }
 }
 
 /// A gait optimisation problem for an `N`-joint model.
@@ -176,7 +270,58 @@ impl<const N: usize> GaitProblem<N> {
             When::End => vec![self.half_period],
             When::At(t) => vec![t],
             When::Grid => crate::trajectory::uniform_grid(self.half_period, self.grid),
+            When::Interior => {
+                let grid = crate::trajectory::uniform_grid(self.half_period, self.grid);
+                let inner = grid.len().saturating_sub(2);
+                grid.into_iter().skip(1).take(inner).collect()
+            }
         }
+    }
+
+    /// The worst violation of the grid constraints (`Grid` and `Interior`) between the grid's
+    /// points: each is evaluated at `per_interval` equal steps of every grid interval, where the
+    /// optimiser never looked. `None` when the problem has no grid constraint. Violations are in
+    /// the units of the feasibility tolerance ([`Constraint::scaled_violation`]).
+    pub fn worst_between_grid<M: GaitModel<N>>(
+        &self,
+        model: &M,
+        traj: &Trajectory<N>,
+        per_interval: usize,
+    ) -> Option<SampledViolation> {
+        let on_grid: Vec<&Constraint> = self
+            .constraints
+            .iter()
+            .filter(|c| matches!(c.when, When::Grid | When::Interior))
+            .collect();
+        if on_grid.is_empty() {
+            return None;
+        }
+        let steps = (self.grid.max(2) - 1) * per_interval.max(1);
+        let half = self.half_period;
+        let mut worst = SampledViolation {
+            constraint: on_grid[0].name.clone(),
+            t: -half,
+            violation: 0.0,
+        };
+        for k in 0..=steps {
+            let t = -half + 2.0 * half * k as f64 / steps as f64;
+            let mut at = Instant::new(model, traj, t);
+            for c in &on_grid {
+                let interior = k > 0 && k < steps;
+                if c.when == When::Interior && !interior {
+                    continue;
+                }
+                let v = c.scaled_violation(at.value(&c.quantity), M::weight());
+                if v > worst.violation {
+                    worst = SampledViolation {
+                        constraint: c.name.clone(),
+                        t,
+                        violation: v,
+                    };
+                }
+            }
+        }
+        Some(worst)
     }
 
     /// Checks the numbers of the problem.

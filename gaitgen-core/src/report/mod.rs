@@ -59,6 +59,8 @@ pub struct GaitReport {
     pub kkt_residual: f64,
     /// Largest constraint violation.
     pub max_violation: f64,
+    /// The worst violation between the grid's points, sampled finely: what the grid leaves out.
+    pub between_grid: Option<crate::problem::SampledViolation>,
     /// The RMS convention of pgm, dbar, dgm.
     pub rms_convention: String,
 }
@@ -106,6 +108,7 @@ impl GaitReport {
             converged: solution.converged,
             kkt_residual: solution.kkt_residual,
             max_violation: solution.max_violation,
+            between_grid: solution.between_grid.clone(),
             rms_convention: rms_convention.to_string(),
         }
     }

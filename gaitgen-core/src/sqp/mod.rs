@@ -185,6 +185,10 @@ pub struct GaitSolution<const N: usize> {
     pub kkt_residual: f64,
     /// Largest constraint violation at the returned point.
     pub max_violation: f64,
+    /// The worst violation of the grid constraints between the grid's points, sampled at
+    /// [`BETWEEN_GRID_STEPS`](crate::problem::BETWEEN_GRID_STEPS) steps of each interval: what
+    /// the grid leaves unchecked (`None` without grid constraints).
+    pub between_grid: Option<crate::problem::SampledViolation>,
     /// Every start, in order.
     pub starts: Vec<StartReport>,
 }
@@ -370,16 +374,22 @@ pub fn solve_counting<M: GaitModel<N> + Sync, const N: usize>(
         }
     }
     let result = match best {
-        Some(run) => Ok(GaitSolution {
-            trajectory: nlp.trajectory(&run.y),
-            cost: run.eval.cost,
-            iterations: run.report.iterations,
-            qp_solves,
-            converged: run.report.converged,
-            kkt_residual: run.kkt,
-            max_violation: run.eval.max_viol,
-            starts,
-        }),
+        Some(run) => {
+            let trajectory = nlp.trajectory(&run.y);
+            let between_grid =
+                problem.worst_between_grid(model, &trajectory, crate::problem::BETWEEN_GRID_STEPS);
+            Ok(GaitSolution {
+                trajectory,
+                between_grid,
+                cost: run.eval.cost,
+                iterations: run.report.iterations,
+                qp_solves,
+                converged: run.report.converged,
+                kkt_residual: run.kkt,
+                max_violation: run.eval.max_viol,
+                starts,
+            })
+        }
         None => match least_infeasible {
             None => Err(GaitError::InvalidProblem(
                 "no start gave finite torques and constraints".into(),

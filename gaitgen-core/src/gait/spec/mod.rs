@@ -439,15 +439,12 @@ impl GaitSpec {
             Bound::Eq(0.0),
         );
         // Between the ends, whose heights are set (`initial_height` is not negative).
-        let grid = crate::trajectory::uniform_grid(self.half_period(), self.grid);
-        for &t in grid.iter().skip(1).take(grid.len().saturating_sub(2)) {
-            c(
-                format!("{f} height >= 0 at t = {t:+.4} s"),
-                pos(up),
-                When::At(t),
-                Bound::Ge(0.0),
-            );
-        }
+        c(
+            format!("{f} height >= 0"),
+            pos(up),
+            When::Interior,
+            Bound::Ge(0.0),
+        );
         c(
             format!("{f} height(0) = sh +- eps"),
             pos(up),

@@ -159,6 +159,7 @@ fn joint_box<M: GaitModel<N>, const N: usize>(
         };
         let applies = match c.when {
             When::Grid => true,
+            When::Interior => !matches!(instant, Some(When::Start | When::End)),
             When::At(_) => false,
             w => Some(w) == instant,
         };
