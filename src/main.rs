@@ -278,7 +278,8 @@ fn reproduce(cli: &Cli) -> Result<(), String> {
             sol.converged,
             sol.kkt_residual
         );
-        let between = gaitgen::cli::between_grid_line(sol.between_grid.as_ref());
+        let between =
+            gaitgen::cli::between_grid_line(sol.between_grid.as_ref(), sqp.feasibility_tolerance);
         println!("{}", between.trim_start_matches('\n'));
         println!(
             "  {:<24} {:>10} {:>12} {:>8} {:>12} {:>8}",
@@ -414,7 +415,7 @@ fn reproduce(cli: &Cli) -> Result<(), String> {
     json.insert("sensitivity".into(), serde_json::Value::Array(sensitivity));
 
     // Files.
-    let up = paper::vertical_axis(Biped4::GRAVITY);
+    let up = gaitgen::spec::vertical_axis(Biped4::GRAVITY);
     let frames = [
         (Biped4::FRAME_TORSO, "torso"),
         (Biped4::FRAME_SWING_ANKLE, "swing_ankle"),

@@ -207,8 +207,8 @@ fn every_infeasible_cell_names_its_constraint() {
         .collect();
     assert_eq!(infeasible.len(), 3, "{rows:?}");
     for row in &infeasible {
-        // The paper's constraint names: the swing ankle's position at -T cannot be reached.
-        assert!(row[reason].contains("x4(-T) = -sl"), "{row:?}");
+        // The swing ankle's position at -T (eq 24) cannot be reached.
+        assert!(row[reason].contains("swing_ankle x(-T) = -sl"), "{row:?}");
         // Measures are empty, not zero, where there is no gait.
         assert!(
             row[measures.clone()].iter().all(String::is_empty),

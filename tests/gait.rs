@@ -285,12 +285,14 @@ fn a_step_longer_than_the_legs_is_an_error_naming_the_constraint() {
         step_length: 2.5,
         ..paper::HUMAN_LIKE
     };
-    match paper::biped4_problem::<Biped4>(&params, &PaperOptions::default()) {
+    let problem = paper::biped4_problem::<Biped4>(&params, &PaperOptions::default()).unwrap();
+    match sqp::solve(&Biped4, &problem, &options()) {
         Err(GaitError::Infeasible {
             constraint,
             violation,
         }) => {
-            assert!(constraint.contains("x4(-T)"), "{constraint}");
+            // Eq 24: the swing ankle cannot reach x = -sl at -T.
+            assert!(constraint.contains("swing_ankle x(-T)"), "{constraint}");
             assert!(violation > 0.0);
         }
         other => panic!("expected Infeasible, got {other:?}"),

@@ -1,8 +1,14 @@
 //! The main job, as a newcomer runs it: `gaitgen` without arguments (here only `--out`, to write
 //! into a temporary folder). Every Table IV number it writes, in both RMS conventions, and the
-//! bound K are checked against the values this release computes (1e-9 relative: what differs
-//! between the fused and the portable arithmetic, and between machines, is round-off), the
-//! printed table against the paper's values, and the files against the README's list.
+//! bound K are checked against the values this release computes, the printed table against the
+//! paper's values, and the files against the README's list.
+//!
+//! The tolerances: the optimum is located to the SQP's KKT tolerance, and two runs that reach it
+//! by different iterates (another start, the fused or the portable arithmetic) stand about 1e-9
+//! apart in the joint angles. The cost is stationary there, so it agrees to 1e-9 relative (runs
+//! measure 2e-13); PGM, dbar and DGM move linearly with the angles and agree to 1e-8 (1.5e-9
+//! measured between the paper's former start and the specification's). K depends on Table I
+//! alone.
 
 use serde_json::Value;
 use std::path::PathBuf;
@@ -68,11 +74,19 @@ const K_OURS: [(&str, f64); 3] = [
     ("ski", 6.210454902110986),
 ];
 
-fn close(ours: f64, expected: f64, what: &str) {
+fn close_to(tolerance: f64, ours: f64, expected: f64, what: &str) {
     assert!(
-        (ours - expected).abs() <= 1e-9 * expected.abs(),
-        "{what}: {ours} where {expected} was computed"
+        (ours - expected).abs() <= tolerance * expected.abs(),
+        "{what}: {ours} where {expected} was computed (relative tolerance {tolerance:e})"
     );
+}
+
+fn close(ours: f64, expected: f64, what: &str) {
+    close_to(1e-9, ours, expected, what);
+}
+
+fn near(ours: f64, expected: f64, what: &str) {
+    close_to(1e-8, ours, expected, what);
 }
 
 #[test]
@@ -97,10 +111,10 @@ fn gaitgen_without_arguments_reproduces_table_iv() {
         let what = |m: &str| format!("{gait} {convention} {m}");
         assert_eq!(r["converged"], Value::Bool(true), "{}", what("converged"));
         close(r["cost"].as_f64().unwrap(), cost, &what("cost J"));
-        close(r["pgm"].as_f64().unwrap(), pgm, &what("PGM"));
-        close(r["dbar"].as_f64().unwrap(), dbar, &what("dbar"));
+        near(r["pgm"].as_f64().unwrap(), pgm, &what("PGM"));
+        near(r["dbar"].as_f64().unwrap(), dbar, &what("dbar"));
         for (foot, dgm) in [("stilt", stilt), ("human", human), ("ski", ski)] {
-            close(
+            near(
                 r["dgm"][foot].as_f64().unwrap(),
                 dgm,
                 &what(&format!("DGM {foot}")),

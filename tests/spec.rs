@@ -14,70 +14,32 @@ fn spec() -> GaitSpec {
     GaitSpec::read(std::path::Path::new("models/biped4.gait.toml")).expect("spec reads")
 }
 
-/// Largest difference of two gaits' joint angles over the step (rad): the coefficients of powers
-/// of t in seconds are scaled too unevenly to compare one by one.
-fn angle_gap(a: &gaitgen::Trajectory<4>, b: &gaitgen::Trajectory<4>) -> f64 {
-    let mut worst = 0.0f64;
-    for t in a.grid(101) {
-        let (qa, qb) = (a.state(t).0, b.state(t).0);
-        for (x, y) in qa.iter().zip(&qb) {
-            worst = worst.max((x - y).abs());
-        }
-    }
-    worst
-}
-
-/// The file's problem is the preset's, for both gaits of Table IV: from the preset's start it
-/// reaches the preset's optimum to 1e-9 (the cost; the joint angles to 1e-8 rad); from its own
-/// inverse-kinematics start, the same optimum to the KKT tolerance.
+/// The paper's preset is the bundled file: `paper::biped4_spec` equals `models/biped4.gait.toml`
+/// for the human-like gait and, with the file's speed and step length overridden, for the robotic
+/// one; a ZMP foot becomes the file's `[support]`. (The optimum itself: `tests/main_job.rs`.)
 #[test]
-fn biped4_spec_file_gives_the_papers_optimum() {
-    // Solved to a KKT residual of 1e-8: two runs stopped at the default 1e-6 may stand 1e-8 rad
-    // apart on the same optimum (the robotic gait's did, 1.1e-8).
-    let opts = SqpOptions {
-        kkt_tolerance: 1e-8,
-        ..SqpOptions::default()
-    };
+fn the_papers_preset_is_the_bundled_specification() {
     for params in [paper::HUMAN_LIKE, paper::ROBOTIC] {
-        let mut s = spec();
-        s.speed = params.speed;
-        s.step_length = params.step_length;
-        let own_start = s.problem(&Biped4).expect("problem");
-        let preset = paper::biped4_problem::<Biped4>(&params, &PaperOptions::default()).unwrap();
-        // Eq 21 from efforts 1000, 2000, ... and from 1, 2, ...: equal to rounding.
-        for (a, b) in own_start.weights.iter().zip(&preset.weights) {
-            assert!((a - b).abs() <= 1e-15, "weights {a} vs {b}");
-        }
-        let reference = sqp::solve(&Biped4, &preset, &opts).expect("preset solves");
-        let same_start = gaitgen::GaitProblem {
-            initial: preset.initial.clone(),
-            ..own_start.clone()
-        };
-        let a = sqp::solve(&Biped4, &same_start, &opts).expect("spec solves");
-        assert!(a.converged && reference.converged);
-        let rel = (a.cost - reference.cost).abs() / reference.cost;
-        assert!(
-            rel <= 1e-9,
-            "cost {} vs {} ({rel:e})",
-            a.cost,
-            reference.cost
-        );
-        let gap = angle_gap(&a.trajectory, &reference.trajectory);
-        assert!(gap <= 1e-8, "joint angles differ by {gap:e} rad");
-        let b = sqp::solve(&Biped4, &own_start, &opts).expect("spec solves from its start");
-        assert!(b.converged, "KKT {:e}", b.kkt_residual);
-        let rel = (b.cost - reference.cost).abs() / reference.cost;
-        assert!(
-            rel <= 1e-6,
-            "own start: cost {} vs {} ({rel:e})",
-            b.cost,
-            reference.cost
-        );
-        eprintln!(
-            "v = {}: cost {} (preset {}); from its own start {} ({rel:e}) in {} iterations",
-            params.speed, a.cost, reference.cost, b.cost, b.iterations
-        );
+        let mut file = spec();
+        file.speed = params.speed;
+        file.step_length = params.step_length;
+        assert_eq!(paper::biped4_spec(&params, &PaperOptions::default()), file);
     }
+    let on_foot = paper::biped4_spec(
+        &paper::HUMAN_LIKE,
+        &PaperOptions {
+            zmp_foot: Some(gaitgen::measures::HUMAN),
+            ..PaperOptions::default()
+        },
+    );
+    let support = on_foot.support.expect("a support");
+    assert_eq!((support.heel, support.toe, support.zmp), (0.10, 0.20, true));
+    let problem = on_foot.problem(&Biped4).unwrap();
+    assert!(problem
+        .constraints
+        .iter()
+        .any(|c| c.quantity == gaitgen::Quantity::Zmp { axis: 0 }
+            && c.bound == gaitgen::Bound::Range(-0.10, 0.20)));
 }
 
 #[test]

@@ -291,7 +291,7 @@ fn step<M: GaitModel<N> + Default + Sync, const N: usize>(
         solve_ms,
         report.kkt_residual,
         report.max_violation,
-        between_grid_line(report.between_grid.as_ref()),
+        between_grid_line(report.between_grid.as_ref(), opts.feasibility_tolerance),
         match (&out, &json_path) {
             (Some(d), _) => format!(
                 "\n  wrote figures, trajectory.csv and step.json to {}",
@@ -304,14 +304,17 @@ fn step<M: GaitModel<N> + Default + Sync, const N: usize>(
     Ok(())
 }
 
-/// The summary's line on what the grid leaves out: the worst violation between its points.
-pub fn between_grid_line(b: Option<&crate::problem::SampledViolation>) -> String {
+/// The summary's line on what the grid leaves out: the worst violation between its points, or
+/// that every constraint holds there to `tolerance` (the optimiser's feasibility tolerance).
+pub fn between_grid_line(b: Option<&crate::problem::SampledViolation>, tolerance: f64) -> String {
     match b {
-        Some(b) if b.violation > 0.0 => format!(
+        Some(b) if b.violation > tolerance => format!(
             "\n  between the grid's points: `{}` off by {:.1e} at t = {:+.4} s",
             b.constraint, b.violation, b.t
         ),
-        Some(_) => "\n  between the grid's points: every constraint holds".into(),
+        Some(_) => {
+            format!("\n  between the grid's points: every constraint holds to {tolerance:e}")
+        }
         None => String::new(),
     }
 }

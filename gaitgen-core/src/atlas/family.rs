@@ -115,7 +115,8 @@ impl<M: GaitModel<4> + Sync> GaitFamily<4> for PaperFamily<M> {
 
     fn problem(&self, values: &[f64]) -> Result<GaitProblem<4>, GaitError> {
         let (p, o) = self.parameters(values)?;
-        paper::biped4_problem::<M>(&p, &o)
+        p.validate()?;
+        paper::biped4_spec(&p, &o).problem(&self.model)
     }
 
     fn measure_names(&self) -> Vec<String> {

@@ -67,7 +67,6 @@ pub mod start;
 pub use mirror::Mirror;
 
 use crate::model::GaitModel;
-use crate::paper::{passivity_weights, vertical_axis};
 use crate::problem::{Bound, Constraint, GaitProblem, Quantity, When};
 use crate::quadrature::Quadrature;
 use crate::sqp::GaitError;
@@ -134,8 +133,25 @@ pub struct GaitSpec {
     pub posture: BTreeMap<String, f64>,
 }
 
+/// The default `eps`: 1 cm. The paper leaves it unstated; see the README for its effect.
+pub const DEFAULT_STEP_HEIGHT_TOL: f64 = 0.01;
+
+/// Passivity weights (eq 21): `w_i` proportional to `1 / tau_max,i^2`, normalised to sum 1.
+pub fn passivity_weights<const N: usize>(tau_max: [f64; N]) -> [f64; N] {
+    let inv = tau_max.map(|t| 1.0 / (t * t));
+    let s: f64 = inv.iter().sum();
+    inv.map(|w| w / s)
+}
+
+/// The vertical axis of the root frame: the coordinate gravity is along.
+pub fn vertical_axis(gravity: [f64; 3]) -> usize {
+    (0..3)
+        .max_by(|&a, &b| gravity[a].abs().total_cmp(&gravity[b].abs()))
+        .unwrap_or(2)
+}
+
 fn default_tol() -> f64 {
-    crate::paper::DEFAULT_STEP_HEIGHT_TOL
+    DEFAULT_STEP_HEIGHT_TOL
 }
 fn default_degree() -> usize {
     3
