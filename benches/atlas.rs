@@ -8,7 +8,7 @@
 //! `cargo bench --bench atlas`
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use gaitgen::atlas::{self, Axis, Grid, Manifest, PaperFamily, SweepOptions};
+use gaitgen::atlas::{self, Axis, Grid, Manifest, SpecFamily, SweepOptions};
 use gaitgen::measures::RmsConvention;
 use gaitgen::paper::{self, PaperOptions};
 use gaitgen::{gait_model, GaitModel};
@@ -16,7 +16,7 @@ use std::time::Instant;
 
 gait_model!("models/biped4.urdf");
 
-fn setup() -> (PaperFamily<Biped4>, Grid, Manifest) {
+fn setup() -> (SpecFamily<Biped4>, Grid, Manifest) {
     let axes = vec![
         Axis {
             name: "speed".into(),
@@ -27,12 +27,11 @@ fn setup() -> (PaperFamily<Biped4>, Grid, Manifest) {
             range: "0.2:0.8:0.02".parse().unwrap(),
         },
     ];
-    let family = PaperFamily {
+    let family = SpecFamily {
         model: Biped4,
-        params: paper::HUMAN_LIKE,
-        options: PaperOptions::default(),
+        spec: paper::biped4_spec(&paper::HUMAN_LIKE, &PaperOptions::default()),
         axes: axes.iter().map(|a| a.name.clone()).collect(),
-        rms: RmsConvention::default(),
+        setup: paper::measure_setup::<Biped4>(RmsConvention::default()),
     };
     let manifest = Manifest {
         family: "biped4 (bench)".into(),
@@ -49,7 +48,7 @@ fn setup() -> (PaperFamily<Biped4>, Grid, Manifest) {
 }
 
 fn run_once(
-    family: &PaperFamily<Biped4>,
+    family: &SpecFamily<Biped4>,
     grid: &Grid,
     manifest: &Manifest,
     cold: bool,

@@ -20,5 +20,6 @@ fn main() {
     cli::run_with::<Human, 15>(Defaults {
         spec: Some(format!("{root}/models/human.gait.toml").into()),
         out: Some(format!("{root}/target/human_walk").into()),
+        ..Defaults::default()
     });
 }

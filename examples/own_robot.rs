@@ -22,6 +22,6 @@ fn main() {
     let spec = concat!(env!("CARGO_MANIFEST_DIR"), "/models/biped4.gait.toml");
     gaitgen::cli::run_with::<MyRobot, 4>(gaitgen::cli::Defaults {
         spec: Some(spec.into()),
-        out: None,
+        ..gaitgen::cli::Defaults::default()
     });
 }

@@ -267,7 +267,10 @@ fn bad_atlas_flags_are_one_line_with_status_2() {
         (&["--degree", "3.5"], "degree = 3.5 is not a whole number"),
         (&["--speed", "0:1:0.5"], "speed"),
         (&["--threads", "0"], "--threads"),
-        (&["--step-width", "0.1"], "give --spec FILE"),
+        (
+            &["--spec", "models/human.gait.toml", "--zmp-foot", "human"],
+            "has a [support] of its own",
+        ),
     ];
     for (args, expect) in cases {
         let mut all = vec!["atlas", "--quiet", "--out", out_dir];

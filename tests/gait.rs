@@ -141,12 +141,10 @@ fn check_optimum(params: &GaitParams) {
             &sol.trajectory,
             &problem.weights,
             problem.quadrature,
-            rms,
-            &PAPER_FEET,
-            paper::table_i_reach(),
+            &paper::measure_setup::<Biped4>(rms),
         );
         assert!((0.0..=1.0).contains(&m.pgm), "PGM {}", m.pgm);
-        for f in &m.feet {
+        for f in &m.soles {
             assert!(
                 f.dgm >= 0.0 && f.dgm <= f.k,
                 "DGM {} outside [0, K = {}]",

@@ -1,7 +1,7 @@
-//! The measures for any model (`measures::ground`) against the paper's planar definitions on
+//! The measures of any model (`measures::evaluate`) against the paper's planar formulas on
 //! biped4, and the reach of eq 17 from a model's geometry.
 
-use gaitgen::measures::ground::{self, Sole};
+use gaitgen::measures::ground;
 use gaitgen::measures::{self, RmsConvention, PAPER_FEET};
 use gaitgen::paper::{self, PaperOptions};
 use gaitgen::{gait_model, sqp, GaitModel, SqpOptions};
@@ -16,47 +16,105 @@ fn close(a: f64, b: f64, what: &str) {
     );
 }
 
-/// On the planar biped the ground-plane measures are the paper's: PGM over the one stance
-/// ankle is eq 30, the ZMP and GCOM stay on the sagittal line so the distance is eq 12's, and
-/// the DGM is eq 15, for both RMS conventions.
+/// The paper's planar measures of a gait, computed here from eqs 12, 15 and 30 as printed:
+/// cost, PGM, dbar, and DGM per paper foot, with means over `rule` (times and weights summing to
+/// one).
+fn planar_measures(
+    traj: &gaitgen::Trajectory<4>,
+    weights: &[f64; 4],
+    cost_rule: gaitgen::Quadrature,
+    rule: (Vec<f64>, Vec<f64>),
+    lim: impl Fn(&measures::Foot) -> f64,
+) -> (f64, f64, f64, Vec<f64>) {
+    let half = traj.half_period;
+    let cost_rule = cost_rule.rule(-half, half);
+    let cost: f64 = cost_rule
+        .nodes
+        .iter()
+        .zip(&cost_rule.weights)
+        .map(|(&t, w)| {
+            let (q, qd, qdd) = traj.state(t);
+            let tau = Biped4.rnea(&q, &qd, &qdd);
+            w * (0..4).map(|i| weights[i] * tau[i] * tau[i]).sum::<f64>()
+        })
+        .sum();
+    let (mut ankle, mut all, mut d2) = (0.0, 0.0, 0.0);
+    for (&t, w) in rule.0.iter().zip(&rule.1) {
+        let (q, qd, qdd) = traj.state(t);
+        let tau = Biped4.rnea(&q, &qd, &qdd);
+        ankle += w * tau[0] * tau[0];
+        all += w * tau.iter().map(|x| x * x).sum::<f64>();
+        let d = Biped4.zmp(&q, &qd, &qdd)[0] - Biped4.gcom(&q)[0];
+        d2 += w * d * d;
+    }
+    let dbar = d2.sqrt();
+    let dgm = PAPER_FEET.iter().map(|f| dbar / lim(f)).collect();
+    (cost, 1.0 - (ankle / all).sqrt(), dbar, dgm)
+}
+
+/// On the planar biped the measures are the paper's: PGM over the one stance ankle is eq 30, the
+/// ZMP and GCOM stay on the sagittal line so the distance is eq 12's, and the DGM is eq 15, for
+/// both RMS conventions (the sampled one's `d_lim` the sampled RMS of eq 14's `GCOM_lim`).
 #[test]
-fn ground_measures_reduce_to_the_papers_on_biped4() {
+fn the_measures_reduce_to_the_papers_planar_formulas_on_biped4() {
     let problem =
         paper::biped4_problem::<Biped4>(&paper::HUMAN_LIKE, &PaperOptions::default()).unwrap();
     let sol = sqp::solve(&Biped4, &problem, &SqpOptions::default()).unwrap();
-    let ankle = ground::stance_ankle::<Biped4, 4>();
-    assert_eq!(ankle, vec![Biped4::JOINT_STANCE_ANKLE]);
-    let soles: Vec<Sole> = PAPER_FEET.iter().map(Sole::from_foot).collect();
-    for rms in [RmsConvention::default(), RmsConvention::GridSamples(11)] {
-        let paper = measures::evaluate(
+    let traj = &sol.trajectory;
+    let half = traj.half_period;
+    let setup = paper::measure_setup::<Biped4>(RmsConvention::default());
+    assert_eq!(setup.ankle, vec![Biped4::JOINT_STANCE_ANKLE]);
+    assert_eq!(setup.reach, paper::table_i_reach());
+    let gauss = gaitgen::Quadrature::Gauss(48).rule(-half, half);
+    let mean_weights = gauss.weights.iter().map(|w| w / (2.0 * half)).collect();
+    let grid = traj.grid(11);
+    let samples = (grid.clone(), vec![1.0 / 11.0; 11]);
+    let sampled_lim = |f: &measures::Foot| {
+        let g2: f64 = grid
+            .iter()
+            .map(|&t| measures::gcom_lim(f.a, f.b, half, t).powi(2) / 11.0)
+            .sum();
+        g2.sqrt()
+    };
+    let cases = [
+        (
+            RmsConvention::default(),
+            planar_measures(
+                traj,
+                &problem.weights,
+                problem.quadrature,
+                (gauss.nodes.clone(), mean_weights),
+                |f| measures::dbar_lim(f.a, f.b),
+            ),
+        ),
+        (
+            RmsConvention::GridSamples(11),
+            planar_measures(
+                traj,
+                &problem.weights,
+                problem.quadrature,
+                samples,
+                sampled_lim,
+            ),
+        ),
+    ];
+    for (rms, (cost, pgm, dbar, dgm)) in cases {
+        let g = measures::evaluate(
             &Biped4,
-            &sol.trajectory,
+            traj,
             &problem.weights,
             problem.quadrature,
-            rms,
-            &PAPER_FEET,
-            paper::table_i_reach(),
+            &paper::measure_setup::<Biped4>(rms),
         );
-        let g = ground::evaluate(
-            &Biped4,
-            &sol.trajectory,
-            &problem.weights,
-            problem.quadrature,
-            rms,
-            &ankle,
-            &soles,
-            (0, 1),
-        );
-        close(g.cost, paper.cost, "cost");
-        close(g.pgm, paper.pgm, "PGM");
-        close(g.dbar, paper.dbar, "dbar");
-        close(g.dbar_sagittal, paper.dbar, "sagittal dbar");
-        close(g.max_abs_zmp[0], paper.max_abs_zmp_x, "max |ZMP_x|");
-        for (s, f) in g.soles.iter().zip(&paper.feet) {
-            close(s.dgm, f.dgm, "DGM");
-            close(s.dgm_sagittal, f.dgm, "sagittal DGM");
-            assert_eq!(s.zmp_in_support, f.zmp_in_support);
-            assert_eq!(s.gcom_in_support, f.gcom_in_support);
+        close(g.cost, cost, "cost");
+        close(g.pgm, pgm, "PGM");
+        close(g.dbar, dbar, "dbar");
+        close(g.dbar_sagittal, dbar, "sagittal dbar");
+        for ((s, f), d) in g.soles.iter().zip(&PAPER_FEET).zip(&dgm) {
+            assert_eq!(s.sole.name, f.name);
+            close(s.dgm, *d, "DGM");
+            close(s.dgm_sagittal, *d, "sagittal DGM");
+            close(s.k, measures::k_bound(paper::table_i_reach(), f), "K");
         }
     }
 }

@@ -2,11 +2,9 @@
 //! the command line: ranges, threads, progress, shards and their merge, heat maps.
 
 use crate::atlas::{
-    self, Axis, GaitFamily, Manifest, PaperFamily, Range, Shard, SpecFamily, Summary, SweepOptions,
+    self, Axis, GaitFamily, Manifest, Range, Shard, SpecFamily, Summary, SweepOptions,
 };
-use crate::measures::ground;
-use crate::measures::{RmsConvention, PAPER_FEET};
-use crate::paper::{self, PaperOptions};
+use crate::measures::MeasureSetup;
 use crate::report::heatmap;
 use crate::spec::GaitSpec;
 use crate::sqp::SqpOptions;
@@ -58,13 +56,11 @@ pub struct AtlasArgs {
     /// Tolerances eps of the step height (m) [default: 0.01, or the specification's].
     #[arg(long, value_name = "RANGE")]
     pub step_height_tol: Option<Range>,
-    /// Malleolus heights of the rear foot at -T (m) [paper's problem; default: 0.07].
-    #[arg(long, value_name = "RANGE")]
-    pub malleolus_height: Option<Range>,
-    /// Swing-foot heights at -T (m) [with --spec; default: the specification's].
-    #[arg(long, value_name = "RANGE")]
+    /// Swing-foot heights at -T, the paper's malleolus height mhi (m) [default: the
+    /// specification's].
+    #[arg(long, alias = "malleolus-height", value_name = "RANGE")]
     pub initial_height: Option<Range>,
-    /// Step widths (m) [with --spec; default: the specification's].
+    /// Step widths (m) [default: the specification's].
     #[arg(long, value_name = "RANGE")]
     pub step_width: Option<Range>,
     /// Polynomial degrees [default: 3, or the specification's].
@@ -73,7 +69,7 @@ pub struct AtlasArgs {
     /// Points of the constraint grid [default: 11, or the specification's].
     #[arg(long, value_name = "RANGE")]
     pub grid: Option<Range>,
-    /// A gait specification (TOML) instead of the paper's problem.
+    /// A gait specification (TOML) [default: the program's: the paper's problem for `gaitgen`].
     #[arg(long, value_name = "FILE")]
     pub spec: Option<PathBuf>,
     /// SQP starts of a cold cell (where no warm start converges).
@@ -85,7 +81,8 @@ pub struct AtlasArgs {
     /// SQP iteration limit per start.
     #[arg(long, default_value_t = 200, value_name = "K")]
     pub max_iterations: usize,
-    /// Keep the ZMP in this foot's support region on the grid [paper's problem].
+    /// Keep the ZMP in this paper foot's support region on the grid [a specification without a
+    /// `[support]` of its own].
     #[arg(long, value_name = "FOOT", value_parser = ["stilt", "human", "ski"])]
     pub zmp_foot: Option<String>,
     /// Solve every cell cold, without continuation (the baseline of warm starts).
@@ -105,102 +102,55 @@ pub struct AtlasArgs {
     pub out: PathBuf,
 }
 
-/// Runs `atlas` for the paper's problem on biped4 model `M` (or, with `--spec`, a gait
-/// specification on it).
-pub fn run_paper<M: GaitModel<4> + Default + Sync>(cmd: &AtlasCommand) -> Result<(), String> {
-    if let Some(MergeCommand::Merge { dirs, out }) = &cmd.merge {
-        return merge(dirs, out);
-    }
-    let a = &cmd.args;
-    if a.spec.is_some() {
-        return run_spec::<M, 4>(cmd, None);
-    }
-    for (flag, given) in [
-        ("--initial-height", a.initial_height.is_some()),
-        ("--step-width", a.step_width.is_some()),
-    ] {
-        if given {
-            return Err(format!(
-                "{flag} is a parameter of a gait specification: give --spec FILE"
-            ));
-        }
-    }
-    let fixed =
-        |r: &Option<Range>, default: f64| r.clone().unwrap_or_else(|| Range::value(default));
-    let ranges = [
-        ("speed", a.speed.clone()),
-        ("step_length", a.step_length.clone()),
-        ("step_height", fixed(&a.step_height, 0.1)),
-        ("malleolus_height", fixed(&a.malleolus_height, 0.07)),
-        (
-            "step_height_tol",
-            fixed(&a.step_height_tol, paper::DEFAULT_STEP_HEIGHT_TOL),
-        ),
-        ("degree", fixed(&a.degree, 3.0)),
-        ("grid", fixed(&a.grid, 11.0)),
-    ];
-    let zmp_foot = a
-        .zmp_foot
-        .as_ref()
-        .and_then(|name| PAPER_FEET.iter().find(|f| f.name == name).copied());
-    let (axes, fixed) = split(&ranges);
-    let family = PaperFamily {
-        model: M::default(),
-        params: paper::HUMAN_LIKE,
-        options: PaperOptions {
-            zmp_foot,
-            ..PaperOptions::default()
-        },
-        axes: axes.iter().map(|x| x.name.clone()).collect(),
-        rms: RmsConvention::default(),
-    }
-    .fixing(&fixed)
-    .map_err(|e| e.to_string())?;
-    let settings = serde_json::json!({
-        "problem": "the paper's (eqs 20, 24-28), Table I",
-        "fixed": fixed.iter().map(|(n, v)| (n.to_string(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
-        "zmp_foot": a.zmp_foot,
-        "quadrature": family.options.quadrature.to_string(),
-        "rms": "integral",
-        "marks": [
-            ["human-like", paper::HUMAN_LIKE.speed, paper::HUMAN_LIKE.step_length],
-            ["robotic", paper::ROBOTIC.speed, paper::ROBOTIC.step_length],
-        ],
-    });
-    let manifest = manifest::<4>(
-        format!("{}: the paper's gait problem", M::NAME),
-        &axes,
-        settings,
-        family.measure_names(),
-        &M::JOINT_NAMES,
-        a,
-    );
-    execute(&family, axes, &manifest, a)
+/// The problem an atlas sweeps when no `--spec` is given, and how its gaits are measured.
+#[derive(Clone, Debug)]
+pub struct Preset {
+    /// What the manifest calls the problem.
+    pub label: String,
+    /// The specification the axes start from.
+    pub spec: GaitSpec,
+    /// How each gait is measured.
+    pub setup: MeasureSetup,
+    /// Cells marked on the heat maps: label, speed, step length.
+    pub marks: Vec<(String, f64, f64)>,
 }
 
-/// Runs `atlas` for a gait specification on model `M`: `--spec`, or `default_spec`.
-pub fn run_spec<M: GaitModel<N> + Default + Sync, const N: usize>(
+impl Preset {
+    /// A specification file, measured on its soles ([`GaitSpec::soles`]) as
+    /// [`MeasureSetup::of`] says.
+    pub fn read<M: GaitModel<N>, const N: usize>(path: &Path) -> Result<Preset, String> {
+        let spec = GaitSpec::read(path).map_err(|e| e.to_string())?;
+        Ok(Preset {
+            label: format!("the gait specification {}", path.display()),
+            setup: MeasureSetup::of::<M, N>(spec.soles()),
+            spec,
+            marks: Vec::new(),
+        })
+    }
+}
+
+/// Runs `atlas` on model `M`: the specification of `--spec`, or else `preset`.
+pub fn run<M: GaitModel<N> + Default + Sync, const N: usize>(
     cmd: &AtlasCommand,
-    default_spec: Option<&Path>,
+    preset: Option<Preset>,
 ) -> Result<(), String> {
     if let Some(MergeCommand::Merge { dirs, out }) = &cmd.merge {
         return merge(dirs, out);
     }
     let a = &cmd.args;
-    if a.malleolus_height.is_some() || a.zmp_foot.is_some() {
-        return Err(
-            "--malleolus-height and --zmp-foot belong to the paper's problem; a gait \
-             specification sets the swing foot's start height (--initial-height) and its \
-             support"
-                .into(),
-        );
+    let mut preset = match (&a.spec, preset) {
+        (Some(path), _) => Preset::read::<M, N>(path)?,
+        (None, Some(p)) => p,
+        (None, None) => return Err("give a gait specification: --spec FILE".into()),
+    };
+    if let Some(name) = &a.zmp_foot {
+        preset.spec = preset
+            .spec
+            .clone()
+            .on_paper_foot(name)
+            .map_err(|e| format!("--zmp-foot: {e}"))?;
     }
-    let path = a
-        .spec
-        .as_deref()
-        .or(default_spec)
-        .ok_or("give a gait specification: --spec FILE")?;
-    let spec = GaitSpec::read(path).map_err(|e| e.to_string())?;
+    let spec = &preset.spec;
     let keep = |r: &Option<Range>, v: f64| r.clone().unwrap_or_else(|| Range::value(v));
     let mut ranges = vec![
         ("speed", a.speed.clone()),
@@ -227,19 +177,22 @@ pub fn run_spec<M: GaitModel<N> + Default + Sync, const N: usize>(
     let (axes, fixed) = split(&ranges);
     let family = SpecFamily {
         model: M::default(),
-        soles: spec.soles(),
-        spec,
+        spec: preset.spec.clone(),
         axes: axes.iter().map(|x| x.name.clone()).collect(),
-        ankle: ground::stance_ankle::<M, N>(),
+        setup: preset.setup.clone(),
     }
     .fixing(&fixed)
     .map_err(|e| e.to_string())?;
     let settings = serde_json::json!({
-        "spec": path.display().to_string(),
+        "problem": preset.label,
+        "fixed": fixed.iter().map(|(n, v)| (n.to_string(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
+        "zmp_foot": a.zmp_foot,
+        "rms": preset.setup.rms.to_string(),
         "specification": format!("{:?}", family.spec),
+        "marks": preset.marks.iter().map(|(l, v, sl)| serde_json::json!([l, v, sl])).collect::<Vec<_>>(),
     });
     let manifest = manifest::<N>(
-        format!("{}: the gait specification {}", M::NAME, path.display()),
+        format!("{}: {}", M::NAME, preset.label),
         &axes,
         settings,
         family.measure_names(),

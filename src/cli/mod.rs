@@ -24,14 +24,12 @@
 
 pub mod atlas;
 
-use crate::measures::ground::{self, GroundMeasures, Sole};
-use crate::measures::RmsConvention;
-use crate::report;
+use crate::measures::{self, RmsConvention, Sole};
+use crate::report::{self, StepReport};
 use crate::spec::GaitSpec;
 use crate::sqp::{self, GaitSolution, SqpOptions};
 use crate::GaitModel;
 use clap::Parser;
-use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -48,33 +46,88 @@ pub struct Args {
     /// `atlas`: every gait of a grid of the specification's parameters.
     #[command(subcommand)]
     pub command: Option<Command>,
-    /// The gait specification (TOML; see `gaitgen::spec`).
+    /// The step.
+    #[command(flatten)]
+    pub step: StepArgs,
+}
+
+/// One step: the specification, what overrides its values, how it is solved and where it goes.
+#[derive(clap::Args, Debug, Clone)]
+#[command(allow_negative_numbers = true)]
+pub struct StepArgs {
+    /// The gait specification (TOML; see `gaitgen::spec`) [default: the program's].
     #[arg(long, value_name = "FILE")]
     pub spec: Option<PathBuf>,
-    /// Walking speed v (m/s), instead of the file's.
-    #[arg(long, value_name = "V")]
+    /// Walking speed v (m/s), instead of the specification's.
+    #[arg(long, value_name = "V", value_parser = finite)]
     pub speed: Option<f64>,
-    /// Step length sl (m), instead of the file's.
-    #[arg(long, value_name = "SL")]
+    /// Step length sl (m), instead of the specification's.
+    #[arg(long, value_name = "SL", value_parser = finite)]
     pub step_length: Option<f64>,
-    /// Swing-foot height at mid-stance (m), instead of the file's.
-    #[arg(long, value_name = "SH")]
+    /// Swing-foot height at mid-stance sh (m), instead of the specification's.
+    #[arg(long, value_name = "SH", value_parser = finite)]
     pub step_height: Option<f64>,
+    /// Tolerance eps of the step height (m), instead of the specification's.
+    #[arg(long, value_name = "EPS", value_parser = finite)]
+    pub step_height_tol: Option<f64>,
+    /// Swing-foot height at -T, the paper's malleolus height mhi (m), instead of the
+    /// specification's.
+    #[arg(long, alias = "malleolus-height", value_name = "H", value_parser = finite)]
+    pub initial_height: Option<f64>,
+    /// Points of the constraint grid, instead of the specification's.
+    #[arg(long, value_name = "N")]
+    pub grid: Option<usize>,
+    /// Polynomial degree of every joint, instead of the specification's.
+    #[arg(long, value_name = "D")]
+    pub degree: Option<usize>,
+    /// Cost quadrature RULE:POINTS (gauss, trapezoid, simpson), instead of the specification's.
+    #[arg(long, value_name = "RULE:N")]
+    pub quadrature: Option<crate::Quadrature>,
+    /// Keep the ZMP in this paper foot's support region on the grid (a specification without
+    /// a `[support]` of its own).
+    #[arg(long, value_name = "FOOT", value_parser = ["stilt", "human", "ski"])]
+    pub zmp_foot: Option<String>,
     /// SQP starts: the inverse-kinematics start and seeded perturbations of it.
     #[arg(long, default_value_t = 1, value_name = "N")]
     pub starts: usize,
+    /// Seed of the perturbed starts.
+    #[arg(long, default_value_t = 1, value_name = "S")]
+    pub seed: u64,
     /// SQP iteration limit per start.
     #[arg(long, default_value_t = 200, value_name = "K")]
     pub max_iterations: usize,
     /// The stance-ankle joints of PGM, comma-separated.
     #[arg(long, value_delimiter = ',', value_name = "JOINTS")]
     pub ankle: Option<Vec<String>>,
+    /// RMS convention of pgm, dbar and dgm: integral, or samples:N.
+    #[arg(long, value_name = "CONVENTION", value_parser = parse_rms)]
+    pub rms: Option<RmsConvention>,
     /// Folder for the figures (SVG) and the trajectory (CSV).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// Where to write the JSON summary (default: DIR/step.json).
+    /// Where to write the JSON summary (default: DIR/step.json, or standard output).
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
+}
+
+/// A finite number.
+fn finite(v: &str) -> Result<f64, String> {
+    match v.parse::<f64>() {
+        Ok(x) if x.is_finite() => Ok(x),
+        Ok(_) => Err(format!("`{v}` is not a finite number")),
+        Err(_) => Err(format!("`{v}` is not a number")),
+    }
+}
+
+/// `integral` or `samples:N`.
+pub fn parse_rms(v: &str) -> Result<RmsConvention, String> {
+    match v {
+        "integral" => Ok(RmsConvention::default()),
+        s => match s.strip_prefix("samples:").map(str::parse::<usize>) {
+            Some(Ok(n)) if n >= 2 => Ok(RmsConvention::GridSamples(n)),
+            _ => Err(format!("`{s}` is not `integral` or `samples:N` (N >= 2)")),
+        },
+    }
 }
 
 /// The subcommands of [`run`].
@@ -88,56 +141,26 @@ pub enum Command {
 /// What `run` falls back to when a flag is absent.
 #[derive(Clone, Debug, Default)]
 pub struct Defaults {
-    /// The gait specification.
+    /// The gait specification file.
     pub spec: Option<PathBuf>,
+    /// A problem given in code, used where neither `--spec` nor `spec` is given.
+    pub preset: Option<atlas::Preset>,
     /// The output folder.
     pub out: Option<PathBuf>,
 }
 
-/// The JSON summary of one step.
-#[derive(Clone, Debug, Serialize)]
-pub struct StepReport {
-    /// The model's name.
-    pub model: String,
-    /// Whether the KKT (1e-6) and feasibility tolerances were met.
-    pub converged: bool,
-    /// Cost J (eq 20).
-    pub cost: f64,
-    /// PGM over the stance-ankle joints.
-    pub pgm: f64,
-    /// The stance-ankle joints.
-    pub ankle_joints: Vec<String>,
-    /// DGM on the stance sole, with the ground-plane ZMP-GCOM distance.
-    pub dgm: f64,
-    /// DGM with the sagittal distance (eq 15 as printed).
-    pub dgm_sagittal: f64,
-    /// RMS ZMP-GCOM distance in the ground plane (m).
-    pub dbar: f64,
-    /// The bound K (eq 17) on the stance sole.
-    pub k: f64,
-    /// Whether the ZMP stays on the sole.
-    pub zmp_in_support: bool,
-    /// Wall time of the optimisation, all starts (ms).
-    pub solve_ms: f64,
-    /// SQP iterations of the returned start.
-    pub iterations: usize,
-    /// QP solves over all starts.
-    pub qp_solves: usize,
-    /// Relative KKT residual at the returned point.
-    pub kkt_residual: f64,
-    /// Largest constraint violation (m, rad, or fraction of a torque limit).
-    pub max_violation: f64,
-    /// The worst violation between the grid's points, sampled finely (same units): what the
-    /// grid leaves out.
-    pub between_grid: Option<crate::problem::SampledViolation>,
-    /// T (s).
-    pub half_period: f64,
-    /// Joint names, the order of `coefficients`.
-    pub joints: Vec<String>,
-    /// Per joint, coefficients of t^k (t in s) on [-T, T].
-    pub coefficients: Vec<Vec<f64>>,
-    /// Every measure, per sole.
-    pub measures: GroundMeasures,
+impl Defaults {
+    /// The problem to solve: `--spec`, else the default file, else the preset.
+    pub fn preset<M: GaitModel<N>, const N: usize>(
+        &self,
+        spec: Option<&Path>,
+    ) -> Result<atlas::Preset, String> {
+        match (spec.or(self.spec.as_deref()), &self.preset) {
+            (Some(path), _) => atlas::Preset::read::<M, N>(path),
+            (None, Some(p)) => Ok(p.clone()),
+            (None, None) => Err("give a gait specification: --spec FILE".into()),
+        }
+    }
 }
 
 /// The whole command line for model `M`: parses `std::env::args`, exits with the status.
@@ -185,8 +208,11 @@ where
         }
     };
     match &args.command {
-        Some(Command::Atlas(cmd)) => atlas::run_spec::<M, N>(cmd, defaults.spec.as_deref()),
-        None => step::<M, N>(&args, defaults),
+        Some(Command::Atlas(cmd)) => {
+            let preset = defaults.preset::<M, N>(cmd.args.spec.as_deref()).ok();
+            atlas::run::<M, N>(cmd, preset)
+        }
+        None => step::<M, N>(&args.step, defaults),
     }
 }
 
@@ -201,62 +227,76 @@ pub fn one_line(e: &clap::Error) -> String {
     message.join(" ").trim_start_matches("error: ").to_string()
 }
 
-/// Optimises, measures and writes one step.
-fn step<M: GaitModel<N> + Default + Sync, const N: usize>(
-    args: &Args,
+/// Applies the flags that override a specification's values.
+fn overridden(mut spec: GaitSpec, args: &StepArgs) -> Result<GaitSpec, String> {
+    let set = |field: &mut f64, v: Option<f64>| {
+        if let Some(v) = v {
+            *field = v;
+        }
+    };
+    set(&mut spec.speed, args.speed);
+    set(&mut spec.step_length, args.step_length);
+    set(&mut spec.step_height, args.step_height);
+    set(&mut spec.step_height_tol, args.step_height_tol);
+    set(&mut spec.initial_height, args.initial_height);
+    spec.grid = args.grid.unwrap_or(spec.grid);
+    spec.degree = args.degree.unwrap_or(spec.degree);
+    if let Some(q) = args.quadrature {
+        spec.quadrature = Some(q.to_string());
+    }
+    if let Some(name) = &args.zmp_foot {
+        spec = spec
+            .on_paper_foot(name)
+            .map_err(|e| format!("--zmp-foot: {e}"))?;
+    }
+    Ok(spec)
+}
+
+/// Optimises, measures and writes one step of model `M`: the specification of `--spec`, else
+/// of `defaults`, with the flags' overrides.
+pub fn step<M: GaitModel<N> + Default + Sync, const N: usize>(
+    args: &StepArgs,
     defaults: &Defaults,
 ) -> Result<(), String> {
-    let path = args
-        .spec
-        .clone()
-        .or_else(|| defaults.spec.clone())
-        .ok_or("give a gait specification: --spec FILE")?;
-    let mut spec = GaitSpec::read(&path).map_err(|e| e.to_string())?;
-    if let Some(v) = args.speed {
-        spec.speed = v;
-    }
-    if let Some(v) = args.step_length {
-        spec.step_length = v;
-    }
-    if let Some(v) = args.step_height {
-        spec.step_height = v;
-    }
+    let preset = defaults.preset::<M, N>(args.spec.as_deref())?;
+    let spec = overridden(preset.spec, args)?;
     let model = M::default();
     let problem = spec.problem(&model).map_err(|e| e.to_string())?;
     let opts = SqpOptions {
         starts: args.starts.max(1),
+        seed: args.seed,
         max_iterations: args.max_iterations,
         ..SqpOptions::default()
     };
     let t0 = Instant::now();
     let sol = sqp::solve(&model, &problem, &opts).map_err(|e| e.to_string())?;
     let solve_ms = t0.elapsed().as_secs_f64() * 1e3;
-    let ankle = match &args.ankle {
-        Some(names) => names
+    let mut setup = preset.setup;
+    if let Some(names) = &args.ankle {
+        setup.ankle = names
             .iter()
             .map(|n| {
                 M::joint_index(n).ok_or_else(|| format!("--ankle: no joint `{n}` in {}", M::NAME))
             })
-            .collect::<Result<Vec<_>, _>>()?,
-        None => ground::stance_ankle::<M, N>(),
-    };
-    let soles = spec.soles();
-    let (fwd, lat, up) = GaitSpec::axes::<M, N>();
-    let m = ground::evaluate(
+            .collect::<Result<Vec<_>, _>>()?;
+    }
+    if let Some(rms) = args.rms {
+        setup.rms = rms;
+    }
+    let m = measures::evaluate(
         &model,
         &sol.trajectory,
         &problem.weights,
         problem.quadrature,
-        RmsConvention::default(),
-        &ankle,
-        &soles,
-        (fwd, lat),
+        &setup,
     );
-    let report = step_report::<M, N>(&sol, m, solve_ms);
+    let report = StepReport::new::<M, N>(&sol, &m, setup.rms, solve_ms);
     let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
     let out = args.out.clone().or_else(|| defaults.out.clone());
     if let Some(dir) = &out {
-        write_outputs(&model, &sol, &spec, &soles[0], (fwd, lat, up), dir)?;
+        let (_, _, up) = GaitSpec::axes::<M, N>();
+        let (fwd, lat) = setup.axes;
+        write_outputs(&model, &sol, &spec, &m.soles[0].sole, (fwd, lat, up), dir)?;
     }
     let json_path = args
         .json
@@ -266,11 +306,11 @@ fn step<M: GaitModel<N> + Default + Sync, const N: usize>(
         Some(p) => write(p, &(json + "\n"))?,
         None => println!("{json}"),
     }
-    let sole = &report.measures.soles[0];
+    let sole = &m.soles[0];
     println!(
         "{}: one step at {} m/s, step length {} m (T = {:.3} s)\n  cost {:.5}  PGM {:.4}  DGM \
-         {:.4} (sagittal {:.4})  K {:.2}  ZMP on the sole: {}\n  {} in {} iterations, {} QPs, \
-         {:.1} ms (KKT {:.1e}, violation {:.1e}){}{}",
+         {:.4} (sagittal {:.4})  K {:.2} on the {} sole  ZMP on it: {}\n  {} in {} iterations, \
+         {} QPs, {:.1} ms (KKT {:.1e}, violation {:.1e}){}{}",
         M::NAME,
         spec.speed,
         spec.step_length,
@@ -280,6 +320,7 @@ fn step<M: GaitModel<N> + Default + Sync, const N: usize>(
         sole.dgm,
         sole.dgm_sagittal,
         sole.k,
+        sole.sole.name,
         sole.zmp_in_support,
         if report.converged {
             "converged"
@@ -316,36 +357,6 @@ pub fn between_grid_line(b: Option<&crate::problem::SampledViolation>, tolerance
             format!("\n  between the grid's points: every constraint holds to {tolerance:e}")
         }
         None => String::new(),
-    }
-}
-
-fn step_report<M: GaitModel<N>, const N: usize>(
-    sol: &GaitSolution<N>,
-    measures: GroundMeasures,
-    solve_ms: f64,
-) -> StepReport {
-    let sole = &measures.soles[0];
-    StepReport {
-        model: M::NAME.to_string(),
-        converged: sol.converged,
-        cost: measures.cost,
-        pgm: measures.pgm,
-        ankle_joints: measures.ankle_joints.clone(),
-        dgm: sole.dgm,
-        dgm_sagittal: sole.dgm_sagittal,
-        dbar: measures.dbar,
-        k: sole.k,
-        zmp_in_support: sole.zmp_in_support,
-        solve_ms,
-        iterations: sol.iterations,
-        qp_solves: sol.qp_solves,
-        kkt_residual: sol.kkt_residual,
-        max_violation: sol.max_violation,
-        between_grid: sol.between_grid.clone(),
-        half_period: sol.trajectory.half_period,
-        joints: M::JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
-        coefficients: sol.trajectory.coefficients.to_vec(),
-        measures,
     }
 }
 

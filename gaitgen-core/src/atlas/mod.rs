@@ -16,7 +16,7 @@
 //! therefore depends only on the grid, never on the thread count, the shard or an interruption:
 //! the atlas is the same whatever the schedule (only `solve_ms`, a wall time, varies).
 //!
-//! Modules: `family` (the paper's problem, a gait specification), `grid` (ranges, cells, lines, shards), `sweep` (the continuation), `store` (the
+//! Modules: `family` (a gait specification and its measures), `grid` (ranges, cells, lines, shards), `sweep` (the continuation), `store` (the
 //! files: streaming, resuming, merging).
 
 mod family;
@@ -24,7 +24,7 @@ mod grid;
 mod store;
 mod sweep;
 
-pub use family::{PaperFamily, SpecFamily, PAPER_PARAMETERS, SPEC_PARAMETERS};
+pub use family::{SpecFamily, SPEC_PARAMETERS};
 pub use grid::{Axis, Grid, Range, Shard};
 pub use store::{merge, read_table, Manifest, Row, Table};
 pub use sweep::{rescale, sweep, Finished, SweepOptions};

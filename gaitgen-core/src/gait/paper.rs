@@ -3,7 +3,7 @@
 //! [specification](crate::spec) of a biped4 model: [`biped4_spec`] is `models/biped4.gait.toml`
 //! with a gait's parameters, solved by the same path as any specification.
 
-use crate::measures::{extended_com_reach, Foot};
+use crate::measures::{extended_com_reach, Foot, MeasureSetup, RmsConvention, Sole, PAPER_FEET};
 use crate::model::GaitModel;
 use crate::problem::GaitProblem;
 use crate::quadrature::Quadrature;
@@ -147,14 +147,7 @@ pub fn biped4_spec(params: &GaitParams, options: &PaperOptions) -> GaitSpec {
             frame: "swing_ankle".into(),
             flat: false,
         },
-        support: options.zmp_foot.map(|foot| Support {
-            heel: foot.a,
-            toe: foot.b,
-            right: None,
-            left: None,
-            zmp: true,
-            min_normal_force: None,
-        }),
+        support: options.zmp_foot.as_ref().map(Support::paper_foot),
         equal: vec![JointSum {
             joints: BTreeMap::from([("stance_ankle".into(), 1.0), ("stance_hip".into(), 1.0)]),
             value: 0.0,
@@ -186,4 +179,16 @@ pub fn biped4_problem<M: GaitModel<4> + Default>(
 ) -> Result<GaitProblem<4>, GaitError> {
     params.validate()?;
     biped4_spec(params, options).problem(&M::default())
+}
+
+/// Table IV's measures of a gait of a biped4 model `M`: on the paper's three feet (stilt, human,
+/// ski), PGM over the stance ankle (eq 30), K with Table I's reach ([`table_i_reach`], where the
+/// model's geometry would count the torso mass 0.4 m off the hip: `docs/gait-spec.md`), under
+/// `rms`.
+pub fn measure_setup<M: GaitModel<4>>(rms: RmsConvention) -> MeasureSetup {
+    MeasureSetup {
+        rms,
+        reach: table_i_reach(),
+        ..MeasureSetup::of::<M, 4>(PAPER_FEET.iter().map(Sole::from_foot).collect())
+    }
 }

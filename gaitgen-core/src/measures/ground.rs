@@ -1,7 +1,8 @@
-//! The measures for any model in 3D: PGM over a set of stance-ankle joints, the ZMP-GCOM
-//! distance as a distance between two points of the ground plane, the DGM and its bound K from
-//! the model's own geometry. Each reduces to the paper's definition on the planar biped (tested
-//! in `tests/measures.rs`).
+//! The measures of a gait of any model, planar or 3D: PGM over a set of stance-ankle joints, the
+//! ZMP-GCOM distance as a distance between two points of the ground plane, the DGM and its bound
+//! K on given soles. Each reduces to the paper's definition on the planar biped (tested in
+//! `tests/measures.rs` against the planar formulas); the paper's Table IV is these measures on
+//! its three feet with Table I's reach ([`crate::paper::measure_setup`]).
 //!
 //! The paper defines the measures for a planar biped (sections 3-4) and names 3D as future work.
 //! The choices made here:
@@ -99,7 +100,7 @@ pub struct GroundMeasures {
     pub dbar_sagittal: f64,
     /// Largest `|ZMP_x|` and `|ZMP_y|` over the step (m).
     pub max_abs_zmp: [f64; 2],
-    /// The reach `r` of eq 17 from the model's geometry (m).
+    /// The reach `r` of eq 17 (m).
     pub reach: f64,
     /// Per sole.
     pub soles: Vec<SoleMeasures>,
@@ -140,20 +141,49 @@ pub fn reach<M: GaitModel<N>, const N: usize>() -> f64 {
     moment / tree.moving_mass()
 }
 
-/// Computes the measures of `trajectory`: cost with `weights` and `cost_rule` (eq 20), RMS
-/// values by `rms` nodes and weights summing to one, PGM over `ankle` (joint indices).
-#[allow(clippy::too_many_arguments)]
+/// What a gait is measured with: the RMS convention, PGM's joints, the soles of DGM and K, the
+/// root frame's horizontal axes and eq 17's reach.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MeasureSetup {
+    /// How the RMS values of eqs 12-13 and 29-31 are taken.
+    pub rms: super::RmsConvention,
+    /// The stance-ankle joints PGM is taken over (joint indices).
+    pub ankle: Vec<usize>,
+    /// The soles DGM and K are taken on.
+    pub soles: Vec<Sole>,
+    /// The root frame's forward and lateral axes (the vertical is gravity's).
+    pub axes: (usize, usize),
+    /// The reach `r` of eq 17 (m).
+    pub reach: f64,
+}
+
+impl MeasureSetup {
+    /// The measures of model `M` on `soles`: integral RMS, PGM over [`stance_ankle`], the axes
+    /// of gravity, the reach of the model's geometry ([`reach`]).
+    pub fn of<M: GaitModel<N>, const N: usize>(soles: Vec<Sole>) -> MeasureSetup {
+        let up = crate::spec::vertical_axis(M::GRAVITY);
+        let lateral = (0..3).find(|&a| a != 0 && a != up).unwrap_or(1);
+        MeasureSetup {
+            rms: super::RmsConvention::default(),
+            ankle: stance_ankle::<M, N>(),
+            soles,
+            axes: (0, lateral),
+            reach: reach::<M, N>(),
+        }
+    }
+}
+
+/// Computes the measures of `trajectory`: the cost with `weights` and `cost_rule` (eq 20), and
+/// every measure as `setup` says.
 pub fn evaluate<M: GaitModel<N>, const N: usize>(
     model: &M,
     trajectory: &Trajectory<N>,
     weights: &[f64; N],
     cost_rule: Quadrature,
-    rms: super::RmsConvention,
-    ankle: &[usize],
-    soles: &[Sole],
-    axes: (usize, usize),
+    setup: &MeasureSetup,
 ) -> GroundMeasures {
-    let (fwd, lat) = axes;
+    let (fwd, lat) = setup.axes;
+    let rms = setup.rms;
     let half = trajectory.half_period;
     let cost = super::cost(model, trajectory, weights, cost_rule);
     let (times, mw) = rms.mean_rule(half);
@@ -172,7 +202,7 @@ pub fn evaluate<M: GaitModel<N>, const N: usize>(
     }
     let rms_torques: Vec<f64> = sq.iter().map(|s| s.sqrt()).collect();
     let rms_total = sq.iter().sum::<f64>().sqrt();
-    let rms_ankle = ankle.iter().map(|&j| sq[j]).sum::<f64>().sqrt();
+    let rms_ankle = setup.ankle.iter().map(|&j| sq[j]).sum::<f64>().sqrt();
     let (dbar, dbar_sagittal) = (d2.sqrt(), dx2.sqrt());
     let dense: Vec<([f64; 3], [f64; 3])> = crate::trajectory::uniform_grid(half, DENSE)
         .iter()
@@ -182,8 +212,9 @@ pub fn evaluate<M: GaitModel<N>, const N: usize>(
         })
         .collect();
     let max_abs = |axis: usize| dense.iter().fold(0.0f64, |m, s| m.max(s.0[axis].abs()));
-    let r = reach::<M, N>();
-    let soles = soles
+    let r = setup.reach;
+    let soles = setup
+        .soles
         .iter()
         .map(|sole| {
             let lim = super::limit_rms(rms, half, sole.heel, sole.toe);
@@ -202,7 +233,8 @@ pub fn evaluate<M: GaitModel<N>, const N: usize>(
         cost,
         rms_torques,
         rms_total,
-        ankle_joints: ankle
+        ankle_joints: setup
+            .ankle
             .iter()
             .map(|&j| M::JOINT_NAMES[j].to_string())
             .collect(),

@@ -1,7 +1,11 @@
 //! The gait measures of the paper: cost (eq 20), RMS torques (eqs 29, 31), PGM (eq 30), RMS
-//! ZMP-GCOM distance (eq 12), its static limit (eqs 13-14), DGM (eq 15) and its bound K (eq 17).
+//! ZMP-GCOM distance (eq 12), its static limit (eqs 13-14), DGM (eq 15) and its bound K (eq 17):
+//! their definitions here, and their evaluation on a gait of any model in [`ground`]
+//! ([`evaluate`] with a [`MeasureSetup`]).
 
 pub mod ground;
+
+pub use ground::{evaluate, GroundMeasures, MeasureSetup, Sole, SoleMeasures};
 
 use crate::model::GaitModel;
 use crate::quadrature::Quadrature;
@@ -54,6 +58,16 @@ pub enum RmsConvention {
 impl Default for RmsConvention {
     fn default() -> Self {
         RmsConvention::Integral(Quadrature::Gauss(48))
+    }
+}
+
+impl std::fmt::Display for RmsConvention {
+    /// `integral (gauss:48)` or `samples:11`, as reports name the convention.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            RmsConvention::Integral(q) => write!(f, "integral ({q})"),
+            RmsConvention::GridSamples(n) => write!(f, "samples:{n}"),
+        }
     }
 }
 
@@ -119,47 +133,6 @@ pub fn k_bound(reach: f64, foot: &Foot) -> f64 {
     (reach + foot.a.max(foot.b)) / dbar_lim(foot.a, foot.b)
 }
 
-/// The measures of one foot.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct FootMeasures {
-    /// The foot.
-    pub foot: Foot,
-    /// RMS distance of the limiting static gait (eq 13, or its sampled form).
-    pub dbar_lim: f64,
-    /// Dynamic Gait Measure (eq 15).
-    pub dgm: f64,
-    /// Its bound K (eq 17).
-    pub k: f64,
-    /// Whether `ZMP_x in [-a, b]` throughout (to round-off, 1e-9 m).
-    pub zmp_in_support: bool,
-    /// Whether `GCOM_x in [-a, b]` throughout (static walking).
-    pub gcom_in_support: bool,
-}
-
-/// Everything the paper reports for a gait (Table IV), and more.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct GaitMeasures {
-    /// Cost J (eq 20).
-    pub cost: f64,
-    /// RMS torque of each joint (eq 29 for joint 1).
-    pub rms_torques: Vec<f64>,
-    /// RMS of the total actuation (eq 31).
-    pub rms_total: f64,
-    /// Passive Gait Measure (eq 30).
-    pub pgm: f64,
-    /// RMS ZMP-GCOM distance along x (eq 12).
-    pub dbar: f64,
-    /// Largest `|ZMP_x|` over the step.
-    pub max_abs_zmp_x: f64,
-    /// Largest `|GCOM_x|` over the step.
-    pub max_abs_gcom_x: f64,
-    /// Per foot.
-    pub feet: Vec<FootMeasures>,
-}
-
-/// Samples used for the extrema and support-region checks.
-const DENSE: usize = 401;
-
 /// How far past a sole's edge (m) a point still counts as on it: round-off. An optimum's ZMP
 /// often rests on an edge (an active bound), and its samples land a few 1e-11 m either side.
 pub(crate) const ON_SOLE: f64 = 1e-9;
@@ -182,70 +155,4 @@ pub fn cost<M: GaitModel<N>, const N: usize>(
             w * (0..N).map(|i| weights[i] * tau[i] * tau[i]).sum::<f64>()
         })
         .sum()
-}
-
-/// Computes the measures of a gait. `weights` and `cost_rule` define J (eq 20); `rms` the RMS
-/// convention of eqs 12-13, 29-31; `reach` the eq 17 reach of the model.
-pub fn evaluate<M: GaitModel<N>, const N: usize>(
-    model: &M,
-    trajectory: &Trajectory<N>,
-    weights: &[f64; N],
-    cost_rule: Quadrature,
-    rms: RmsConvention,
-    feet: &[Foot],
-    reach: f64,
-) -> GaitMeasures {
-    let half = trajectory.half_period;
-    let cost = cost(model, trajectory, weights, cost_rule);
-    let (times, mw) = rms.mean_rule(half);
-    let mut sq = vec![0.0; N];
-    let mut d2 = 0.0;
-    for (&t, w) in times.iter().zip(&mw) {
-        let (q, qd, qdd) = trajectory.state(t);
-        let tau = model.rnea(&q, &qd, &qdd);
-        for i in 0..N {
-            sq[i] += w * tau[i] * tau[i];
-        }
-        let d = model.zmp(&q, &qd, &qdd)[0] - model.gcom(&q)[0];
-        d2 += w * d * d;
-    }
-    let rms_torques: Vec<f64> = sq.iter().map(|s| s.sqrt()).collect();
-    let rms_total = sq.iter().sum::<f64>().sqrt();
-    let pgm = 1.0 - rms_torques[0] / rms_total;
-    let dbar = d2.sqrt();
-    let dense = crate::trajectory::uniform_grid(half, DENSE);
-    let samples: Vec<(f64, f64)> = dense
-        .iter()
-        .map(|&t| {
-            let (q, qd, qdd) = trajectory.state(t);
-            (model.zmp(&q, &qd, &qdd)[0], model.gcom(&q)[0])
-        })
-        .collect();
-    let max_abs_zmp_x = samples.iter().fold(0.0f64, |m, s| m.max(s.0.abs()));
-    let max_abs_gcom_x = samples.iter().fold(0.0f64, |m, s| m.max(s.1.abs()));
-    let feet = feet
-        .iter()
-        .map(|foot| {
-            let lim = limit_rms(rms, half, foot.a, foot.b);
-            let inside = |x: f64| x >= -foot.a - ON_SOLE && x <= foot.b + ON_SOLE;
-            FootMeasures {
-                foot: *foot,
-                dbar_lim: lim,
-                dgm: dbar / lim,
-                k: k_bound(reach, foot),
-                zmp_in_support: samples.iter().all(|s| inside(s.0)),
-                gcom_in_support: samples.iter().all(|s| inside(s.1)),
-            }
-        })
-        .collect();
-    GaitMeasures {
-        cost,
-        rms_torques,
-        rms_total,
-        pgm,
-        dbar,
-        max_abs_zmp_x,
-        max_abs_gcom_x,
-        feet,
-    }
 }

@@ -2,7 +2,7 @@
 //! feature, the SVG figures (the paper's Figs 7-16, [`figures`]) and atlas heat maps
 //! ([`heatmap`]), for any [`GaitModel`].
 
-use crate::measures::GaitMeasures;
+use crate::measures::{GroundMeasures, RmsConvention, SoleMeasures};
 use crate::model::GaitModel;
 #[cfg(feature = "figures")]
 pub mod figures;
@@ -20,96 +20,104 @@ use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
-/// The JSON summary of one gait (the `optimize` subcommand's output).
+/// The JSON summary of one optimised gait: its measures per sole, the run that found it, and
+/// the trajectory's coefficients. What `gaitgen optimize`, the main job's `results.json` and
+/// [`crate::cli`]'s steps write.
 #[derive(Clone, Debug, Serialize)]
-pub struct GaitReport {
+pub struct StepReport {
+    /// The model's name.
+    pub model: String,
+    /// Whether the KKT and feasibility tolerances were met.
+    pub converged: bool,
     /// Cost J (eq 20).
     pub cost: f64,
-    /// Passive Gait Measure (eq 30).
+    /// Passive Gait Measure (eq 30) over `ankle_joints`.
     pub pgm: f64,
-    /// RMS ZMP-GCOM distance (eq 12), m.
+    /// The stance-ankle joints of PGM.
+    pub ankle_joints: Vec<String>,
+    /// RMS ZMP-GCOM distance in the ground plane (eq 12), m.
     pub dbar: f64,
-    /// DGM per foot (eq 15).
+    /// RMS of `ZMP_x - GCOM_x`, eq 12 as printed (the same as `dbar` for a planar model), m.
+    pub dbar_sagittal: f64,
+    /// DGM (eq 15) per sole, with the ground-plane distance.
     pub dgm: BTreeMap<String, f64>,
-    /// Bound K per foot (eq 17).
+    /// DGM per sole with the sagittal distance.
+    pub dgm_sagittal: BTreeMap<String, f64>,
+    /// The bound K (eq 17) per sole.
     pub k: BTreeMap<String, f64>,
-    /// Largest |ZMP_x| (m).
-    pub max_abs_zmp_x: f64,
-    /// Whether the ZMP stays in each foot's support region.
+    /// Whether the ZMP stays on each sole.
     pub zmp_in_support: BTreeMap<String, bool>,
-    /// Whether the GCOM stays in each foot's support region (static walking).
+    /// Whether the GCOM stays on each sole (static walking).
     pub gcom_in_support: BTreeMap<String, bool>,
-    /// RMS torque of each joint (N m).
+    /// Largest `|ZMP_x|` and `|ZMP_y|` (m).
+    pub max_abs_zmp: [f64; 2],
+    /// RMS torque of each joint (N m or N).
     pub rms_torques: Vec<f64>,
-    /// Joint names, the order of `coefficients`.
-    pub joints: Vec<String>,
-    /// Per joint, polynomial coefficients in ascending powers of t (s), t in [-T, T].
-    pub coefficients: Vec<Vec<f64>>,
-    /// T (s).
-    pub half_period: f64,
+    /// The RMS convention of pgm, dbar and dgm.
+    pub rms_convention: String,
+    /// Wall time of the optimisation, all starts (ms).
+    pub solve_ms: f64,
     /// SQP iterations of the returned start.
     pub iterations: usize,
     /// QP solves over all starts.
     pub qp_solves: usize,
-    /// Wall time of the optimisation, all starts (ms).
-    pub solve_ms: f64,
-    /// Whether the KKT and feasibility tolerances were met.
-    pub converged: bool,
-    /// Relative KKT residual.
+    /// Relative KKT residual at the returned point.
     pub kkt_residual: f64,
-    /// Largest constraint violation.
+    /// Largest constraint violation (m, rad, or fraction of a torque limit).
     pub max_violation: f64,
     /// The worst violation between the grid's points, sampled finely: what the grid leaves out.
     pub between_grid: Option<crate::problem::SampledViolation>,
-    /// The RMS convention of pgm, dbar, dgm.
-    pub rms_convention: String,
+    /// T (s).
+    pub half_period: f64,
+    /// Joint names, the order of `coefficients`.
+    pub joints: Vec<String>,
+    /// Per joint, coefficients of `t^k` (t in s) on `[-T, T]`.
+    pub coefficients: Vec<Vec<f64>>,
 }
 
-impl GaitReport {
-    /// Assembles the summary.
-    pub fn new<const N: usize>(
-        joint_names: &[&str; N],
+/// `f` of each sole's measures, by sole name.
+fn per_sole<T>(measures: &GroundMeasures, f: impl Fn(&SoleMeasures) -> T) -> BTreeMap<String, T> {
+    measures
+        .soles
+        .iter()
+        .map(|m| (m.sole.name.clone(), f(m)))
+        .collect()
+}
+
+impl StepReport {
+    /// Assembles the summary of model `M`'s gait `solution` with its `measures`, found in
+    /// `solve_ms`.
+    pub fn new<M: GaitModel<N>, const N: usize>(
         solution: &GaitSolution<N>,
-        measures: &GaitMeasures,
+        measures: &GroundMeasures,
+        rms: RmsConvention,
         solve_ms: f64,
-        rms_convention: &str,
-    ) -> GaitReport {
-        let per_foot = |f: &dyn Fn(&crate::measures::FootMeasures) -> f64| {
-            measures
-                .feet
-                .iter()
-                .map(|m| (m.foot.name.to_string(), f(m)))
-                .collect::<BTreeMap<_, _>>()
-        };
-        GaitReport {
+    ) -> StepReport {
+        StepReport {
+            model: M::NAME.to_string(),
+            converged: solution.converged,
             cost: measures.cost,
             pgm: measures.pgm,
+            ankle_joints: measures.ankle_joints.clone(),
             dbar: measures.dbar,
-            dgm: per_foot(&|m| m.dgm),
-            k: per_foot(&|m| m.k),
-            max_abs_zmp_x: measures.max_abs_zmp_x,
-            zmp_in_support: measures
-                .feet
-                .iter()
-                .map(|m| (m.foot.name.to_string(), m.zmp_in_support))
-                .collect(),
-            gcom_in_support: measures
-                .feet
-                .iter()
-                .map(|m| (m.foot.name.to_string(), m.gcom_in_support))
-                .collect(),
+            dbar_sagittal: measures.dbar_sagittal,
+            dgm: per_sole(measures, |m| m.dgm),
+            dgm_sagittal: per_sole(measures, |m| m.dgm_sagittal),
+            k: per_sole(measures, |m| m.k),
+            zmp_in_support: per_sole(measures, |m| m.zmp_in_support),
+            gcom_in_support: per_sole(measures, |m| m.gcom_in_support),
+            max_abs_zmp: measures.max_abs_zmp,
             rms_torques: measures.rms_torques.clone(),
-            joints: joint_names.iter().map(|s| s.to_string()).collect(),
-            coefficients: solution.trajectory.coefficients.to_vec(),
-            half_period: solution.trajectory.half_period,
+            rms_convention: rms.to_string(),
+            solve_ms,
             iterations: solution.iterations,
             qp_solves: solution.qp_solves,
-            solve_ms,
-            converged: solution.converged,
             kkt_residual: solution.kkt_residual,
             max_violation: solution.max_violation,
             between_grid: solution.between_grid.clone(),
-            rms_convention: rms_convention.to_string(),
+            half_period: solution.trajectory.half_period,
+            joints: M::JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
+            coefficients: solution.trajectory.coefficients.to_vec(),
         }
     }
 }

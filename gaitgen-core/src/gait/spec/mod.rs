@@ -198,6 +198,40 @@ pub struct Support {
     pub min_normal_force: Option<f64>,
 }
 
+impl Support {
+    /// The paper's foot `foot` as a support, its `x in [-a, b]` about the root, the ZMP kept on
+    /// it (section 6.3.2), the sides open.
+    pub fn paper_foot(foot: &crate::measures::Foot) -> Support {
+        Support {
+            heel: foot.a,
+            toe: foot.b,
+            right: None,
+            left: None,
+            zmp: true,
+            min_normal_force: None,
+        }
+    }
+}
+
+impl GaitSpec {
+    /// The specification with the ZMP kept on the paper foot called `name` (`stilt`, `human`,
+    /// `ski`): an error when there is no such foot, or the specification has a `[support]` of
+    /// its own.
+    pub fn on_paper_foot(mut self, name: &str) -> Result<GaitSpec, GaitError> {
+        let foot = crate::measures::PAPER_FEET
+            .iter()
+            .find(|f| f.name == name)
+            .ok_or_else(|| invalid(format!("no paper foot `{name}` (stilt, human or ski)")))?;
+        if self.support.is_some() {
+            return Err(invalid(format!(
+                "ZMP on the {name} foot: the specification has a [support] of its own"
+            )));
+        }
+        self.support = Some(Support::paper_foot(foot));
+        Ok(self)
+    }
+}
+
 /// `sum_j c_j q_j = value` on the grid.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
