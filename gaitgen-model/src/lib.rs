@@ -71,6 +71,21 @@ pub fn rotation_entry_gradient<const N: usize>(
     core::array::from_fn(|j| w[a][j] * rot[b][col] - w[b][j] * rot[a][col])
 }
 
+/// The vertical axis of a root frame: the coordinate gravity is along (2 for REP-103's z up).
+pub fn vertical_axis(gravity: [f64; 3]) -> usize {
+    (0..3)
+        .max_by(|&a, &b| gravity[a].abs().total_cmp(&gravity[b].abs()))
+        .unwrap_or(2)
+}
+
+/// The axes of a root frame under `gravity`: (forward, lateral, vertical). Forward is x
+/// (REP-103), vertical the axis gravity is along, lateral the remaining one.
+pub fn ground_axes(gravity: [f64; 3]) -> (usize, usize, usize) {
+    let up = vertical_axis(gravity);
+    let lateral = (0..3).find(|&a| a != 0 && a != up).unwrap_or(1);
+    (0, lateral, up)
+}
+
 /// A fixed-base kinematic tree with `N` movable joints, compiled by `gait_model!`.
 ///
 /// All quantities are SI, expressed in the root frame (the stance foot, fixed to the ground).

@@ -4,11 +4,12 @@
 use crate::atlas::{
     self, Axis, GaitFamily, Manifest, Range, Shard, SpecFamily, Summary, SweepOptions,
 };
+use crate::cli::CliError;
 use crate::measures::MeasureSetup;
 use crate::report::heatmap;
 use crate::spec::GaitSpec;
 use crate::sqp::SqpOptions;
-use crate::GaitModel;
+use crate::{GaitError, GaitModel};
 use clap::{Args, Subcommand};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -118,11 +119,11 @@ pub struct Preset {
 impl Preset {
     /// A specification file, measured on its soles ([`GaitSpec::soles`]) as
     /// [`MeasureSetup::of`] says.
-    pub fn read<M: GaitModel<N>, const N: usize>(path: &Path) -> Result<Preset, String> {
-        let spec = GaitSpec::read(path).map_err(|e| e.to_string())?;
+    pub fn read<M: GaitModel<N>, const N: usize>(path: &Path) -> Result<Preset, GaitError> {
+        let spec = GaitSpec::read(path)?;
         Ok(Preset {
             label: format!("the gait specification {}", path.display()),
-            setup: MeasureSetup::of::<M, N>(spec.soles()),
+            setup: MeasureSetup::of::<M, N>(crate::measures::soles(&spec)),
             spec,
             marks: Vec::new(),
         })
@@ -133,7 +134,7 @@ impl Preset {
 pub fn run<M: GaitModel<N> + Default + Sync, const N: usize>(
     cmd: &AtlasCommand,
     preset: Option<Preset>,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     if let Some(MergeCommand::Merge { dirs, out }) = &cmd.merge {
         return merge(dirs, out);
     }
@@ -141,14 +142,18 @@ pub fn run<M: GaitModel<N> + Default + Sync, const N: usize>(
     let mut preset = match (&a.spec, preset) {
         (Some(path), _) => Preset::read::<M, N>(path)?,
         (None, Some(p)) => p,
-        (None, None) => return Err("give a gait specification: --spec FILE".into()),
+        (None, None) => {
+            return Err(CliError::Usage(
+                "give a gait specification: --spec FILE".into(),
+            ))
+        }
     };
     if let Some(name) = &a.zmp_foot {
         preset.spec = preset
             .spec
             .clone()
             .on_paper_foot(name)
-            .map_err(|e| format!("--zmp-foot: {e}"))?;
+            .map_err(|e| CliError::Usage(format!("--zmp-foot: {e}")))?;
     }
     let spec = &preset.spec;
     let keep = |r: &Option<Range>, v: f64| r.clone().unwrap_or_else(|| Range::value(v));
@@ -181,8 +186,7 @@ pub fn run<M: GaitModel<N> + Default + Sync, const N: usize>(
         axes: axes.iter().map(|x| x.name.clone()).collect(),
         setup: preset.setup.clone(),
     }
-    .fixing(&fixed)
-    .map_err(|e| e.to_string())?;
+    .fixing(&fixed)?;
     let settings = serde_json::json!({
         "problem": preset.label,
         "fixed": fixed.iter().map(|(n, v)| (n.to_string(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
@@ -252,13 +256,13 @@ fn execute<F: GaitFamily<N>, const N: usize>(
     axes: Vec<Axis>,
     manifest: &Manifest,
     a: &AtlasArgs,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     let grid = atlas::Grid { axes };
     // A cell the problem rejects outright (a zero speed, a fractional degree) is a bad flag,
     // not an infeasible gait.
     for cell in [0, grid.cells() - 1] {
-        if let Err(crate::GaitError::InvalidProblem(m)) = family.problem(&grid.values(cell)) {
-            return Err(m);
+        if let Err(e @ GaitError::InvalidProblem(_)) = family.problem(&grid.values(cell)) {
+            return Err(e.into());
         }
     }
     let sqp = SqpOptions {
@@ -282,7 +286,7 @@ fn execute<F: GaitFamily<N>, const N: usize>(
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .map_err(|e| e.to_string())?;
+        .map_err(|e| CliError::Usage(format!("--threads: {e}")))?;
     let progress = Progress::new(a.quiet);
     let t0 = Instant::now();
     let summary = pool.install(|| {
@@ -348,7 +352,7 @@ fn report(s: &Summary, seconds: f64, threads: usize, out: &Path, shard: Shard) {
     }
 }
 
-fn merge(dirs: &[PathBuf], out: &Path) -> Result<(), String> {
+fn merge(dirs: &[PathBuf], out: &Path) -> Result<(), CliError> {
     let cells = atlas::merge(dirs, out)?;
     println!(
         "atlas: merged {} {}, {cells} cells, into {}",
@@ -360,7 +364,7 @@ fn merge(dirs: &[PathBuf], out: &Path) -> Result<(), String> {
 }
 
 /// The heat maps of the atlas in `dir`.
-fn draw(dir: &Path) -> Result<(), String> {
+fn draw(dir: &Path) -> Result<(), CliError> {
     let table = atlas::read_table(dir)?;
     let written = heatmap::atlas_figures(&table, dir)?;
     if !written.is_empty() {

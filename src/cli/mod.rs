@@ -23,6 +23,9 @@
 //! specification's parameters (see [`atlas::AtlasArgs`] and [`gaitgen::atlas`]).
 
 pub mod atlas;
+mod error;
+
+pub use error::CliError;
 
 use crate::measures::{self, RmsConvention, Sole};
 use crate::report::{self, StepReport};
@@ -120,7 +123,7 @@ fn finite(v: &str) -> Result<f64, String> {
 }
 
 /// `integral` or `samples:N`.
-pub fn parse_rms(v: &str) -> Result<RmsConvention, String> {
+fn parse_rms(v: &str) -> Result<RmsConvention, String> {
     match v {
         "integral" => Ok(RmsConvention::default()),
         s => match s.strip_prefix("samples:").map(str::parse::<usize>) {
@@ -154,11 +157,13 @@ impl Defaults {
     pub fn preset<M: GaitModel<N>, const N: usize>(
         &self,
         spec: Option<&Path>,
-    ) -> Result<atlas::Preset, String> {
+    ) -> Result<atlas::Preset, CliError> {
         match (spec.or(self.spec.as_deref()), &self.preset) {
-            (Some(path), _) => atlas::Preset::read::<M, N>(path),
+            (Some(path), _) => Ok(atlas::Preset::read::<M, N>(path)?),
             (None, Some(p)) => Ok(p.clone()),
-            (None, None) => Err("give a gait specification: --spec FILE".into()),
+            (None, None) => Err(CliError::Usage(
+                "give a gait specification: --spec FILE".into(),
+            )),
         }
     }
 }
@@ -189,7 +194,7 @@ pub fn run_with<M: GaitModel<N> + Default + Sync, const N: usize>(defaults: Defa
 
 /// [`run_with`] on the given arguments (the program name first), returning the one-line error
 /// that `run` prints before exiting with status 2. `--help` and `--version` print and succeed.
-pub fn run_from<M, const N: usize, I, T>(args: I, defaults: &Defaults) -> Result<(), String>
+pub fn run_from<M, const N: usize, I, T>(args: I, defaults: &Defaults) -> Result<(), CliError>
 where
     M: GaitModel<N> + Default + Sync,
     I: IntoIterator<Item = T>,
@@ -204,7 +209,7 @@ where
                 let _ = e.print();
                 return Ok(());
             }
-            return Err(one_line(&e));
+            return Err(CliError::Usage(one_line(&e)));
         }
     };
     match &args.command {
@@ -228,7 +233,7 @@ pub fn one_line(e: &clap::Error) -> String {
 }
 
 /// Applies the flags that override a specification's values.
-fn overridden(mut spec: GaitSpec, args: &StepArgs) -> Result<GaitSpec, String> {
+fn overridden(mut spec: GaitSpec, args: &StepArgs) -> Result<GaitSpec, CliError> {
     let set = |field: &mut f64, v: Option<f64>| {
         if let Some(v) = v {
             *field = v;
@@ -247,7 +252,7 @@ fn overridden(mut spec: GaitSpec, args: &StepArgs) -> Result<GaitSpec, String> {
     if let Some(name) = &args.zmp_foot {
         spec = spec
             .on_paper_foot(name)
-            .map_err(|e| format!("--zmp-foot: {e}"))?;
+            .map_err(|e| CliError::Usage(format!("--zmp-foot: {e}")))?;
     }
     Ok(spec)
 }
@@ -257,11 +262,11 @@ fn overridden(mut spec: GaitSpec, args: &StepArgs) -> Result<GaitSpec, String> {
 pub fn step<M: GaitModel<N> + Default + Sync, const N: usize>(
     args: &StepArgs,
     defaults: &Defaults,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     let preset = defaults.preset::<M, N>(args.spec.as_deref())?;
     let spec = overridden(preset.spec, args)?;
     let model = M::default();
-    let problem = spec.problem(&model).map_err(|e| e.to_string())?;
+    let problem = spec.problem(&model)?;
     let opts = SqpOptions {
         starts: args.starts.max(1),
         seed: args.seed,
@@ -269,14 +274,16 @@ pub fn step<M: GaitModel<N> + Default + Sync, const N: usize>(
         ..SqpOptions::default()
     };
     let t0 = Instant::now();
-    let sol = sqp::solve(&model, &problem, &opts).map_err(|e| e.to_string())?;
+    let sol = sqp::solve(&model, &problem, &opts)?;
     let solve_ms = t0.elapsed().as_secs_f64() * 1e3;
     let mut setup = preset.setup;
     if let Some(names) = &args.ankle {
         setup.ankle = names
             .iter()
             .map(|n| {
-                M::joint_index(n).ok_or_else(|| format!("--ankle: no joint `{n}` in {}", M::NAME))
+                M::joint_index(n).ok_or_else(|| {
+                    CliError::Usage(format!("--ankle: no joint `{n}` in {}", M::NAME))
+                })
             })
             .collect::<Result<Vec<_>, _>>()?;
     }
@@ -291,7 +298,7 @@ pub fn step<M: GaitModel<N> + Default + Sync, const N: usize>(
         &setup,
     );
     let report = StepReport::new::<M, N>(&sol, &m, setup.rms, solve_ms);
-    let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
+    let json = serde_json::to_string_pretty(&report)?;
     let out = args.out.clone().or_else(|| defaults.out.clone());
     if let Some(dir) = &out {
         let (_, _, up) = GaitSpec::axes::<M, N>();
@@ -360,12 +367,11 @@ pub fn between_grid_line(b: Option<&crate::problem::SampledViolation>, tolerance
     }
 }
 
-fn write(path: &Path, text: &str) -> Result<(), String> {
+fn write(path: &Path, text: &str) -> Result<(), CliError> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+        std::fs::create_dir_all(dir).map_err(CliError::io("create", dir))?;
     }
-    std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
+    std::fs::write(path, text).map_err(CliError::io("write", path))
 }
 
 /// The figures and the CSV trajectory.
@@ -376,7 +382,7 @@ fn write_outputs<M: GaitModel<N>, const N: usize>(
     sole: &Sole,
     (fwd, lat, up): (usize, usize, usize),
     dir: &Path,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     let traj = &sol.trajectory;
     let swing = M::frame_index(&spec.swing_foot.frame).expect("resolved by the problem");
     let name = M::NAME;

@@ -1,5 +1,5 @@
 //! The family of gaits an atlas sweeps: a gait specification on any model (the paper's problem
-//! is [`crate::paper::biped4_spec`]), its parameters set by the axes, measured as a
+//! is `paper::biped4_spec`), its parameters set by the axes, measured as a
 //! [`MeasureSetup`] says.
 
 use super::GaitFamily;

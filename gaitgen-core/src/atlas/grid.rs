@@ -1,6 +1,7 @@
 //! The grid of an atlas: swept parameters (`start:end:step` ranges), its cells in row-major
 //! order, the lines that continuation follows, and the shards of a batch job.
 
+use super::AtlasError;
 use std::fmt;
 use std::str::FromStr;
 
@@ -23,10 +24,12 @@ fn decimals(s: &str) -> usize {
     mantissa.split_once('.').map_or(0, |(_, d)| d.len())
 }
 
-fn number(s: &str, what: &str, text: &str) -> Result<f64, String> {
+fn number(s: &str, what: &str, text: &str) -> Result<f64, AtlasError> {
     match s.trim().parse::<f64>() {
         Ok(v) if v.is_finite() => Ok(v),
-        _ => Err(format!("`{text}`: the {what} `{s}` is not a finite number")),
+        _ => Err(AtlasError::Parse(format!(
+            "`{text}`: the {what} `{s}` is not a finite number"
+        ))),
     }
 }
 
@@ -41,9 +44,9 @@ impl Range {
 }
 
 impl FromStr for Range {
-    type Err = String;
+    type Err = AtlasError;
 
-    fn from_str(text: &str) -> Result<Range, String> {
+    fn from_str(text: &str) -> Result<Range, AtlasError> {
         let parts: Vec<&str> = text.split(':').collect();
         match parts.as_slice() {
             [v] => Ok(Range {
@@ -57,16 +60,22 @@ impl FromStr for Range {
                     number(s, "step", text)?,
                 );
                 if step <= 0.0 {
-                    return Err(format!("`{text}`: the step must be positive"));
+                    return Err(AtlasError::Parse(format!(
+                        "`{text}`: the step must be positive"
+                    )));
                 }
                 if end < start {
-                    return Err(format!("`{text}`: the end is below the start"));
+                    return Err(AtlasError::Parse(format!(
+                        "`{text}`: the end is below the start"
+                    )));
                 }
                 // The last index whose value does not pass the end, allowing for round-off in
                 // the division (0.3:2.0:0.05 has 35 values, 1.7 / 0.05 = 33.99999...).
                 let last = ((end - start) / step + 1e-9).floor();
                 if last >= MAX_VALUES as f64 {
-                    return Err(format!("`{text}` holds more than {MAX_VALUES} values"));
+                    return Err(AtlasError::Parse(format!(
+                        "`{text}` holds more than {MAX_VALUES} values"
+                    )));
                 }
                 let digits = decimals(a).max(decimals(s)).min(15) as i32;
                 let scale = 10f64.powi(digits);
@@ -78,9 +87,9 @@ impl FromStr for Range {
                     values,
                 })
             }
-            _ => Err(format!(
+            _ => Err(AtlasError::Parse(format!(
                 "`{text}` is not a number or a range start:end:step"
-            )),
+            ))),
         }
     }
 }
@@ -160,10 +169,10 @@ impl Shard {
 }
 
 impl FromStr for Shard {
-    type Err = String;
+    type Err = AtlasError;
 
-    fn from_str(s: &str) -> Result<Shard, String> {
-        let bad = || format!("`{s}` is not a shard i/n with 0 <= i < n");
+    fn from_str(s: &str) -> Result<Shard, AtlasError> {
+        let bad = || AtlasError::Parse(format!("`{s}` is not a shard i/n with 0 <= i < n"));
         let (i, n) = s.split_once('/').ok_or_else(bad)?;
         let (index, count) = (
             i.trim().parse::<usize>().map_err(|_| bad())?,
@@ -206,7 +215,7 @@ mod tests {
 
     #[test]
     fn bad_ranges_say_what_is_wrong() {
-        let err = |s: &str| s.parse::<Range>().unwrap_err();
+        let err = |s: &str| s.parse::<Range>().unwrap_err().to_string();
         assert!(err("1:0:0.1").contains("end is below the start"));
         assert!(err("0:1:0").contains("step must be positive"));
         assert!(err("0:1:-1").contains("step must be positive"));

@@ -19,11 +19,13 @@
 //! Modules: `family` (a gait specification and its measures), `grid` (ranges, cells, lines, shards), `sweep` (the continuation), `store` (the
 //! files: streaming, resuming, merging).
 
+mod error;
 mod family;
 mod grid;
 mod store;
 mod sweep;
 
+pub use error::AtlasError;
 pub use family::{SpecFamily, SPEC_PARAMETERS};
 pub use grid::{Axis, Grid, Range, Shard};
 pub use store::{merge, read_table, Manifest, Row, Table};
@@ -85,14 +87,14 @@ impl fmt::Display for Status {
 }
 
 impl FromStr for Status {
-    type Err = String;
+    type Err = AtlasError;
 
-    fn from_str(s: &str) -> Result<Status, String> {
+    fn from_str(s: &str) -> Result<Status, AtlasError> {
         match s {
             "converged" => Ok(Status::Converged),
             "not_converged" => Ok(Status::NotConverged),
             "infeasible" => Ok(Status::Infeasible),
-            _ => Err(format!("`{s}` is not a cell status")),
+            _ => Err(AtlasError::Parse(format!("`{s}` is not a cell status"))),
         }
     }
 }
@@ -162,7 +164,7 @@ pub fn run<F: GaitFamily<N>, const N: usize>(
     opts: &SweepOptions,
     dir: &Path,
     progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<Summary, String> {
+) -> Result<Summary, AtlasError> {
     let (store, done) = store::Store::open::<N>(dir, manifest, grid, opts.shard)?;
     let total = (0..grid.lines()).filter(|&l| opts.shard.owns(l)).count() * grid.line_len();
     let count = std::sync::atomic::AtomicUsize::new(done.len());

@@ -6,6 +6,7 @@
 
 use super::grid::{Grid, Shard};
 use super::sweep::Finished;
+use super::AtlasError;
 use super::{CellResult, Status};
 use crate::trajectory::Trajectory;
 use serde::{Deserialize, Serialize};
@@ -36,7 +37,7 @@ pub struct Manifest {
 
 impl Manifest {
     /// The grid of the manifest's axes.
-    pub fn grid(&self) -> Result<Grid, String> {
+    pub fn grid(&self) -> Result<Grid, AtlasError> {
         let axes = self
             .axes
             .iter()
@@ -46,7 +47,7 @@ impl Manifest {
                     range: range.parse()?,
                 })
             })
-            .collect::<Result<_, String>>()?;
+            .collect::<Result<_, AtlasError>>()?;
         Ok(Grid { axes })
     }
 
@@ -85,13 +86,14 @@ fn num(x: f64) -> String {
     }
 }
 
-fn csv_line(fields: &[String]) -> Result<String, String> {
+fn csv_line(fields: &[String]) -> Result<String, AtlasError> {
     let mut w = csv::WriterBuilder::new()
         .terminator(csv::Terminator::Any(b'\n'))
         .from_writer(Vec::new());
-    w.write_record(fields).map_err(|e| e.to_string())?;
-    let bytes = w.into_inner().map_err(|e| e.to_string())?;
-    String::from_utf8(bytes).map_err(|e| e.to_string())
+    let bad = |e: String| AtlasError::Contents(format!("a CSV row: {e}"));
+    w.write_record(fields).map_err(|e| bad(e.to_string()))?;
+    let bytes = w.into_inner().map_err(|e| bad(e.to_string()))?;
+    String::from_utf8(bytes).map_err(|e| bad(e.to_string()))
 }
 
 fn parse_line(line: &str) -> Option<Vec<String>> {
@@ -102,7 +104,7 @@ fn parse_line(line: &str) -> Option<Vec<String>> {
     Some(record.iter().map(String::from).collect())
 }
 
-fn row<const N: usize>(cell: &CellResult<N>, measures: usize) -> Result<String, String> {
+fn row<const N: usize>(cell: &CellResult<N>, measures: usize) -> Result<String, AtlasError> {
     let mut f = vec![cell.index.to_string()];
     f.extend(cell.values.iter().map(|&v| num(v)));
     f.push(cell.status.to_string());
@@ -133,7 +135,7 @@ struct GaitLine {
     coefficients: Vec<Vec<f64>>,
 }
 
-fn gait_line<const N: usize>(index: usize, t: &Trajectory<N>) -> Result<String, String> {
+fn gait_line<const N: usize>(index: usize, t: &Trajectory<N>) -> Result<String, AtlasError> {
     let line = GaitLine {
         cell: index,
         half_period: t.half_period,
@@ -141,15 +143,15 @@ fn gait_line<const N: usize>(index: usize, t: &Trajectory<N>) -> Result<String, 
     };
     serde_json::to_string(&line)
         .map(|s| s + "\n")
-        .map_err(|e| e.to_string())
+        .map_err(|e| AtlasError::Contents(format!("a gait of cell {index}: {e}")))
 }
 
 /// The whole lines of a file (a torn last line dropped), or none when it does not exist.
-fn whole_lines(path: &Path) -> Result<Vec<String>, String> {
+fn whole_lines(path: &Path) -> Result<Vec<String>, AtlasError> {
     let text = match std::fs::read_to_string(path) {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
-        Err(e) => return Err(format!("cannot read {}: {e}", path.display())),
+        Err(e) => return Err(AtlasError::io("read", path)(e)),
     };
     let whole = match text.rfind('\n') {
         Some(end) => &text[..end],
@@ -162,20 +164,20 @@ fn whole_lines(path: &Path) -> Result<Vec<String>, String> {
         .collect())
 }
 
-fn write_atomic(path: &Path, text: &str) -> Result<(), String> {
+fn write_atomic(path: &Path, text: &str) -> Result<(), AtlasError> {
     let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, text).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
-    std::fs::rename(&tmp, path).map_err(|e| format!("cannot write {}: {e}", path.display()))
+    std::fs::write(&tmp, text).map_err(AtlasError::io("write", &tmp))?;
+    std::fs::rename(&tmp, path).map_err(AtlasError::io("write", path))
 }
 
-fn read_manifest(dir: &Path) -> Result<Option<Manifest>, String> {
+fn read_manifest(dir: &Path) -> Result<Option<Manifest>, AtlasError> {
     let path = dir.join("atlas.json");
     match std::fs::read_to_string(&path) {
-        Ok(t) => serde_json::from_str(&t)
-            .map(Some)
-            .map_err(|e| format!("{} is not an atlas manifest: {e}", path.display())),
+        Ok(t) => serde_json::from_str(&t).map(Some).map_err(|e| {
+            AtlasError::Contents(format!("{} is not an atlas manifest: {e}", path.display()))
+        }),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-        Err(e) => Err(format!("cannot read {}: {e}", path.display())),
+        Err(e) => Err(AtlasError::io("read", &path)(e)),
     }
 }
 
@@ -191,7 +193,7 @@ struct GaitLineParsed {
     coefficients: Vec<Vec<f64>>,
 }
 
-fn read_contents(dir: &Path, manifest: &Manifest, grid: &Grid) -> Result<Contents, String> {
+fn read_contents(dir: &Path, manifest: &Manifest, grid: &Grid) -> Result<Contents, AtlasError> {
     let header = manifest.header();
     let status_col = manifest.axes.len() + 1;
     let csv_path = dir.join("atlas.csv");
@@ -201,10 +203,10 @@ fn read_contents(dir: &Path, manifest: &Manifest, grid: &Grid) -> Result<Content
     let mut gaitless = std::collections::HashSet::new();
     if let Some((first, rest)) = lines.split_first() {
         if parse_line(first).as_deref() != Some(&header[..]) {
-            return Err(format!(
+            return Err(AtlasError::Contents(format!(
                 "{} does not have the columns of this atlas",
                 csv_path.display()
-            ));
+            )));
         }
         for line in rest {
             let Some(f) = parse_line(line).filter(|f| f.len() == header.len()) else {
@@ -263,18 +265,17 @@ impl Store {
         manifest: &Manifest,
         grid: &Grid,
         shard: Shard,
-    ) -> Result<(Store, HashMap<usize, Finished<N>>), String> {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    ) -> Result<(Store, HashMap<usize, Finished<N>>), AtlasError> {
+        std::fs::create_dir_all(dir).map_err(AtlasError::io("create", dir))?;
         let mut done = HashMap::new();
         let (mut rows, mut gait_lines) = (BTreeMap::new(), BTreeMap::new());
         match read_manifest(dir)? {
             Some(m) if m != *manifest => {
-                return Err(format!(
+                return Err(AtlasError::Contents(format!(
                     "{} holds another atlas (its atlas.json differs from this command's); \
                      choose another --out, or remove it",
                     dir.display()
-                ))
+                )))
             }
             Some(_) => {
                 let c = read_contents(dir, manifest, grid)?;
@@ -302,13 +303,14 @@ impl Store {
             }
             None => {
                 if dir.join("atlas.csv").exists() {
-                    return Err(format!(
+                    return Err(AtlasError::Contents(format!(
                         "{} has an atlas.csv but no atlas.json; choose another --out, or \
                          remove it",
                         dir.display()
-                    ));
+                    )));
                 }
-                let text = serde_json::to_string_pretty(manifest).map_err(|e| e.to_string())?;
+                let text = serde_json::to_string_pretty(manifest)
+                    .map_err(|e| AtlasError::Contents(format!("the manifest: {e}")))?;
                 write_atomic(&dir.join("atlas.json"), &(text + "\n"))?;
             }
         }
@@ -319,7 +321,7 @@ impl Store {
             OpenOptions::new()
                 .append(true)
                 .open(dir.join(name))
-                .map_err(|e| format!("cannot open {}: {e}", dir.join(name).display()))
+                .map_err(AtlasError::io("open", &dir.join(name)))
         };
         let store = Store {
             dir: dir.to_path_buf(),
@@ -336,15 +338,15 @@ impl Store {
     }
 
     /// Streams one cell: its gait, then its row, each in one write.
-    pub(super) fn append<const N: usize>(&self, cell: &CellResult<N>) -> Result<(), String> {
+    pub(super) fn append<const N: usize>(&self, cell: &CellResult<N>) -> Result<(), AtlasError> {
         let line = row(cell, self.measures)?;
         let gait = cell
             .gait
             .as_ref()
             .map(|g| gait_line(cell.index, g))
             .transpose()?;
-        let mut inner = self.inner.lock().map_err(|_| "a thread panicked")?;
-        let err = |e: std::io::Error| format!("cannot write to {}: {e}", self.dir.display());
+        let mut inner = self.inner.lock().map_err(|_| AtlasError::Poisoned)?;
+        let err = |e| AtlasError::io("write to", &self.dir)(e);
         if let Some(text) = gait {
             inner.gaits.write_all(text.as_bytes()).map_err(err)?;
             inner.gait_lines.insert(cell.index, text);
@@ -355,8 +357,8 @@ impl Store {
     }
 
     /// Rewrites both files in cell order.
-    pub(super) fn finish(self) -> Result<(), String> {
-        let inner = self.inner.into_inner().map_err(|_| "a thread panicked")?;
+    pub(super) fn finish(self) -> Result<(), AtlasError> {
+        let inner = self.inner.into_inner().map_err(|_| AtlasError::Poisoned)?;
         write_files(&self.dir, &self.header, &inner.rows, &inner.gait_lines)
     }
 }
@@ -366,7 +368,7 @@ fn write_files(
     header: &str,
     rows: &BTreeMap<usize, String>,
     gaits: &BTreeMap<usize, String>,
-) -> Result<(), String> {
+) -> Result<(), AtlasError> {
     write_atomic(
         &dir.join("atlas.csv"),
         &(header.to_string() + &rows.values().cloned().collect::<String>()),
@@ -409,9 +411,10 @@ impl Table {
 }
 
 /// Reads the atlas in `dir`.
-pub fn read_table(dir: &Path) -> Result<Table, String> {
-    let manifest = read_manifest(dir)?
-        .ok_or_else(|| format!("{} holds no atlas (no atlas.json)", dir.display()))?;
+pub fn read_table(dir: &Path) -> Result<Table, AtlasError> {
+    let manifest = read_manifest(dir)?.ok_or_else(|| {
+        AtlasError::Contents(format!("{} holds no atlas (no atlas.json)", dir.display()))
+    })?;
     let grid = manifest.grid()?;
     let c = read_contents(dir, &manifest, &grid)?;
     let axes = manifest.axes.len();
@@ -439,24 +442,25 @@ pub fn read_table(dir: &Path) -> Result<Table, String> {
 /// Joins the shards in `dirs` (equal manifests but for `shard`, every cell once) into `out`,
 /// which then holds the whole atlas as one uninterrupted run would have written it (the
 /// `solve_ms` column aside). Returns the number of cells.
-pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<usize, String> {
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<usize, AtlasError> {
     let mut manifest: Option<Manifest> = None;
     let mut rows = BTreeMap::new();
     let mut gaits = BTreeMap::new();
     for dir in dirs {
-        let m = read_manifest(dir)?
-            .ok_or_else(|| format!("{} holds no atlas (no atlas.json)", dir.display()))?;
+        let m = read_manifest(dir)?.ok_or_else(|| {
+            AtlasError::Contents(format!("{} holds no atlas (no atlas.json)", dir.display()))
+        })?;
         let whole = Manifest {
             shard: Shard::WHOLE.to_string(),
             ..m.clone()
         };
         match &manifest {
             Some(first) if *first != whole => {
-                return Err(format!(
+                return Err(AtlasError::Contents(format!(
                     "{} holds another atlas than {} (their atlas.json differ beyond the shard)",
                     dir.display(),
                     dirs[0].display()
-                ))
+                )))
             }
             Some(_) => {}
             None => manifest = Some(whole),
@@ -465,27 +469,29 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<usize, String> {
         let c = read_contents(dir, &m, &grid)?;
         for (cell, (_, line)) in c.rows {
             if rows.insert(cell, line).is_some() {
-                return Err(format!(
+                return Err(AtlasError::Contents(format!(
                     "cell {cell} is in more than one of the folders ({} among them)",
                     dir.display()
-                ));
+                )));
             }
         }
         for (cell, (_, line)) in c.gaits {
             gaits.insert(cell, line);
         }
     }
-    let manifest = manifest.ok_or("give the folders of the shards to merge")?;
+    let manifest = manifest
+        .ok_or_else(|| AtlasError::Contents("give the folders of the shards to merge".into()))?;
     let cells = manifest.grid()?.cells();
     if rows.len() != cells {
         let missing = (0..cells).filter(|c| !rows.contains_key(c)).count();
-        return Err(format!(
+        return Err(AtlasError::Contents(format!(
             "{missing} of the atlas's {cells} cells are in none of the folders (a shard \
              missing or unfinished? rerun it, then merge)"
-        ));
+        )));
     }
-    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-    let text = serde_json::to_string_pretty(&manifest).map_err(|e| e.to_string())?;
+    std::fs::create_dir_all(out).map_err(AtlasError::io("create", out))?;
+    let text = serde_json::to_string_pretty(&manifest)
+        .map_err(|e| AtlasError::Contents(format!("the manifest: {e}")))?;
     write_atomic(&out.join("atlas.json"), &(text + "\n"))?;
     write_files(out, &csv_line(&manifest.header())?, &rows, &gaits)?;
     Ok(cells)

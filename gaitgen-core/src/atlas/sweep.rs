@@ -2,6 +2,7 @@
 //! fails, the shard's lines on all cores.
 
 use super::grid::{Grid, Shard};
+use super::AtlasError;
 use super::{CellResult, GaitFamily, Status};
 use crate::sqp::{self, GaitError, GaitSolution, SqpOptions};
 use crate::trajectory::Trajectory;
@@ -145,12 +146,12 @@ pub fn sweep<F: GaitFamily<N>, const N: usize>(
     grid: &Grid,
     opts: &SweepOptions,
     done: &HashMap<usize, Finished<N>>,
-    finished: &(dyn Fn(&CellResult<N>) -> Result<(), String> + Sync),
-) -> Result<Vec<CellResult<N>>, String> {
+    finished: &(dyn Fn(&CellResult<N>) -> Result<(), AtlasError> + Sync),
+) -> Result<Vec<CellResult<N>>, AtlasError> {
     let len = grid.line_len();
     let shard = opts.shard;
     let new = std::sync::Mutex::new(Vec::new());
-    let error = std::sync::Mutex::new(None::<String>);
+    let error = std::sync::Mutex::new(None::<AtlasError>);
     let keep = |cell: CellResult<N>| match finished(&cell) {
         Ok(()) => new.lock().expect("not poisoned").push(cell),
         Err(e) => {

@@ -6,6 +6,7 @@
 //! times at which it applies and a bound; joint quantities are linear in the coefficients and are
 //! kept exact, frame, ZMP and torque quantities are linearised at every SQP iteration.
 
+use crate::error::GaitError;
 use crate::model::GaitModel;
 use crate::quadrature::Quadrature;
 use crate::trajectory::Trajectory;
@@ -325,7 +326,12 @@ impl<const N: usize> GaitProblem<N> {
     }
 
     /// Checks the numbers of the problem.
-    pub fn validate(&self, frames: usize) -> Result<(), String> {
+    pub fn validate(&self, frames: usize) -> Result<(), GaitError> {
+        self.check(frames).map_err(GaitError::InvalidProblem)
+    }
+
+    /// [`GaitProblem::validate`]'s checks, the first failure's message.
+    fn check(&self, frames: usize) -> Result<(), String> {
         let finite = |x: f64, what: &str| {
             if x.is_finite() {
                 Ok(())
@@ -358,7 +364,10 @@ impl<const N: usize> GaitProblem<N> {
                 self.grid
             ));
         }
-        self.quadrature.validate()?;
+        self.quadrature.validate().map_err(|e| match e {
+            GaitError::InvalidProblem(m) => m,
+            other => other.to_string(),
+        })?;
         for (i, w) in self.weights.iter().enumerate() {
             finite(*w, &format!("weight w_{}", i + 1))?;
             if *w < 0.0 {

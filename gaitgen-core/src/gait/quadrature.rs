@@ -1,5 +1,7 @@
 //! Quadrature rules on `[-T, T]` for the time integrals of eqs 12, 20, 29-31.
 
+use crate::error::GaitError;
+
 use std::fmt;
 use std::str::FromStr;
 
@@ -81,17 +83,18 @@ impl Quadrature {
     }
 
     /// Checks the number of points.
-    pub fn validate(&self) -> Result<(), String> {
-        match *self {
-            Quadrature::Gauss(n) if n >= 1 => Ok(()),
-            Quadrature::Trapezoid(n) if n >= 2 => Ok(()),
-            Quadrature::Simpson(n) if n >= 3 && n % 2 == 1 => Ok(()),
-            Quadrature::Gauss(_) => Err("Gauss-Legendre needs at least 1 point".into()),
-            Quadrature::Trapezoid(_) => Err("the trapezoid rule needs at least 2 points".into()),
-            Quadrature::Simpson(_) => {
-                Err("Simpson's rule needs an odd number of points >= 3".into())
-            }
-        }
+    pub fn validate(&self) -> Result<(), GaitError> {
+        let why = match *self {
+            Quadrature::Gauss(n) if n >= 1 => return Ok(()),
+            Quadrature::Trapezoid(n) if n >= 2 => return Ok(()),
+            Quadrature::Simpson(n) if n >= 3 && n % 2 == 1 => return Ok(()),
+            Quadrature::Gauss(_) => "Gauss-Legendre needs at least 1 point",
+            Quadrature::Trapezoid(_) => "the trapezoid rule needs at least 2 points",
+            Quadrature::Simpson(_) => "Simpson's rule needs an odd number of points >= 3",
+        };
+        Err(GaitError::InvalidProblem(format!(
+            "quadrature {self}: {why}"
+        )))
     }
 
     /// The rule on `[lo, hi]`.
@@ -149,27 +152,28 @@ impl fmt::Display for Quadrature {
 }
 
 impl FromStr for Quadrature {
-    type Err = String;
+    type Err = GaitError;
 
     /// `gauss:N`, `trapezoid:N` or `simpson:N`.
-    fn from_str(s: &str) -> Result<Self, String> {
+    fn from_str(s: &str) -> Result<Self, GaitError> {
+        let bad = |why: String| GaitError::InvalidProblem(format!("quadrature `{s}`: {why}"));
         let (kind, n) = s
             .split_once(':')
-            .ok_or_else(|| format!("quadrature `{s}`: expected RULE:POINTS, e.g. gauss:24"))?;
+            .ok_or_else(|| bad("expected RULE:POINTS, e.g. gauss:24".into()))?;
         let n: usize = n
             .parse()
-            .map_err(|_| format!("quadrature `{s}`: `{n}` is not a number of points"))?;
+            .map_err(|_| bad(format!("`{n}` is not a number of points")))?;
         let q = match kind {
             "gauss" => Quadrature::Gauss(n),
             "trapezoid" => Quadrature::Trapezoid(n),
             "simpson" => Quadrature::Simpson(n),
             _ => {
-                return Err(format!(
-                    "quadrature `{s}`: unknown rule `{kind}` (gauss, trapezoid, simpson)"
-                ))
+                return Err(bad(format!(
+                    "unknown rule `{kind}` (gauss, trapezoid, simpson)"
+                )))
             }
         };
-        q.validate().map_err(|e| format!("quadrature `{s}`: {e}"))?;
+        q.validate()?;
         Ok(q)
     }
 }

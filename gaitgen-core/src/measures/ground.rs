@@ -2,7 +2,7 @@
 //! ZMP-GCOM distance as a distance between two points of the ground plane, the DGM and its bound
 //! K on given soles. Each reduces to the paper's definition on the planar biped (tested in
 //! `tests/measures.rs` against the planar formulas); the paper's Table IV is these measures on
-//! its three feet with Table I's reach ([`crate::paper::measure_setup`]).
+//! its three feet with Table I's reach (`paper::measure_setup`).
 //!
 //! The paper defines the measures for a planar biped (sections 3-4) and names 3D as future work.
 //! The choices made here:
@@ -41,6 +41,27 @@ pub struct Sole {
     pub right: f64,
     /// `d`.
     pub left: f64,
+}
+
+/// The soles a step of `spec` is measured on: its support rectangle, or, without one, the
+/// paper's three feet, the human one first.
+pub fn soles(spec: &crate::spec::GaitSpec) -> Vec<Sole> {
+    match &spec.support {
+        Some(s) => vec![Sole {
+            name: "stance".into(),
+            heel: s.heel,
+            toe: s.toe,
+            right: s.right.unwrap_or(f64::INFINITY),
+            left: s.left.unwrap_or(f64::INFINITY),
+        }],
+        None => {
+            let feet = &super::PAPER_FEET;
+            [feet[1], feet[0], feet[2]]
+                .iter()
+                .map(Sole::from_foot)
+                .collect()
+        }
+    }
 }
 
 impl Sole {
@@ -161,8 +182,7 @@ impl MeasureSetup {
     /// The measures of model `M` on `soles`: integral RMS, PGM over [`stance_ankle`], the axes
     /// of gravity, the reach of the model's geometry ([`reach`]).
     pub fn of<M: GaitModel<N>, const N: usize>(soles: Vec<Sole>) -> MeasureSetup {
-        let up = crate::spec::vertical_axis(M::GRAVITY);
-        let lateral = (0..3).find(|&a| a != 0 && a != up).unwrap_or(1);
+        let (_, lateral, _) = crate::model::ground_axes(M::GRAVITY);
         MeasureSetup {
             rms: super::RmsConvention::default(),
             ankle: stance_ankle::<M, N>(),

@@ -3,6 +3,7 @@
 //! hatched and labelled, unconverged cells crossed, and marked gaits (Table IV's). Drawn with
 //! plotters' SVG backend; the legend and the colour bar sit beside the map, never on it.
 
+use super::ReportError;
 use crate::atlas::{Status, Table};
 use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
@@ -151,15 +152,15 @@ pub struct HeatMap<'a> {
     pub marks: &'a [Mark],
 }
 
-fn err<E: std::fmt::Debug>(e: E) -> String {
-    format!("cannot draw the heat map: {e:?}")
+fn err<E: std::fmt::Debug>(e: E) -> ReportError {
+    ReportError::Plot(format!("{e:?}"))
 }
 
 /// Draws `map` of the atlas `table` (its rows whose further axes sit at `slice`) as SVG.
-pub fn heat_map(table: &Table, map: &HeatMap, slice: &[f64]) -> Result<String, String> {
+pub fn heat_map(table: &Table, map: &HeatMap, slice: &[f64]) -> Result<String, ReportError> {
     let column = table
         .measure(map.column)
-        .ok_or_else(|| format!("the atlas has no column `{}`", map.column))?;
+        .ok_or_else(|| ReportError::NoColumn(map.column.to_string()))?;
     let f = field(table, column, slice);
     let names: Vec<&str> = table
         .manifest
@@ -387,7 +388,7 @@ const MAX_SLICES: usize = 12;
 /// two axes. With further axes, one set per combination of their values (`cost_step_height_0.08.svg`;
 /// beyond 12 combinations, the first only). Marks come from the manifest's
 /// `settings.marks` (`[[label, x, y], ...]`). Returns the file names written.
-pub fn atlas_figures(table: &Table, dir: &Path) -> Result<Vec<String>, String> {
+pub fn atlas_figures(table: &Table, dir: &Path) -> Result<Vec<String>, ReportError> {
     let grid = table.manifest.grid()?;
     if grid.axes.len() < 2 {
         return Ok(Vec::new());
@@ -475,8 +476,8 @@ pub fn atlas_figures(table: &Table, dir: &Path) -> Result<Vec<String>, String> {
             };
             let svg = heat_map(table, &map, slice)?;
             let name = format!("{column}{suffix}.svg");
-            std::fs::write(dir.join(&name), svg)
-                .map_err(|e| format!("cannot write {}: {e}", dir.join(&name).display()))?;
+            let path = dir.join(&name);
+            std::fs::write(&path, svg).map_err(|source| ReportError::Write { path, source })?;
             written.push(name);
         }
     }

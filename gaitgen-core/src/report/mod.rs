@@ -4,6 +4,7 @@
 
 use crate::measures::{GroundMeasures, RmsConvention, SoleMeasures};
 use crate::model::GaitModel;
+mod error;
 #[cfg(feature = "figures")]
 pub mod figures;
 #[cfg(feature = "figures")]
@@ -11,6 +12,7 @@ pub mod heatmap;
 #[cfg(feature = "figures")]
 pub mod plot;
 
+pub use error::ReportError;
 #[cfg(feature = "figures")]
 pub use figures::*;
 
@@ -22,7 +24,7 @@ use std::fmt::Write;
 
 /// The JSON summary of one optimised gait: its measures per sole, the run that found it, and
 /// the trajectory's coefficients. What `gaitgen optimize`, the main job's `results.json` and
-/// [`crate::cli`]'s steps write.
+/// the facade's `gaitgen::cli` steps write.
 #[derive(Clone, Debug, Serialize)]
 pub struct StepReport {
     /// The model's name.

@@ -176,9 +176,7 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
     }
 
     pub(super) fn new(model: &'a M, problem: &'a GaitProblem<N>) -> Result<Self, GaitError> {
-        problem
-            .validate(M::FRAME_NAMES.len())
-            .map_err(GaitError::InvalidProblem)?;
+        problem.validate(M::FRAME_NAMES.len())?;
         let d1 = problem.degree + 1;
         let nx = N * d1;
         let mut rows = Vec::new();

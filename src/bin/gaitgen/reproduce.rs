@@ -3,11 +3,12 @@
 //! figures, trajectories and results in a folder.
 
 use crate::Biped4;
+use gaitgen::cli::CliError;
 use gaitgen::measures::{self, GroundMeasures, RmsConvention, PAPER_FEET};
 use gaitgen::paper::{self, GaitParams, PaperOptions};
 use gaitgen::report::{self, StepReport};
 use gaitgen::sqp::{self, GaitSolution, SqpOptions};
-use gaitgen::{GaitModel, GaitProblem, Trajectory};
+use gaitgen::{GaitError, GaitModel, GaitProblem, Trajectory};
 use std::path::Path;
 use std::time::Instant;
 
@@ -60,10 +61,14 @@ struct Solved {
     ms: f64,
 }
 
-fn solve(params: &GaitParams, options: &PaperOptions, sqp: &SqpOptions) -> Result<Solved, String> {
-    let problem = paper::biped4_problem::<Biped4>(params, options).map_err(|e| e.to_string())?;
+fn solve(
+    params: &GaitParams,
+    options: &PaperOptions,
+    sqp: &SqpOptions,
+) -> Result<Solved, GaitError> {
+    let problem = paper::biped4_problem::<Biped4>(params, options)?;
     let t0 = Instant::now();
-    let solution = sqp::solve(&Biped4, &problem, sqp).map_err(|e| e.to_string())?;
+    let solution = sqp::solve(&Biped4, &problem, sqp)?;
     let ms = t0.elapsed().as_secs_f64() * 1e3;
     Ok(Solved {
         problem,
@@ -87,22 +92,30 @@ fn rel(ours: f64, theirs: f64) -> String {
     format!("{:+.1}%", 100.0 * (ours - theirs) / theirs)
 }
 
-fn write(dir: &Path, name: &str, text: &str) -> Result<(), String> {
+fn write(dir: &Path, name: &str, text: &str) -> Result<(), CliError> {
     let path = dir.join(name);
-    std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
+    std::fs::write(&path, text).map_err(|source| CliError::Io {
+        action: "write",
+        path,
+        source,
+    })
 }
 
-fn json<T: serde::Serialize>(value: T) -> Result<serde_json::Value, String> {
-    serde_json::to_value(value).map_err(|e| e.to_string())
+fn json<T: serde::Serialize>(value: T) -> Result<serde_json::Value, CliError> {
+    Ok(serde_json::to_value(value)?)
 }
 
 /// Runs the main job with `starts` SQP starts per gait, writing into `out`.
-pub fn run(out: &Path, starts: usize) -> Result<(), String> {
+pub fn run(out: &Path, starts: usize) -> Result<(), CliError> {
     let sqp = SqpOptions {
         starts: starts.max(1),
         ..SqpOptions::default()
     };
-    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    std::fs::create_dir_all(out).map_err(|source| CliError::Io {
+        action: "create",
+        path: out.to_path_buf(),
+        source,
+    })?;
     let options = PaperOptions::default();
     println!(
         "gaitgen: the PGM/DGM paper's biped (Table I), both gaits, {} starts each",
@@ -125,11 +138,10 @@ pub fn run(out: &Path, starts: usize) -> Result<(), String> {
     }
     print_k();
     print_misses(&misses);
-    results.insert("sensitivity".into(), sensitivity(&options, &sqp)?);
+    results.insert("sensitivity".into(), sensitivity(&options, &sqp));
     results.insert("k".into(), json(k_per_foot())?);
     write_files(out, &gaits)?;
-    let text = serde_json::to_string_pretty(&serde_json::Value::Object(results))
-        .map_err(|e| e.to_string())?;
+    let text = serde_json::to_string_pretty(&serde_json::Value::Object(results))?;
     write(out, "results.json", &(text + "\n"))?;
     println!(
         "\nWrote figures (SVG), trajectories (CSV) and results (JSON) to {}/",
@@ -145,7 +157,7 @@ fn table_iv_rows(
     solved: &Solved,
     sqp: &SqpOptions,
     misses: &mut Vec<String>,
-) -> Result<serde_json::Value, String> {
+) -> Result<serde_json::Value, CliError> {
     let sol = &solved.solution;
     let integral = RmsConvention::default();
     let sampled = RmsConvention::GridSamples(solved.problem.grid);
@@ -262,7 +274,7 @@ fn print_misses(misses: &[String]) {
 
 /// Cost J, PGM and DGM on the human foot of both gaits under each of [`VARIANTS`]; printed, and
 /// returned for `results.json`.
-fn sensitivity(options: &PaperOptions, sqp: &SqpOptions) -> Result<serde_json::Value, String> {
+fn sensitivity(options: &PaperOptions, sqp: &SqpOptions) -> serde_json::Value {
     println!("\nSensitivity (cost J / PGM / DGM human foot, integrals):");
     println!(
         "  {:<26} {:>28} {:>28}",
@@ -300,11 +312,11 @@ fn sensitivity(options: &PaperOptions, sqp: &SqpOptions) -> Result<serde_json::V
     if stopped_short {
         println!("  (*) the SQP stopped before meeting its KKT tolerance");
     }
-    Ok(serde_json::Value::Array(rows))
+    serde_json::Value::Array(rows)
 }
 
 /// The trajectories (CSV) and the figures of the paper (Figs 7-16, SVG).
-fn write_files(out: &Path, gaits: &[(&str, Trajectory<4>)]) -> Result<(), String> {
+fn write_files(out: &Path, gaits: &[(&str, Trajectory<4>)]) -> Result<(), CliError> {
     let up = gaitgen::spec::vertical_axis(Biped4::GRAVITY);
     let frames = [
         (Biped4::FRAME_TORSO, "torso"),

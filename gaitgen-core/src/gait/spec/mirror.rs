@@ -16,9 +16,9 @@
 //! the model is symmetric is checked numerically, on the compiled kinematics.
 
 use super::{invalid, joint_named};
+use crate::error::GaitError;
 use crate::model::GaitModel;
 use crate::problem::{Bound, Constraint, Quantity, When};
-use crate::sqp::GaitError;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 

@@ -66,10 +66,10 @@ pub mod start;
 
 pub use mirror::Mirror;
 
+use crate::error::GaitError;
 use crate::model::GaitModel;
 use crate::problem::{Bound, Constraint, GaitProblem, Quantity, When};
 use crate::quadrature::Quadrature;
-use crate::sqp::GaitError;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 
@@ -143,12 +143,7 @@ pub fn passivity_weights<const N: usize>(tau_max: [f64; N]) -> [f64; N] {
     inv.map(|w| w / s)
 }
 
-/// The vertical axis of the root frame: the coordinate gravity is along.
-pub fn vertical_axis(gravity: [f64; 3]) -> usize {
-    (0..3)
-        .max_by(|&a, &b| gravity[a].abs().total_cmp(&gravity[b].abs()))
-        .unwrap_or(2)
-}
+pub use crate::model::vertical_axis;
 
 fn default_tol() -> f64 {
     DEFAULT_STEP_HEIGHT_TOL
@@ -201,7 +196,7 @@ pub struct Support {
 impl Support {
     /// The paper's foot `foot` as a support, its `x in [-a, b]` about the root, the ZMP kept on
     /// it (section 6.3.2), the sides open.
-    pub fn paper_foot(foot: &crate::measures::Foot) -> Support {
+    pub fn paper_foot(foot: &crate::gait::feet::Foot) -> Support {
         Support {
             heel: foot.a,
             toe: foot.b,
@@ -218,7 +213,7 @@ impl GaitSpec {
     /// `ski`): an error when there is no such foot, or the specification has a `[support]` of
     /// its own.
     pub fn on_paper_foot(mut self, name: &str) -> Result<GaitSpec, GaitError> {
-        let foot = crate::measures::PAPER_FEET
+        let foot = crate::gait::feet::PAPER_FEET
             .iter()
             .find(|f| f.name == name)
             .ok_or_else(|| invalid(format!("no paper foot `{name}` (stilt, human or ski)")))?;
@@ -405,33 +400,9 @@ impl GaitSpec {
         Ok(q)
     }
 
-    /// The soles a step's measures are taken on: the support rectangle, or, without one, the
-    /// paper's three feet, the human one first.
-    pub fn soles(&self) -> Vec<crate::measures::ground::Sole> {
-        use crate::measures::ground::Sole;
-        match &self.support {
-            Some(s) => vec![Sole {
-                name: "stance".into(),
-                heel: s.heel,
-                toe: s.toe,
-                right: s.right.unwrap_or(f64::INFINITY),
-                left: s.left.unwrap_or(f64::INFINITY),
-            }],
-            None => {
-                use crate::measures::PAPER_FEET;
-                [PAPER_FEET[1], PAPER_FEET[0], PAPER_FEET[2]]
-                    .iter()
-                    .map(Sole::from_foot)
-                    .collect()
-            }
-        }
-    }
-
     /// The axes of the root frame: (forward, lateral, vertical).
     pub fn axes<M: GaitModel<N>, const N: usize>() -> (usize, usize, usize) {
-        let up = vertical_axis(M::GRAVITY);
-        let lateral = (0..3).find(|&a| a != 0 && a != up).unwrap_or(1);
-        (0, lateral, up)
+        crate::model::ground_axes(M::GRAVITY)
     }
 
     /// The problem without its start (`initial` zero).
@@ -697,7 +668,7 @@ impl GaitSpec {
         let weights = self.weights::<M, N>()?;
         let quadrature = match &self.quadrature {
             None => Quadrature::default(),
-            Some(q) => q.parse().map_err(|e| invalid(format!("quadrature: {e}")))?,
+            Some(q) => q.parse()?,
         };
         Ok(GaitProblem {
             half_period: self.half_period(),

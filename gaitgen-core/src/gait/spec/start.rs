@@ -12,9 +12,9 @@
 //! good, not feasible: the SQP's elastic QPs take it from there.
 
 use super::GaitSpec;
+use crate::error::GaitError;
 use crate::model::{rotation_entry_gradient, GaitModel};
 use crate::problem::{Bound, GaitProblem, Quantity, When};
-use crate::sqp::GaitError;
 use nalgebra::{DMatrix, DVector};
 
 /// One least-squares target: a residual and its gradient in `q`.

@@ -3,12 +3,12 @@
 //! [specification](crate::spec) of a biped4 model: [`biped4_spec`] is `models/biped4.gait.toml`
 //! with a gait's parameters, solved by the same path as any specification.
 
+use crate::error::GaitError;
 use crate::measures::{extended_com_reach, Foot, MeasureSetup, RmsConvention, Sole, PAPER_FEET};
 use crate::model::GaitModel;
 use crate::problem::GaitProblem;
 use crate::quadrature::Quadrature;
 use crate::spec::{GaitSpec, JointBound, JointSum, Support, SwingFoot, Weights, WhenSpec};
-use crate::sqp::GaitError;
 use std::collections::BTreeMap;
 
 pub use crate::spec::{passivity_weights, DEFAULT_STEP_HEIGHT_TOL};
@@ -79,7 +79,7 @@ impl GaitParams {
             ("step height", self.step_height, false),
             ("step height tolerance", self.step_height_tol, false),
         ];
-        super::check_amounts(&checks)?;
+        crate::gait::check_amounts(&checks)?;
         Ok(())
     }
 }
