@@ -218,7 +218,11 @@ mod any_model {
             let err = run_from::<MyRobot, 4, _, _>(args.clone(), &d).unwrap_err();
             // The kind of error: a flag or file name is a usage error, a file is the gait's.
             let usage = matches!(err, gaitgen::cli::CliError::Usage(_));
-            assert_eq!(usage, !expected.starts_with("cannot read"), "{args:?}: {err:?}");
+            assert_eq!(
+                usage,
+                !expected.starts_with("cannot read"),
+                "{args:?}: {err:?}"
+            );
             let err = err.to_string();
             assert!(err.contains(expected), "{args:?}: {err}");
             assert!(!err.contains('\n'), "{args:?}: more than one line: {err}");
