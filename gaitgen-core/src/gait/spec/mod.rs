@@ -62,13 +62,14 @@
 //! The start is [`start::initial_guess`]: inverse kinematics at `-T`, `0` and `T`.
 
 mod mirror;
+mod rows;
 pub mod start;
 
 pub use mirror::Mirror;
 
 use crate::error::GaitError;
 use crate::model::GaitModel;
-use crate::problem::{Bound, Constraint, GaitProblem, Quantity, When};
+use crate::problem::{GaitProblem, Quantity, When};
 use crate::quadrature::Quadrature;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -405,256 +406,39 @@ impl GaitSpec {
         crate::model::ground_axes(M::GRAVITY)
     }
 
-    /// The problem without its start (`initial` zero).
+    /// The problem without its start (`initial` zero): the rows of [`rows`], in its order, and
+    /// the mirror's.
     fn constraints<M: GaitModel<N>, const N: usize>(
         &self,
         model: &M,
     ) -> Result<GaitProblem<N>, GaitError> {
-        let frame = frame_named::<M, N>;
-        let joint = joint_named::<M, N>;
-        let (fwd, lat, up) = Self::axes::<M, N>();
-        let swing = frame(&self.swing_foot.frame, "swing_foot.frame")?;
+        let axes = Self::axes::<M, N>();
+        let swing = frame_named::<M, N>(&self.swing_foot.frame, "swing_foot.frame")?;
         let mirror = match &self.mirror {
             Some(m) => Some((m, m.joints::<M, N>()?)),
             None => None,
         };
+        let mut rows = rows::Rows::default();
+        rows::swing_foot(self, swing, axes, &mut rows);
+        rows::support::<M, N>(self, axes, &mut rows)?;
+        rows::limits::<M, N>(self, &mut rows);
+        rows::sums::<M, N>(self, &mut rows)?;
+        rows::joint_bounds::<M, N>(self, &mut rows)?;
+        if let Some((m, map)) = &mirror {
+            rows.0.extend(m.constraints::<M, N>(map));
+        }
+        rows::upright::<M, N>(self, axes, &mut rows)?;
+        let mut out = rows.0;
         // The swing foot's pose at `T` follows from its pose at `-T` when the mirror reflects
         // it and that pose is fixed: its position, width and flat sole, on the ground (the
-        // reflection of a raised foot is sunk below it). Its rows at `T` are then left out, at
-        // the end (see `mirror`).
+        // reflection of a raised foot is sunk below it). Its rows at `T` are then left out (see
+        // `mirror`).
         let end_implied = self.step_width.is_some()
             && self.swing_foot.flat
             && self.initial_height == 0.0
             && mirror
                 .as_ref()
-                .is_some_and(|(_, map)| map.reflects_pose(model, swing, lat));
-        let (sl, sh, eps) = (self.step_length, self.step_height, self.step_height_tol);
-        let mut out = Vec::new();
-        let mut c = |name: String, quantity: Quantity, when: When, bound: Bound| {
-            out.push(Constraint {
-                name,
-                quantity,
-                when,
-                bound,
-            })
-        };
-        let pos = |axis| Quantity::Frame { frame: swing, axis };
-        let f = &self.swing_foot.frame;
-        c(
-            format!("{f} x(-T) = -sl"),
-            pos(fwd),
-            When::Start,
-            Bound::Eq(-sl),
-        );
-        c(format!("{f} x(T) = sl"), pos(fwd), When::End, Bound::Eq(sl));
-        c(
-            format!("{f} height(-T) = {}", self.initial_height),
-            pos(up),
-            When::Start,
-            Bound::Eq(self.initial_height),
-        );
-        c(
-            format!("{f} height(T) = 0"),
-            pos(up),
-            When::End,
-            Bound::Eq(0.0),
-        );
-        // Between the ends, whose heights are set (`initial_height` is not negative).
-        c(
-            format!("{f} height >= 0"),
-            pos(up),
-            When::Interior,
-            Bound::Ge(0.0),
-        );
-        c(
-            format!("{f} height(0) = sh +- eps"),
-            pos(up),
-            When::Mid,
-            Bound::Range(sh - eps, sh + eps),
-        );
-        if let Some(w) = self.step_width {
-            c(
-                format!("{f} y(-T) = {w}"),
-                pos(lat),
-                When::Start,
-                Bound::Eq(w),
-            );
-            c(format!("{f} y(T) = {w}"), pos(lat), When::End, Bound::Eq(w));
-        }
-        if self.swing_foot.flat {
-            // The sole's z axis vertical and its x axis in the forward-vertical plane.
-            let entries = [("z_x", fwd, 2), ("z_y", lat, 2), ("x_y", lat, 0)];
-            for (when, at) in [(When::Start, "-T"), (When::End, "T")] {
-                for (label, row, col) in entries {
-                    c(
-                        format!("{f} flat ({label}({at}) = 0)"),
-                        Quantity::FrameRotation {
-                            frame: swing,
-                            row,
-                            col,
-                        },
-                        when,
-                        Bound::Eq(0.0),
-                    );
-                }
-            }
-        }
-        if let Some(fraction) = self.support.and_then(|s| s.min_normal_force) {
-            if !(fraction.is_finite() && fraction >= 0.0) {
-                return Err(invalid(format!(
-                    "support.min_normal_force must be a non-negative fraction of the weight, \
-                     got {fraction}"
-                )));
-            }
-            // The normal is against gravity: `up` is its axis, `sign` its direction on it.
-            let sign = -M::GRAVITY[up].signum();
-            let least = fraction * M::weight();
-            c(
-                format!("normal force >= {fraction} weight"),
-                Quantity::SupportForce { axis: up },
-                When::Grid,
-                if sign > 0.0 {
-                    Bound::Ge(least)
-                } else {
-                    Bound::Le(-least)
-                },
-            );
-        }
-        if let Some(s) = self.support.filter(|s| s.zmp) {
-            c(
-                "ZMP x in [-heel, toe]".into(),
-                Quantity::Zmp { axis: fwd },
-                When::Grid,
-                Bound::Range(-s.heel, s.toe),
-            );
-            let (r, l) = (
-                s.right.unwrap_or(f64::INFINITY),
-                s.left.unwrap_or(f64::INFINITY),
-            );
-            if let Some(bound) = Bound::between(-r, l) {
-                c(
-                    "ZMP y in [-right, left]".into(),
-                    Quantity::Zmp { axis: lat },
-                    When::Grid,
-                    bound,
-                );
-            }
-        }
-        for (j, name) in M::JOINT_NAMES.iter().enumerate() {
-            if self.joint_limits {
-                let [lo, hi] = M::POSITION_LIMITS[j];
-                if let Some(b) = Bound::between(lo, hi) {
-                    c(
-                        format!("{name} within its limits"),
-                        Quantity::Joint(j),
-                        When::Grid,
-                        b,
-                    );
-                }
-            }
-            let e = M::EFFORT_LIMITS[j];
-            if self.torque_limits && e.is_finite() {
-                c(
-                    format!("|tau({name})| <= {e}"),
-                    Quantity::Torque(j),
-                    When::Grid,
-                    Bound::Range(-e, e),
-                );
-            }
-        }
-        for (k, sum) in self.equal.iter().enumerate() {
-            let what = format!("equal[{k}]");
-            let terms = sum
-                .joints
-                .iter()
-                .map(|(n, &w)| Ok((joint(n, &what)?, w)))
-                .collect::<Result<Vec<_>, GaitError>>()?;
-            let label = sum
-                .joints
-                .iter()
-                .map(|(n, w)| format!("{w} {n}"))
-                .collect::<Vec<_>>()
-                .join(" + ");
-            c(
-                format!("{label} = {}", sum.value),
-                Quantity::JointCombination(terms),
-                When::Grid,
-                Bound::Eq(sum.value),
-            );
-        }
-        for b in &self.joint {
-            let what = format!("joint `{}`", b.name);
-            let j = joint(&b.name, &what)?;
-            let (when, at) = match &b.when {
-                WhenSpec::Named(w) => match w.as_str() {
-                    "start" => (When::Start, "(-T)".to_string()),
-                    "mid" => (When::Mid, "(0)".into()),
-                    "end" => (When::End, "(T)".into()),
-                    "grid" => (When::Grid, String::new()),
-                    other => {
-                        return Err(invalid(format!(
-                            "{what}: when = \"{other}\" (expected start, mid, end, grid or a \
-                             time in seconds)"
-                        )))
-                    }
-                },
-                WhenSpec::Time(t) => (When::At(*t), format!("({t} s)")),
-            };
-            let bound = match (b.min, b.max, b.equal) {
-                (None, None, Some(v)) => Bound::Eq(v),
-                (Some(l), Some(h), None) => Bound::Range(l, h),
-                (Some(l), None, None) => Bound::Ge(l),
-                (None, Some(h), None) => Bound::Le(h),
-                _ => {
-                    return Err(invalid(format!(
-                        "{what}: give `equal`, or `min` and/or `max`"
-                    )))
-                }
-            };
-            let label = match bound {
-                Bound::Eq(v) => format!("= {v}"),
-                Bound::Le(v) => format!("<= {v}"),
-                Bound::Ge(v) => format!(">= {v}"),
-                Bound::Range(l, h) => format!("in [{l}, {h}]"),
-            };
-            c(
-                format!("{}{at} {label}", b.name),
-                Quantity::Joint(j),
-                when,
-                bound,
-            );
-        }
-        if let Some((m, map)) = &mirror {
-            for row in m.constraints::<M, N>(map) {
-                c(row.name, row.quantity, row.when, row.bound);
-            }
-        }
-        if let Some(u) = &self.upright {
-            let fr = frame(&u.frame, "upright.frame")?;
-            if !(u.max_tilt.is_finite() && u.max_tilt >= 0.0) {
-                return Err(invalid(format!(
-                    "upright.max_tilt must be a non-negative angle, got {}",
-                    u.max_tilt
-                )));
-            }
-            // The z axis's forward and lateral components within sin(max_tilt): the lean in
-            // each plane bounded. (Bounding its vertical component by cos(max_tilt) instead
-            // would be one row, but one whose gradient vanishes upright: its linearisation
-            // misleads the SQP.)
-            let s = u.max_tilt.min(std::f64::consts::FRAC_PI_2).sin();
-            for (axis, row) in [("forward", fwd), ("lateral", lat)] {
-                c(
-                    format!("{} {axis} lean <= {}", u.frame, u.max_tilt),
-                    Quantity::FrameRotation {
-                        frame: fr,
-                        row,
-                        col: 2,
-                    },
-                    When::Grid,
-                    Bound::Range(-s, s),
-                );
-            }
-        }
+                .is_some_and(|(_, map)| map.reflects_pose(model, swing, axes.1));
         if end_implied {
             out.retain(|c| {
                 let on_swing_foot = matches!(
