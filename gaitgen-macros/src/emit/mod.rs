@@ -5,6 +5,7 @@
 //! - [`lower`]: the nodes a function reaches, in topological order, into `let` statements;
 //! - [`parts`]: a statement list as one block, or cut by liveness into functions;
 //! - [`method`]: a method of the trait and its portable and fused instantiations;
+//! - [`model`]: what each function computes, their bodies, and the model's items around them;
 //! - [`tree`] (the static `TREE`), [`names`], [`counts`].
 //!
 //! Nothing else is emitted: no loops, no branches on model data, no allocation.
@@ -13,18 +14,19 @@ mod counts;
 mod fusion;
 mod lower;
 mod method;
+mod model;
 mod names;
 mod parts;
 mod tree;
 
+pub use model::model;
 pub use names::{const_name, type_name};
 
-use crate::algo::{Jacobians, LaneJacobians, Program};
+use crate::algo::{Jacobians, LaneJacobians};
 use crate::sym::{Graph, Id, LId, LaneGraph};
 use counts::Counts;
 use fusion::Context;
 use method::Signature;
-use names::literal;
 use parts::{Arith, Body, Emitted, Outs, PartSpec};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
@@ -519,258 +521,3 @@ type MethodRow<'a> = (
     &'a Body,
     Option<&'a Body>,
 );
-
-/// Emits the model struct, its constants and its `GaitModel` implementation.
-pub fn model(
-    p: &Program,
-    ty: &Ident,
-    krate: &TokenStream,
-    fused: bool,
-) -> syn::Result<TokenStream> {
-    let g = &p.graph;
-    let tree = &p.tree;
-    let dof = tree.dof();
-    let n = Literal::usize_unsuffixed(dof);
-    let lg = &p.lanes;
-    let jac_body =
-        |values: &[Id], jac: &Jacobians| Outputs::scalar([values.to_vec(), jac_ids(jac)].concat());
-    let rnea_b = Outputs::scalar(p.tau.clone());
-    let rnea_d_b = jac_body(&p.tau, &p.tau_jac);
-    let mass_b = Outputs::scalar(flatten(&p.tau_jac.dqdd));
-    let com_b = Outputs::scalar(p.com.to_vec());
-    let gcom_b = Outputs::scalar(p.gcom.to_vec());
-    let zmp_b = Outputs::scalar(p.zmp.to_vec());
-    let zmp_d_b = jac_body(&p.zmp, &p.zmp_jac);
-    let force_b = Outputs::scalar(p.support_force.to_vec());
-    let force_d_b = jac_body(&p.support_force, &p.support_force_jac);
-    // The fused (AVX2) code of a Jacobian along q, qd and qdd carries four derivatives to a
-    // register: a quarter of the instructions, in three independent chains (one per input
-    // family) that the CPU overlaps. Measured on biped4, `rnea_derivatives` 107 -> 93 ns and
-    // `zmp_derivatives` 128 -> 99 ns. A single family (the mass matrix, frame Jacobians) is
-    // one chain of dependent vector operations, slower than its scalar columns side by side
-    // (`mass_matrix` 26 -> 45 ns), and so is the portable code on arrays of lanes
-    // (`rnea_derivatives` 127 -> 151 ns): those stay scalar.
-    // d tau / d qdd stays scalar there too, bit-identical to `mass_matrix` (3 ns more than in
-    // lanes, measured).
-    let lanes_body = |values: &[Id], jac: &Jacobians, lanes: &Option<LaneJacobians>| {
-        let lanes = lanes.as_ref().filter(|_| fused)?;
-        let scalar_dqdd = match lanes.dqdd {
-            Some(_) => Vec::new(),
-            None => flatten(&jac.dqdd),
-        };
-        Some(Outputs {
-            scalars: [values.to_vec(), scalar_dqdd].concat(),
-            lanes: lane_ids(lanes),
-        })
-    };
-    let rnea_d_lb = lanes_body(&p.tau, &p.tau_jac, &p.tau_lanes);
-    let zmp_d_lb = lanes_body(&p.zmp, &p.zmp_jac, &p.zmp_lanes);
-    let frame_pos_b: Vec<Outputs> = p
-        .frame_pos
-        .iter()
-        .map(|f| Outputs::scalar(f.to_vec()))
-        .collect();
-    let frame_jac_b: Vec<Outputs> = p
-        .frame_jac
-        .iter()
-        .map(|j| Outputs::scalar(flatten(j)))
-        .collect();
-    let frame_rot_b: Vec<Outputs> = p
-        .frame_rot
-        .iter()
-        .map(|r| Outputs::scalar(r.iter().flatten().copied().collect()))
-        .collect();
-    let frame_ang_b: Vec<Outputs> = p
-        .frame_ang_jac
-        .iter()
-        .map(|j| Outputs::scalar(flatten(j)))
-        .collect();
-    let all = [
-        &rnea_b, &rnea_d_b, &mass_b, &com_b, &gcom_b, &zmp_b, &zmp_d_b,
-    ]
-    .into_iter()
-    .chain(rnea_d_lb.iter().chain(&zmp_d_lb))
-    .chain(&frame_pos_b)
-    .chain(&frame_jac_b)
-    .chain(&frame_rot_b)
-    .chain(&frame_ang_b);
-    let (mut all_scalars, mut all_lanes) = (Vec::new(), Vec::new());
-    for b in all {
-        all_scalars.extend(&b.scalars);
-        all_lanes.extend(&b.lanes);
-    }
-    let ariths: &[Arith] = if fused {
-        &[Arith::Portable, Arith::Fused]
-    } else {
-        &[Arith::Portable]
-    };
-    let e = Emitter {
-        g,
-        lg,
-        ctx: Context::new(g, lg, &all_scalars, &all_lanes, krate),
-        dof,
-        ariths,
-    };
-    let rnea = e.body(&rnea_b, "rnea", e.ariths, &|o| array(o, &p.tau));
-    let rnea_d_ret = |o: &Outs, lanes: Option<&LaneJacobians>| {
-        let tau = array(o, &p.tau);
-        let [dq, dqd, dqdd] = jacobian_matrices(o, &p.tau_jac, lanes, dof);
-        quote!(#krate::RneaDerivatives { tau: #tau, dtau_dq: #dq, dtau_dqd: #dqd, dtau_dqdd: #dqdd })
-    };
-    let (rnea_d, rnea_d_lanes) = e.jacobian(
-        "rnea_derivatives",
-        &rnea_d_b,
-        rnea_d_lb,
-        p.tau_lanes.as_ref(),
-        &rnea_d_ret,
-    );
-    let mass_fn = e.body(&mass_b, "mass_matrix", ariths, &|o| {
-        matrix(o, &p.tau_jac.dqdd)
-    });
-    let com = e.body(&com_b, "com", ariths, &|o| array(o, &p.com));
-    let gcom = e.body(&gcom_b, "gcom", ariths, &|o| array(o, &p.gcom));
-    let zmp = e.body(&zmp_b, "zmp", ariths, &|o| array(o, &p.zmp));
-    let zmp_d_ret = |o: &Outs, lanes: Option<&LaneJacobians>| {
-        let z = array(o, &p.zmp);
-        let [dq, dqd, dqdd] = jacobian_matrices(o, &p.zmp_jac, lanes, dof);
-        quote!(#krate::ZmpDerivatives { zmp: #z, dzmp_dq: #dq, dzmp_dqd: #dqd, dzmp_dqdd: #dqdd })
-    };
-    let (zmp_d, zmp_d_lanes) = e.jacobian(
-        "zmp_derivatives",
-        &zmp_d_b,
-        zmp_d_lb,
-        p.zmp_lanes.as_ref(),
-        &zmp_d_ret,
-    );
-    let force = e.body(&force_b, "support_force", ariths, &|o| {
-        array(o, &p.support_force)
-    });
-    let force_d = e.body(&force_d_b, "support_force_derivatives", ariths, &|o| {
-        let f = array(o, &p.support_force);
-        let [dq, dqd, dqdd] = jacobian_matrices(o, &p.support_force_jac, None, dof);
-        quote!(#krate::ForceDerivatives { force: #f, dforce_dq: #dq, dforce_dqd: #dqd, dforce_dqdd: #dqdd })
-    });
-
-    // Frames: one straight-line arm per frame.
-    let n_frames = tree.frames.len();
-    let name = &tree.name;
-    let panic_msg = format!("frame index {{}} out of range: `{name}` has {n_frames} frames");
-    let frame_fn = |fname: &str,
-                    outs: &[Outputs],
-                    ret_ty: TokenStream,
-                    ret: &dyn Fn(&Outs, usize) -> TokenStream| {
-        let arms = outs
-            .iter()
-            .enumerate()
-            .map(|(k, b)| e.body(b, &format!("{fname}_{k}"), ariths, &|o| ret(o, k)))
-            .collect();
-        frame_match(krate, fname, arms, &ret_ty, &n, &panic_msg, ariths)
-    };
-    let frame_pos = frame_fn("frame_position", &frame_pos_b, quote!([f64; 3]), &|o, k| {
-        array(o, &p.frame_pos[k])
-    });
-    let frame_jac = frame_fn(
-        "frame_jacobian",
-        &frame_jac_b,
-        quote!([[f64; #n]; 3]),
-        &|o, k| matrix(o, &p.frame_jac[k]),
-    );
-    let frame_rot = frame_fn(
-        "frame_rotation",
-        &frame_rot_b,
-        quote!([[f64; 3]; 3]),
-        &|o, k| matrix(o, &p.frame_rot[k].map(|r| r.to_vec())),
-    );
-    let frame_ang = frame_fn(
-        "frame_angular_jacobian",
-        &frame_ang_b,
-        quote!([[f64; #n]; 3]),
-        &|o, k| matrix(o, &p.frame_ang_jac[k]),
-    );
-
-    // Names and constants.
-    let joint_names: Vec<&str> = tree.joints().map(|j| j.name.as_str()).collect();
-    let frame_names: Vec<&str> = tree.frames.iter().map(|f| f.name.as_str()).collect();
-    let consts = constants(&joint_names, &frame_names)?;
-    let mass = literal(tree.moving_mass());
-    let gravity = tree.gravity.map(literal);
-    let tree_tokens = tree::tree_model(tree, krate);
-    let bound = |x: f64| match x {
-        f64::INFINITY => quote!(f64::INFINITY),
-        f64::NEG_INFINITY => quote!(f64::NEG_INFINITY),
-        x => literal(x),
-    };
-    let limits: Vec<_> = tree.joints().map(|j| j.limits).collect();
-    let position_limits = limits.iter().map(|l| {
-        let [lo, hi] = l.position.map(bound);
-        quote!([#lo, #hi])
-    });
-    let effort_limits = limits.iter().map(|l| bound(l.effort));
-    let velocity_limits = limits.iter().map(|l| bound(l.velocity));
-
-    let doc_struct = format!(
-        "The `{name}` model compiled by `gait_model!`: {n} joints ({}), {} bodies, {} frames, \
-         moving mass {} kg.\n\nGeneralised coordinates are the movable joints in depth-first \
-         order from the root link `{}`, the joints at each link in file order.",
-        joint_names.join(", "),
-        tree.bodies.len(),
-        n_frames,
-        tree.moving_mass(),
-        tree.bodies[0].name,
-    );
-    let bodies = Bodies {
-        rnea,
-        rnea_d,
-        rnea_d_lanes,
-        mass: mass_fn,
-        frame_pos,
-        frame_jac,
-        frame_rot,
-        frame_ang,
-        com,
-        gcom,
-        zmp,
-        zmp_d,
-        zmp_d_lanes,
-        force,
-        force_d,
-    };
-    let (inherent, methods) = trait_methods(krate, &n, &bodies, fused);
-
-    Ok(quote! {
-        #[doc = #doc_struct]
-        #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-        pub struct #ty;
-
-        #[allow(
-            clippy::approx_constant,
-            clippy::excessive_precision,
-            clippy::unreadable_literal,
-            clippy::too_many_arguments
-        )]
-        impl #ty {
-            #(#consts)*
-            #(#inherent)*
-        }
-
-        #[allow(
-            clippy::approx_constant,
-            clippy::excessive_precision,
-            clippy::unreadable_literal,
-            clippy::too_many_arguments
-        )]
-        impl #krate::GaitModel<#n> for #ty {
-            const NAME: &'static str = #name;
-            const JOINT_NAMES: [&'static str; #n] = [#(#joint_names),*];
-            const FRAME_NAMES: &'static [&'static str] = &[#(#frame_names),*];
-            const TOTAL_MASS: f64 = #mass;
-            const GRAVITY: [f64; 3] = [#(#gravity),*];
-            const TREE: #krate::TreeModel = #tree_tokens;
-            const POSITION_LIMITS: [[f64; 2]; #n] = [#(#position_limits),*];
-            const EFFORT_LIMITS: [f64; #n] = [#(#effort_limits),*];
-            const VELOCITY_LIMITS: [f64; #n] = [#(#velocity_limits),*];
-
-            #(#methods)*
-        }
-    })
-}
