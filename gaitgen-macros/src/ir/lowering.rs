@@ -79,7 +79,7 @@ impl Lowering<'_> {
                     name: joint.name.clone(),
                     kind,
                     origin,
-                    axis: joint.axis.map(|x| super::clean(sign * x / n)),
+                    axis: joint.axis.map(|x| super::geometry::clean(sign * x / n)),
                     coordinate: 0,
                     multiplier: 1.0,
                     offset: 0.0,
