@@ -19,21 +19,24 @@
 //! One module per piece: `nlp` (the problem in reduced variables: values, Jacobians, the
 //! null space of the linear equalities, the projection of a start), `elastic` (the QP of an
 //! iteration), `polish` (its interior-point solution made exact on the active set it
-//! identifies), `run` (one start: the trust-region, penalty and merit rules), `correction`
-//! (the least-norm second-order correction of a rejected step), `secant` (the quasi-Newton
-//! curvature of the global phase), `certificate` (the Lagrangian's curvature near a solution
-//! and the KKT residual that stops the iteration), and `qp` (Clarabel with a fixed sparsity
-//! pattern).
+//! identifies), `run` (one start: the step, its ratio and the stopping tests), `penalty` (the
+//! merit function's weights and when they move), `trust_region` (the radius and its rules),
+//! `correction` (the least-norm second-order correction of a rejected step), `secant` (the
+//! quasi-Newton curvature of the global phase), `certificate` (the Lagrangian's curvature near
+//! a solution and the KKT residual that stops the iteration), and `qp` (Clarabel with a fixed
+//! sparsity pattern).
 
 mod certificate;
 mod correction;
 mod elastic;
 mod nlp;
+mod penalty;
 mod polish;
 mod qp;
 mod rng;
 mod run;
 mod secant;
+mod trust_region;
 
 use crate::model::GaitModel;
 use crate::problem::{Bound, GaitProblem};

@@ -3,14 +3,17 @@
 
 use super::elastic::{Elastic, Step};
 use super::nlp::{Eval, Nlp, Values};
+use super::penalty::Penalty;
 use super::qp::tracing;
 use super::secant::Secant;
-use super::{GaitError, SqpOptions, StartReport, ELASTIC_ZERO, RHO_MAX};
+use super::trust_region::TrustRegion;
+use super::{GaitError, SqpOptions, StartReport, ELASTIC_ZERO};
 use crate::model::GaitModel;
 use nalgebra::{DMatrix, DVector};
 
-/// The penalty kept above the multipliers' l1 norm by this factor when it is lowered.
-const PENALTY_MARGIN: f64 = 2.0;
+/// A step whose ratio of actual to predicted merit reduction is below this is rejected (or
+/// corrected first).
+const ACCEPT: f64 = 0.1;
 
 /// The outcome of one start.
 pub(super) struct Run {
@@ -34,17 +37,15 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
             )
         })?;
         let mut qp = Elastic::new(self, ny, opts.working_set_rows);
-        // The cost is scaled to O(1) so that the penalty and the QP tolerances are relative.
-        let mut sigma = 1.0 / e.cost.max(1e-12);
-        let mut rho = opts.initial_penalty.clamp(1e-3, RHO_MAX);
-        let mut radius = opts.initial_radius;
+        let mut pen = Penalty::new(e.cost, opts.initial_penalty);
+        let mut region = TrustRegion {
+            radius: opts.initial_radius,
+        };
         let mut kkt = f64::INFINITY;
         let mut iterations = 0;
         let mut qp_solves = 0;
         let mut converged = false;
         let mut failures = 0;
-        // The elastic variable of the last QP at this same point, while the penalty is raised.
-        let mut elastic_before: Option<f64> = None;
         // The Lagrangian's curvature beyond Gauss-Newton, computed close to a solution and
         // kept while steps succeed and, from the second on, contract or fill the trust region;
         // with the number of steps taken on it.
@@ -61,15 +62,16 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
         while iterations < opts.max_iterations {
             iterations += 1;
             let model_curvature = curvature.as_ref().or(secant.matrix());
+            let (sigma, rho, radius) = (pen.sigma, pen.rho, region.radius);
             let sol = qp.solve(self, &e, &y, sigma, rho, radius, model_curvature, None)?;
             qp_solves += 1;
             let Some(Step { x: sol, duals }) = sol else {
-                elastic_before = None;
+                pen.forget();
                 failures += 1;
                 if failures > 8 {
                     break;
                 }
-                radius *= 0.25;
+                region.after_failed_qp();
                 continue;
             };
             failures = 0;
@@ -118,30 +120,17 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
             let previous = last_step; // for the trace
             last_step = step;
             last_taken = false;
+            // The elastic variable: positive when the QP violates the linearised constraints.
             let t = sol[ny];
             let met = t <= ELASTIC_ZERO;
-            if !met && rho < RHO_MAX && elastic_before.is_none_or(|prev| t < 0.9 * prev) {
-                // The elastic variable is positive: the QP violates the linearised constraints.
-                // Raise the penalty and re-solve while that still reduces the violation; when it
-                // no longer does, the trust region (not the penalty) limits the step: take it.
-                elastic_before = Some(t);
-                rho *= 10.0;
+            if pen.raise_for(t, met) {
                 continue;
             }
-            elastic_before = None;
             if met {
-                // The QP met its linearised rows: its multipliers say how large the penalty
-                // must be (the l-infinity merit is exact above their l1 norm). One raised far
-                // above that by the start's infeasibility makes every later violation of
-                // round-off size outweigh the cost, and the steps shrink to nothing: lower it.
-                let need = sigma
-                    * duals[..self.rows.len()]
-                        .iter()
-                        .map(|d| d.abs())
-                        .sum::<f64>();
-                rho = rho.min((PENALTY_MARGIN * need).max(opts.initial_penalty));
+                pen.lower_to_multipliers(duals[..self.rows.len()].iter().map(|d| d.abs()).sum());
             }
-            let phi = sigma * e.cost + rho * e.max_viol;
+            let (sigma, rho) = (pen.sigma, pen.rho);
+            let phi = pen.merit(e.cost, e.max_viol);
             // The model's reduction, evaluated exactly at the step (not from the QP objective,
             // which carries the interior-point tolerance).
             let curved = model_curvature.map_or(0.0, |c| 0.5 * p.dot(&(c * &p)));
@@ -161,14 +150,13 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                 if step <= 1e-10 {
                     break; // the model predicts no progress: stationary up to round-off
                 }
-                radius = 0.5 * length.min(radius);
-                if radius < 1e-12 {
+                if !region.after_unjudged(length) {
                     break;
                 }
                 continue;
             }
             let merit = |t: &Option<Values>| match t {
-                Some(t) => sigma * t.cost + rho * t.max_viol,
+                Some(t) => pen.merit(t.cost, t.max_viol),
                 None => f64::INFINITY,
             };
             let ratio_of = |t: &Option<Values>| {
@@ -186,41 +174,22 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
             // The trial point's values alone: its derivatives only if it is taken.
             let mut trial = self.values(&y_new);
             let mut ratio = ratio_of(&trial);
-            if ratio < 0.1 {
+            if ratio < ACCEPT {
                 if let Some(t) = &trial {
-                    // Second-order correction (against the Maratos effect): the least-norm
-                    // step back onto the QP's active rows, then, if that does not do, the QP
-                    // re-solved with the constraints' values seen at the trial point.
-                    let mut corrected = self.correction(&e, &y, &p, &t.g, &duals).map(|d| {
-                        let y_c = &y_new + d;
-                        let t_c = self.values(&y_c);
-                        (ratio_of(&t_c), y_c, t_c)
-                    });
-                    if trace {
-                        if let Some((r_c, ..)) = &corrected {
-                            eprintln!("    least-norm correction: ratio {r_c:.3}");
-                        }
-                    }
-                    if corrected.as_ref().is_none_or(|c| c.0 < 0.1) {
-                        let soc = Some((t.g.as_slice(), &p));
-                        let c = model_curvature;
-                        if let Some(s) = qp.solve(self, &e, &y, sigma, rho, radius, c, soc)? {
-                            qp_solves += 1;
-                            let y_c = &y + s.x.rows(0, ny);
-                            let t_c = self.values(&y_c);
-                            let r_c = ratio_of(&t_c);
-                            if trace {
-                                eprintln!("    second-order QP: ratio {r_c:.3}");
-                            }
-                            corrected = Some((r_c, y_c, t_c));
-                        }
-                    }
-                    if let Some((r_c, y_c, t_c)) = corrected {
-                        if r_c >= 0.1 {
-                            y_new = y_c;
-                            trial = t_c;
-                            ratio = r_c;
-                        }
+                    let at = Point {
+                        e: &e,
+                        y: &y,
+                        p: &p,
+                        duals: &duals,
+                    };
+                    let qp_model = (sigma, rho, region.radius, model_curvature);
+                    let (corrected, qps) =
+                        self.second_order(&mut qp, at, &t.g, qp_model, &ratio_of, trace)?;
+                    qp_solves += qps;
+                    if let Some((r_c, y_c, t_c)) = corrected.filter(|c| c.0 >= ACCEPT) {
+                        y_new = y_c;
+                        trial = t_c;
+                        ratio = r_c;
                     }
                 }
             }
@@ -236,7 +205,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                 }
             }
             let taken = match &trial {
-                Some(values) if ratio >= 0.1 => self.eval(&y_new).inspect(|t| {
+                Some(values) if ratio >= ACCEPT => self.eval(&y_new).inspect(|t| {
                     debug_assert!(values.agree(t), "the values and their derivatives' paths");
                 }),
                 _ => None,
@@ -255,7 +224,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                 last_taken = true;
                 if curvature.is_some() {
                     curvature_steps += 1;
-                    let inside = length < 0.99 * radius;
+                    let inside = !region.filled_by(length);
                     if curvature_steps >= 2 && inside && !contracted {
                         if trace {
                             eprintln!(
@@ -283,22 +252,12 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                         }
                     }
                 }
-                if sigma * e.cost < 0.5 {
-                    // Rescale the cost, and the penalty with it: the merit function's balance
-                    // between cost and violation (rho / sigma, in the cost's own units) is
-                    // what the multipliers have been measured against.
-                    let rescaled = 1.0 / e.cost.max(1e-12);
-                    rho = (rho * rescaled / sigma).min(RHO_MAX);
-                    sigma = rescaled;
-                }
-                if ratio >= 0.75 && length >= 0.99 * radius {
-                    radius = (2.0 * radius).min(10.0);
-                }
+                pen.rescale(e.cost);
+                region.after_taken(ratio, length);
             } else {
                 curvature = None;
                 secant.reset();
-                radius = 0.25 * length.min(radius);
-                if radius < 1e-12 {
+                if !region.after_rejected(length) {
                     break;
                 }
             }
@@ -321,4 +280,57 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
             qp_solves,
         })
     }
+
+    /// Second-order correction of a step whose trial point at `y + p` has constraint values
+    /// `g` and a poor ratio (against the Maratos effect): the least-norm step back onto the QP's
+    /// active rows, then, if that does not do, the QP re-solved with the constraints' values
+    /// seen at the trial point. Returns the better correction tried (ratio, point, values), and
+    /// the QPs it solved.
+    #[allow(clippy::type_complexity)]
+    fn second_order(
+        &self,
+        qp: &mut Elastic,
+        at: Point<'_>,
+        g: &[f64],
+        (sigma, rho, radius, curvature): (f64, f64, f64, Option<&DMatrix<f64>>),
+        ratio_of: &dyn Fn(&Option<Values>) -> f64,
+        trace: bool,
+    ) -> Result<(Option<(f64, DVector<f64>, Option<Values>)>, usize), GaitError> {
+        let Point { e, y, p, duals } = at;
+        let y_new = y + p;
+        let mut corrected = self.correction(e, y, p, g, duals).map(|d| {
+            let y_c = &y_new + d;
+            let t_c = self.values(&y_c);
+            (ratio_of(&t_c), y_c, t_c)
+        });
+        if trace {
+            if let Some((r_c, ..)) = &corrected {
+                eprintln!("    least-norm correction: ratio {r_c:.3}");
+            }
+        }
+        let mut qps = 0;
+        if corrected.as_ref().is_none_or(|c| c.0 < ACCEPT) {
+            let soc = Some((g, p));
+            if let Some(s) = qp.solve(self, e, y, sigma, rho, radius, curvature, soc)? {
+                qps += 1;
+                let y_c = y + s.x.rows(0, self.ny());
+                let t_c = self.values(&y_c);
+                let r_c = ratio_of(&t_c);
+                if trace {
+                    eprintln!("    second-order QP: ratio {r_c:.3}");
+                }
+                corrected = Some((r_c, y_c, t_c));
+            }
+        }
+        Ok((corrected, qps))
+    }
+}
+
+/// A point, the step from it and the QP's multipliers: what a correction is built from.
+#[derive(Clone, Copy)]
+struct Point<'a> {
+    e: &'a Eval,
+    y: &'a DVector<f64>,
+    p: &'a DVector<f64>,
+    duals: &'a [f64],
 }
