@@ -214,7 +214,12 @@ where
     };
     match &args.command {
         Some(Command::Atlas(cmd)) => {
-            let preset = defaults.preset::<M, N>(cmd.args.spec.as_deref()).ok();
+            // `--spec` is read by the atlas itself; otherwise the program's default, whose
+            // error (an unreadable file, or none given) is the command's.
+            let preset = match &cmd.args.spec {
+                Some(_) => None,
+                None => Some(defaults.preset::<M, N>(None)?),
+            };
             atlas::run::<M, N>(cmd, preset)
         }
         None => step::<M, N>(&args.step, defaults),

@@ -327,111 +327,113 @@ impl<const N: usize> GaitProblem<N> {
 
     /// Checks the numbers of the problem.
     pub fn validate(&self, frames: usize) -> Result<(), GaitError> {
-        self.check(frames).map_err(GaitError::InvalidProblem)
-    }
-
-    /// [`GaitProblem::validate`]'s checks, the first failure's message.
-    fn check(&self, frames: usize) -> Result<(), String> {
-        let finite = |x: f64, what: &str| {
-            if x.is_finite() {
-                Ok(())
-            } else {
-                Err(format!("{what} is not a finite number ({x})"))
-            }
-        };
         finite(self.half_period, "the half period T")?;
         if self.half_period <= 0.0 {
-            return Err(format!(
+            return Err(invalid(format!(
                 "the half period T = {} s must be positive",
                 self.half_period
-            ));
+            )));
         }
         if self.degree < 3 {
-            return Err(format!(
+            return Err(invalid(format!(
                 "polynomial degree {} is below 3: continuous velocity and acceleration need a cubic",
                 self.degree
-            ));
+            )));
         }
         if self.degree > 12 {
-            return Err(format!(
+            return Err(invalid(format!(
                 "polynomial degree {} is above 12 (monomials ill-conditioned)",
                 self.degree
-            ));
+            )));
         }
         if self.grid < 2 {
-            return Err(format!(
+            return Err(invalid(format!(
                 "the time grid needs at least 2 points, got {}",
                 self.grid
-            ));
+            )));
         }
-        self.quadrature.validate().map_err(|e| match e {
-            GaitError::InvalidProblem(m) => m,
-            other => other.to_string(),
-        })?;
+        self.quadrature.validate()?;
         for (i, w) in self.weights.iter().enumerate() {
             finite(*w, &format!("weight w_{}", i + 1))?;
             if *w < 0.0 {
-                return Err(format!("weight w_{} = {w} is negative", i + 1));
+                return Err(invalid(format!("weight w_{} = {w} is negative", i + 1)));
             }
         }
         if self.weights.iter().all(|&w| w == 0.0) {
-            return Err("all torque weights are zero".into());
+            return Err(invalid("all torque weights are zero".into()));
         }
         for c in &self.constraints {
-            let what = format!("constraint `{}`", c.name);
-            match c.bound {
-                Bound::Eq(v) | Bound::Le(v) | Bound::Ge(v) => finite(v, &what)?,
-                Bound::Range(l, h) => {
-                    finite(l, &what)?;
-                    finite(h, &what)?;
-                    if l > h {
-                        return Err(format!("{what}: empty range [{l}, {h}]"));
-                    }
-                }
-            }
-            if let When::At(t) = c.when {
-                finite(t, &what)?;
-            }
-            match &c.quantity {
-                Quantity::Joint(j) if *j >= N => return Err(format!("{what}: no joint {j}")),
-                Quantity::JointCombination(v)
-                    if v.iter().any(|(j, c)| *j >= N || !c.is_finite()) =>
-                {
-                    return Err(format!("{what}: bad joint combination {v:?}"))
-                }
-                Quantity::Mirror {
-                    joint,
-                    image,
-                    sign,
-                    derivative,
-                } if *joint >= N || *image >= N || !sign.is_finite() || *derivative > 1 => {
-                    return Err(format!(
-                        "{what}: bad mirror (joint {joint}, image {image}, sign {sign}, \
-                         derivative {derivative})"
-                    ))
-                }
-                Quantity::Frame { frame, axis } if *frame >= frames || *axis > 2 => {
-                    return Err(format!("{what}: no frame {frame} / axis {axis}"))
-                }
-                Quantity::Zmp { axis } | Quantity::SupportForce { axis } if *axis > 2 => {
-                    return Err(format!("{what}: no axis {axis}"))
-                }
-                Quantity::Torque(j) if *j >= N => return Err(format!("{what}: no joint {j}")),
-                Quantity::FrameRotation { frame, row, col }
-                    if *frame >= frames || *row > 2 || *col > 2 =>
-                {
-                    return Err(format!(
-                        "{what}: no frame {frame} / rotation entry [{row}][{col}]"
-                    ))
-                }
-                _ => {}
-            }
+            check_constraint::<N>(c, frames)?;
         }
         for (i, c) in self.initial.iter().enumerate() {
             if c.iter().any(|x| !x.is_finite()) {
-                return Err(format!("initial guess of joint {i} is not finite"));
+                return Err(invalid(format!("initial guess of joint {i} is not finite")));
             }
         }
         Ok(())
+    }
+}
+
+/// A constraint's bound finite and not empty, its time finite, its quantity's indices within
+/// the model (`N` joints, `frames` frames).
+fn check_constraint<const N: usize>(c: &Constraint, frames: usize) -> Result<(), GaitError> {
+    let what = format!("constraint `{}`", c.name);
+    match c.bound {
+        Bound::Eq(v) | Bound::Le(v) | Bound::Ge(v) => finite(v, &what)?,
+        Bound::Range(l, h) => {
+            finite(l, &what)?;
+            finite(h, &what)?;
+            if l > h {
+                return Err(invalid(format!("{what}: empty range [{l}, {h}]")));
+            }
+        }
+    }
+    if let When::At(t) = c.when {
+        finite(t, &what)?;
+    }
+    match &c.quantity {
+        Quantity::Joint(j) if *j >= N => return Err(invalid(format!("{what}: no joint {j}"))),
+        Quantity::JointCombination(v) if v.iter().any(|(j, c)| *j >= N || !c.is_finite()) => {
+            return Err(invalid(format!("{what}: bad joint combination {v:?}")))
+        }
+        Quantity::Mirror {
+            joint,
+            image,
+            sign,
+            derivative,
+        } if *joint >= N || *image >= N || !sign.is_finite() || *derivative > 1 => {
+            return Err(invalid(format!(
+                "{what}: bad mirror (joint {joint}, image {image}, sign {sign}, \
+                     derivative {derivative})"
+            )))
+        }
+        Quantity::Frame { frame, axis } if *frame >= frames || *axis > 2 => {
+            return Err(invalid(format!("{what}: no frame {frame} / axis {axis}")))
+        }
+        Quantity::Zmp { axis } | Quantity::SupportForce { axis } if *axis > 2 => {
+            return Err(invalid(format!("{what}: no axis {axis}")))
+        }
+        Quantity::Torque(j) if *j >= N => return Err(invalid(format!("{what}: no joint {j}"))),
+        Quantity::FrameRotation { frame, row, col } if *frame >= frames || *row > 2 || *col > 2 => {
+            return Err(invalid(format!(
+                "{what}: no frame {frame} / rotation entry [{row}][{col}]"
+            )))
+        }
+        _ => {}
+    }
+    Ok(())
+}
+
+/// The problem's error for `message`.
+fn invalid(message: String) -> GaitError {
+    GaitError::InvalidProblem(message)
+}
+
+/// `x` finite, else an error naming `what`.
+fn finite(x: f64, what: &str) -> Result<(), GaitError> {
+    if x.is_finite() {
+        Ok(())
+    } else {
+        Err(invalid(format!("{what} is not a finite number ({x})")))
     }
 }

@@ -172,22 +172,7 @@ pub fn heat_map(table: &Table, map: &HeatMap, slice: &[f64]) -> Result<String, R
     let x_range = (f.xs[0] - dx / 2.0)..(f.xs[f.xs.len() - 1] + dx / 2.0);
     let y_range = (f.ys[0] - dy / 2.0)..(f.ys[f.ys.len() - 1] + dy / 2.0);
     let scale = |v: f64| if map.log { v.max(1e-300).log10() } else { v };
-    let values: Vec<f64> = f
-        .value
-        .iter()
-        .flatten()
-        .flatten()
-        .map(|&v| scale(v))
-        .collect();
-    let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let (lo, hi) = if lo.is_finite() && hi > lo {
-        (lo, hi)
-    } else if lo.is_finite() {
-        (lo - 0.5, lo + 0.5)
-    } else {
-        (0.0, 1.0)
-    };
+    let (lo, hi) = value_range(&f, &scale);
     let shade = colour_of(lo, hi);
     let colour = |v: f64| shade(scale(v));
     let mut svg = String::new();
@@ -211,31 +196,11 @@ pub fn heat_map(table: &Table, map: &HeatMap, slice: &[f64]) -> Result<String, R
             .axis_desc_style(("sans-serif", 14))
             .draw()
             .map_err(err)?;
-        let grey = RGBColor(205, 205, 205);
-        let mut cells = Vec::new();
-        let mut hatch = Vec::new();
-        let mut crosses = Vec::new();
-        for (i, &x) in f.xs.iter().enumerate() {
-            for (j, &y) in f.ys.iter().enumerate() {
-                let r = [(x - dx / 2.0, y - dy / 2.0), (x + dx / 2.0, y + dy / 2.0)];
-                match (f.status[i][j], f.value[i][j]) {
-                    (Some(Status::Infeasible), _) | (Some(_), None) => {
-                        cells.push(Rectangle::new(r, grey.filled()));
-                        hatch.push(PathElement::new(
-                            vec![(r[0].0, r[0].1), (r[1].0, r[1].1)],
-                            RGBColor(120, 120, 120).stroke_width(1),
-                        ));
-                    }
-                    (Some(s), Some(v)) => {
-                        cells.push(Rectangle::new(r, colour(v).filled()));
-                        if s == Status::NotConverged {
-                            crosses.push(Cross::new((x, y), 3, RED.stroke_width(1)));
-                        }
-                    }
-                    (None, _) => {}
-                }
-            }
-        }
+        let Cells {
+            cells,
+            hatch,
+            crosses,
+        } = cells(&f, (dx, dy), &colour);
         chart.draw_series(cells).map_err(err)?;
         chart.draw_series(hatch).map_err(err)?;
         chart.draw_series(crosses).map_err(err)?;
@@ -283,6 +248,67 @@ pub fn heat_map(table: &Table, map: &HeatMap, slice: &[f64]) -> Result<String, R
         root.present().map_err(err)?;
     }
     Ok(svg)
+}
+
+/// The range of the scaled values: their least and largest, widened to a unit around a single
+/// value, `[0, 1]` without any.
+fn value_range(f: &Field, scale: &dyn Fn(f64) -> f64) -> (f64, f64) {
+    let values: Vec<f64> = f
+        .value
+        .iter()
+        .flatten()
+        .flatten()
+        .map(|&v| scale(v))
+        .collect();
+    let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if lo.is_finite() && hi > lo {
+        (lo, hi)
+    } else if lo.is_finite() {
+        (lo - 0.5, lo + 0.5)
+    } else {
+        (0.0, 1.0)
+    }
+}
+
+/// The shapes of the cells: a coloured rectangle per cell with a gait, a grey hatched one per
+/// infeasible cell, and a cross on each cell that did not converge.
+struct Cells {
+    cells: Vec<Rectangle<(f64, f64)>>,
+    hatch: Vec<PathElement<(f64, f64)>>,
+    crosses: Vec<Cross<(f64, f64), i32>>,
+}
+
+/// The [`Cells`] of field `f`, cells `(dx, dy)` wide, coloured by `colour`.
+fn cells(f: &Field, (dx, dy): (f64, f64), colour: &dyn Fn(f64) -> RGBColor) -> Cells {
+    let grey = RGBColor(205, 205, 205);
+    let mut out = Cells {
+        cells: Vec::new(),
+        hatch: Vec::new(),
+        crosses: Vec::new(),
+    };
+    for (i, &x) in f.xs.iter().enumerate() {
+        for (j, &y) in f.ys.iter().enumerate() {
+            let r = [(x - dx / 2.0, y - dy / 2.0), (x + dx / 2.0, y + dy / 2.0)];
+            match (f.status[i][j], f.value[i][j]) {
+                (Some(Status::Infeasible), _) | (Some(_), None) => {
+                    out.cells.push(Rectangle::new(r, grey.filled()));
+                    out.hatch.push(PathElement::new(
+                        vec![(r[0].0, r[0].1), (r[1].0, r[1].1)],
+                        RGBColor(120, 120, 120).stroke_width(1),
+                    ));
+                }
+                (Some(s), Some(v)) => {
+                    out.cells.push(Rectangle::new(r, colour(v).filled()));
+                    if s == Status::NotConverged {
+                        out.crosses.push(Cross::new((x, y), 3, RED.stroke_width(1)));
+                    }
+                }
+                (None, _) => {}
+            }
+        }
+    }
+    out
 }
 
 /// Viridis over `[lo, hi]` (of the scaled values).

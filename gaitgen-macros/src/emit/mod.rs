@@ -329,10 +329,10 @@ struct Bodies {
 }
 
 /// The trait's methods (with their doc comments and counts) and the inherent items they call.
-fn trait_methods(
+fn trait_methods<'a>(
     krate: &TokenStream,
     n: &Literal,
-    b: &Bodies,
+    b: &'a Bodies,
     fused: bool,
 ) -> (Vec<TokenStream>, Vec<TokenStream>) {
     let doc = |what: &str, c: Counts| format!("{what}\n\n{}", c.doc());
@@ -342,158 +342,134 @@ fn trait_methods(
         None => String::new(),
     };
     let q_of = |uses: bool| if uses { quote!(q) } else { quote!(_q) };
-    let q_only = |b: &Body| {
-        let q = q_of(b.uses[0]);
-        quote!(#q: &[f64; #n])
+    // What a method takes: `(q, qd, qdd)`, `q` alone, or a frame index and `q`.
+    enum Takes {
+        State,
+        Q,
+        FrameQ,
+    }
+    let row = |summary: &str,
+               name: &'static str,
+               takes: Takes,
+               ret: TokenStream,
+               body: &'a Body,
+               lanes: &'a Option<Body>|
+     -> MethodRow<'a> {
+        let q = q_of(body.uses[0]);
+        let params = match takes {
+            Takes::State => params(body.uses, n),
+            Takes::Q => quote!(#q: &[f64; #n]),
+            Takes::FrameQ => quote!(frame: usize, #q: &[f64; #n]),
+        };
+        let doc = doc(summary, body.counts) + &lanes_doc(lanes);
+        (doc, name, params, ret, body, lanes.as_ref())
     };
-    let q_frame = |b: &Body| {
-        let q = q_of(b.uses[0]);
-        quote!(frame: usize, #q: &[f64; #n])
-    };
+    let none = &None;
+    let frame = "(largest arm's count below)";
     let methods: Vec<MethodRow> = vec![
-        (
-            doc(
-                "Inverse dynamics: the unrolled Newton-Euler recursions (eqs 5-7).",
-                b.rnea.counts,
-            ),
+        row(
+            "Inverse dynamics: the unrolled Newton-Euler recursions (eqs 5-7).",
             "rnea",
-            params(b.rnea.uses, n),
+            Takes::State,
             quote!([f64; #n]),
             &b.rnea,
-            None,
+            none,
         ),
-        (
-            doc(
-                "Torques and their exact Jacobians w.r.t. q, qd, qdd.",
-                b.rnea_d.counts,
-            ) + &lanes_doc(&b.rnea_d_lanes),
+        row(
+            "Torques and their exact Jacobians w.r.t. q, qd, qdd.",
             "rnea_derivatives",
-            params(b.rnea_d.uses, n),
+            Takes::State,
             quote!(#krate::RneaDerivatives<#n>),
             &b.rnea_d,
-            b.rnea_d_lanes.as_ref(),
+            &b.rnea_d_lanes,
         ),
-        (
-            doc(
-                "Joint-space mass matrix M(q) = d tau / d qdd.",
-                b.mass.counts,
-            ),
+        row(
+            "Joint-space mass matrix M(q) = d tau / d qdd.",
             "mass_matrix",
-            q_only(&b.mass),
+            Takes::Q,
             quote!([[f64; #n]; #n]),
             &b.mass,
-            None,
+            none,
         ),
-        (
-            doc(
-                "World position of a frame (largest arm's count below).",
-                b.frame_pos.counts,
-            ),
+        row(
+            &format!("World position of a frame {frame}."),
             "frame_position",
-            q_frame(&b.frame_pos),
+            Takes::FrameQ,
             quote!([f64; 3]),
             &b.frame_pos,
-            None,
+            none,
         ),
-        (
-            doc(
-                "Jacobian d position / d q of a frame (largest arm's count below).",
-                b.frame_jac.counts,
-            ),
+        row(
+            &format!("Jacobian d position / d q of a frame {frame}."),
             "frame_jacobian",
-            q_frame(&b.frame_jac),
+            Takes::FrameQ,
             quote!([[f64; #n]; 3]),
             &b.frame_jac,
-            None,
+            none,
         ),
-        (
-            doc(
-                "Rotation `root_R_frame` of a frame (largest arm's count below).",
-                b.frame_rot.counts,
-            ),
+        row(
+            &format!("Rotation `root_R_frame` of a frame {frame}."),
             "frame_rotation",
-            q_frame(&b.frame_rot),
+            Takes::FrameQ,
             quote!([[f64; 3]; 3]),
             &b.frame_rot,
-            None,
+            none,
         ),
-        (
-            doc(
-                "Angular Jacobian of a frame, `omega = J qd` in root axes (largest arm's count \
-                 below).",
-                b.frame_ang.counts,
-            ),
+        row(
+            &format!("Angular Jacobian of a frame, `omega = J qd` in root axes {frame}."),
             "frame_angular_jacobian",
-            q_frame(&b.frame_ang),
+            Takes::FrameQ,
             quote!([[f64; #n]; 3]),
             &b.frame_ang,
-            None,
+            none,
         ),
-        (
-            doc(
-                "Centre of mass of the moving bodies, root frame.",
-                b.com.counts,
-            ),
+        row(
+            "Centre of mass of the moving bodies, root frame.",
             "com",
-            q_only(&b.com),
+            Takes::Q,
             quote!([f64; 3]),
             &b.com,
-            None,
+            none,
         ),
-        (
-            doc(
-                "Ground projection of the centre of mass (eq 11).",
-                b.gcom.counts,
-            ),
+        row(
+            "Ground projection of the centre of mass (eq 11).",
             "gcom",
-            q_only(&b.gcom),
+            Takes::Q,
             quote!([f64; 3]),
             &b.gcom,
-            None,
+            none,
         ),
-        (
-            doc(
-                "Zero-moment point on the ground plane (eq 10 with rotational inertia).",
-                b.zmp.counts,
-            ),
+        row(
+            "Zero-moment point on the ground plane (eq 10 with rotational inertia).",
             "zmp",
-            params(b.zmp.uses, n),
+            Takes::State,
             quote!([f64; 3]),
             &b.zmp,
-            None,
+            none,
         ),
-        (
-            doc(
-                "ZMP and its exact Jacobians w.r.t. q, qd, qdd.",
-                b.zmp_d.counts,
-            ) + &lanes_doc(&b.zmp_d_lanes),
+        row(
+            "ZMP and its exact Jacobians w.r.t. q, qd, qdd.",
             "zmp_derivatives",
-            params(b.zmp_d.uses, n),
+            Takes::State,
             quote!(#krate::ZmpDerivatives<#n>),
             &b.zmp_d,
-            b.zmp_d_lanes.as_ref(),
+            &b.zmp_d_lanes,
         ),
-        (
-            doc(
-                "Support force: what the stance foot transmits to the moving bodies, root frame.",
-                b.force.counts,
-            ),
+        row(
+            "Support force: what the stance foot transmits to the moving bodies, root frame.",
             "support_force",
-            params(b.force.uses, n),
+            Takes::State,
             quote!([f64; 3]),
             &b.force,
-            None,
+            none,
         ),
-        (
-            doc(
-                "Support force and its exact Jacobians w.r.t. q, qd, qdd.",
-                b.force_d.counts,
-            ),
+        row(
+            "Support force and its exact Jacobians w.r.t. q, qd, qdd.",
             "support_force_derivatives",
-            params(b.force_d.uses, n),
+            Takes::State,
             quote!(#krate::ForceDerivatives<#n>),
             &b.force_d,
-            None,
+            none,
         ),
     ];
     methods
