@@ -13,6 +13,14 @@ use nalgebra::{DMatrix, DVector};
 /// frame's height held by an equality and an inequality at one instant, count once).
 const FREE: f64 = 1e-10;
 
+/// The forward-difference step of the curvature, relative to the point's largest coordinate
+/// (at least 1): about the square root of the gradient's round-off.
+const DIFFERENCE_STEP: f64 = 1e-7;
+
+/// The multiples of `H`'s scale over `A' A`'s tried, in order, to convexify `H` along the
+/// binding rows' gradients.
+const CONVEXIFY: [f64; 4] = [1e-4, 1e-2, 1.0, 1e2];
+
 impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
     /// The curvature that the Gauss-Newton Hessian `2 Jr' Jr` leaves out at `y`, for the QPs
     /// of the last iterations: the Hessian `H` of the Lagrangian `J + sum lambda_k g_k`
@@ -48,7 +56,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
             .filter(|&i| eigen.eigenvalues[i] <= FREE * largest)
             .collect();
         let z = DMatrix::from_fn(ny, free.len(), |r, c| eigen.eigenvectors[(r, free[c])]);
-        let step = 1e-7 * y.amax().max(1.0);
+        let step = DIFFERENCE_STEP * y.amax().max(1.0);
         let mut hz = DMatrix::zeros(ny, free.len());
         for c in 0..free.len() {
             let gj = gradient(&(y + z.column(c) * step))?;
@@ -65,7 +73,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
         // constraints, `H + c A' A` is positive definite for large enough c exactly when H is on
         // their null space (Finsler), and equals H there.
         let scale = h.amax() / ata.amax().max(1e-300);
-        let hc = [1e-4, 1e-2, 1.0, 1e2].iter().find_map(|&c| {
+        let hc = CONVEXIFY.iter().find_map(|&c| {
             let hc = &h + &ata * (c * scale);
             hc.clone().cholesky().map(|_| hc)
         });

@@ -7,6 +7,9 @@ use super::nlp::{Eval, Nlp, Sense};
 use crate::model::GaitModel;
 use nalgebra::{DMatrix, DVector};
 
+/// A singular value below this share of the largest is zero: the rows are dependent.
+const RANK: f64 = 1e-10;
+
 impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
     /// The least-norm `d` with `A_W d = -(g_W(y + p) - g_W(y) - A_W p)` (`g_trial` is
     /// `g(y + p)`): on the rows `W` the
@@ -61,7 +64,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
 }
 
 /// The least-norm least-squares solution of `a d = rhs`: `d = a^+ rhs` by the singular-value
-/// decomposition, singular values below `1e-10` of the largest taken as zero, so that dependent
+/// decomposition, singular values below [`RANK`] of the largest taken as zero, so that dependent
 /// rows (an equality and an inequality on one frame) and more rows than variables are handled.
 /// `None` if `a` is zero or the result is not finite.
 pub(super) fn least_norm(a: DMatrix<f64>, rhs: &DVector<f64>) -> Option<DVector<f64>> {
@@ -70,7 +73,7 @@ pub(super) fn least_norm(a: DMatrix<f64>, rhs: &DVector<f64>) -> Option<DVector<
     if largest <= 0.0 || !largest.is_finite() {
         return None;
     }
-    let d = svd.solve(rhs, 1e-10 * largest).ok()?;
+    let d = svd.solve(rhs, RANK * largest).ok()?;
     d.iter().all(|v| v.is_finite()).then_some(d)
 }
 

@@ -68,6 +68,14 @@ pub(super) struct Elastic {
 /// converged in all of them.
 const SCREEN: f64 = 3e-4;
 
+/// A left-out row within this (relative) of its bound at the solution joins the working set:
+/// the round-off of evaluating it.
+const ROUNDOFF: f64 = 1e-12;
+
+/// Added to the Hessian's diagonal, so that Clarabel's factorisation stays definite along
+/// directions of no curvature.
+const REGULARISATION: f64 = 1e-12;
+
 impl Elastic {
     /// The QP of `nlp` in `ny` reduced variables; with more than `working_set_rows` linearised
     /// and linear rows it is solved on a working set.
@@ -224,7 +232,7 @@ impl Elastic {
             for r in 0..candidates {
                 if !self.working[r] {
                     let v = (0..nvar).map(|c| self.a[(r, c)] * sol.x[c]).sum::<f64>();
-                    if v > self.b[r] - 1e-12 * (1.0 + self.b[r].abs()) {
+                    if v > self.b[r] - ROUNDOFF * (1.0 + self.b[r].abs()) {
                         self.working[r] = true;
                         grown = true;
                     }
@@ -279,7 +287,7 @@ impl Elastic {
         }
         self.p.view_mut((0, 0), (ny, ny)).copy_from(&h);
         for j in 0..ny {
-            self.p[(j, j)] += 1e-12;
+            self.p[(j, j)] += REGULARISATION;
         }
         let grad = e.cost_gradient() * sigma;
         self.q.rows_mut(0, ny).copy_from(&grad);

@@ -28,6 +28,7 @@
 
 mod certificate;
 mod correction;
+mod curvature;
 mod elastic;
 mod nlp;
 mod penalty;
@@ -61,6 +62,9 @@ const ELASTIC_ZERO: f64 = 1e-9;
 
 /// Largest penalty on the constraint violation, against the cost scaled to O(1).
 const RHO_MAX: f64 = 1e6;
+
+/// Two starts whose costs agree to this (relative) reached the same optimum.
+const SAME_OPTIMUM: f64 = 1e-6;
 
 /// Settings of the SQP.
 #[derive(Clone, Debug, PartialEq)]
@@ -315,7 +319,7 @@ pub fn solve_counting<M: GaitModel<N> + Sync, const N: usize>(
             // 300), another, at KKT 1.8e-6, 1.9e-9. Distinct optima differ by far more (0.03% at
             // least among an atlas's branches).
             let better = |b: &Run| {
-                let tie = (run.eval.cost - b.eval.cost).abs() <= 1e-6 * b.eval.cost;
+                let tie = (run.eval.cost - b.eval.cost).abs() <= SAME_OPTIMUM * b.eval.cost;
                 if tie && run.report.converged != b.report.converged {
                     run.report.converged
                 } else {

@@ -12,6 +12,14 @@ use crate::trajectory::Trajectory;
 use clarabel::solver::SolverStatus;
 use nalgebra::{DMatrix, DVector};
 
+/// An eigenvalue of the linear equalities' `E' E` at or below this share of the largest spans
+/// their null space.
+const NULL: f64 = 1e-12;
+
+/// The linear equalities are inconsistent when the least-squares point misses one by more than
+/// this (m or rad).
+const CONSISTENT: f64 = 1e-9;
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) enum Sense {
     Eq,
@@ -699,7 +707,7 @@ pub(super) fn null_space(
     let eig = gram.symmetric_eigen();
     let top = eig.eigenvalues.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let null: Vec<usize> = (0..nx)
-        .filter(|&i| eig.eigenvalues[i] <= 1e-12 * top)
+        .filter(|&i| eig.eigenvalues[i] <= NULL * top)
         .collect();
     let z = DMatrix::from_fn(nx, null.len(), |r, c| eig.eigenvectors[(r, null[c])]);
     let xp = e
@@ -714,7 +722,7 @@ pub(super) fn null_space(
         .map(|(r, v)| (r, v.abs()))
         .max_by(|a, b| a.1.total_cmp(&b.1))
     {
-        if v > 1e-9 {
+        if v > CONSISTENT {
             return Err(GaitError::Infeasible {
                 constraint: eq[r].0.clone(),
                 violation: v,

@@ -48,12 +48,28 @@ const ACTIVE: f64 = 1e3;
 /// the wrong sign leave it).
 const ROUNDS: usize = 10;
 
+/// Newton iterations on the ball's multiplier before the active set is given up.
+const BALL_NEWTON: usize = 8;
+
+/// A held row whose gradient keeps less than this share of its norm once the rows before it
+/// are projected out depends on them and leaves the system.
+const DEPENDENT: f64 = 1e-6;
+
 /// One row of the KKT system: an inequality of `a`, or an equality (both oriented rows of one,
 /// with the elastic variable at zero: one row, a multiplier of either sign).
 #[derive(Clone, Copy)]
 enum Held {
     Inequality(usize),
     Equality(usize),
+}
+
+impl Held {
+    /// The row (of an equality, the first of its two).
+    fn row(&self) -> usize {
+        match *self {
+            Held::Inequality(r) | Held::Equality(r) => r,
+        }
+    }
 }
 
 impl ElasticQp<'_> {
@@ -150,78 +166,15 @@ impl ElasticQp<'_> {
         ny: usize,
         mu0: f64,
     ) -> Option<(DVector<f64>, Vec<Held>, DVector<f64>, f64)> {
-        let t_row = self.rows - 1;
-        // With `t >= 0` held, `t = 0` and leaves the system; an equality's two rows are then
-        // one (they are each other's negatives), with a multiplier of either sign.
-        let t_zero = active[t_row];
-        let n = if t_zero { ny } else { ny + 1 };
-        let mut held = Vec::new();
-        for r in 0..t_row {
-            match self.partner[r] {
-                // At `t = 0` both rows of an equality are at their bounds when either is: the
-                // first of the two stands for both.
-                Some(o) if t_zero => {
-                    if r < o && (active[r] || active[o]) {
-                        held.push(Held::Equality(r));
-                    }
-                }
-                _ => {
-                    if active[r] {
-                        held.push(Held::Inequality(r));
-                    }
-                }
-            }
-        }
-        let row_of = |h: &Held| match *h {
-            Held::Inequality(r) | Held::Equality(r) => r,
-        };
-        // Rows whose gradients depend on those before them are left out with a zero
-        // multiplier: the same frame's height held by an equality at the step's end and by an
-        // inequality on the grid, the mirror's twelve end-pose equalities of rank six. Their
-        // bounds must then follow from the others' (`polish` checks every row). Equalities go
-        // first, so that an inequality is what gives way; among inequalities the smallest
-        // slack at the interior point first, so that of two rows with one gradient the tighter
-        // stays (an end-pose row and its mirror image, whose linearisations agree only to
-        // second order).
-        let order = |h: &Held| match *h {
-            Held::Equality(_) => f64::NEG_INFINITY,
-            Held::Inequality(r) => slack[r],
-        };
-        held.sort_by(|a, b| order(a).total_cmp(&order(b)));
-        let mut basis: Vec<DVector<f64>> = Vec::new();
-        held.retain(|h| {
-            let row = self.a.row(row_of(h)).columns(0, n).transpose();
-            let mut v = row.clone();
-            for u in &basis {
-                let c = u.dot(&v);
-                v.axpy(-c, u, 1.0);
-            }
-            let independent = v.norm() > 1e-6 * row.norm();
-            if independent {
-                basis.push(v.normalize());
-            }
-            independent
-        });
+        // With `t >= 0` held, `t = 0` and leaves the system.
+        let n = if active[self.rows - 1] { ny } else { ny + 1 };
+        let held = self.held(active, slack, n);
+        let (kkt, rhs) = self.system(&held, n);
         let m = held.len();
-        let mut kkt = DMatrix::zeros(n + m, n + m);
-        kkt.view_mut((0, 0), (n, n))
-            .copy_from(&self.p.view((0, 0), (n, n)));
-        for (i, h) in held.iter().enumerate() {
-            let r = row_of(h);
-            for c in 0..n {
-                kkt[(n + i, c)] = self.a[(r, c)];
-                kkt[(c, n + i)] = self.a[(r, c)];
-            }
-        }
-        let mut rhs = DVector::zeros(n + m);
-        rhs.rows_mut(0, n).copy_from(&(-self.q.rows(0, n)));
-        for (i, h) in held.iter().enumerate() {
-            rhs[n + i] = self.b[row_of(h)];
-        }
         // One solve when the ball does not bind; when it does (or the minimiser leaves it),
         // Newton on its multiplier until `|p| = radius`.
         let mut mu = mu0;
-        for _ in 0..8 {
+        for _ in 0..BALL_NEWTON {
             let mut k = kkt.clone();
             for j in 0..ny {
                 k[(j, j)] += mu;
@@ -247,6 +200,84 @@ impl ElasticQp<'_> {
             mu = (mu - (1.0 / self.radius - 1.0 / length) / slope).max(0.0);
         }
         None
+    }
+
+    /// The rows `active` holds at their bounds that enter the system on the first `n` columns:
+    /// those whose gradients are independent of the ones before them, ordered so that what
+    /// gives way is an inequality, of two the one of larger `slack` (per row, at the guess's
+    /// point).
+    fn held(&self, active: &[bool], slack: &DVector<f64>, n: usize) -> Vec<Held> {
+        let t_row = self.rows - 1;
+        // With `t >= 0` held, `t = 0` and leaves the system; an equality's two rows are then
+        // one (they are each other's negatives), with a multiplier of either sign.
+        let t_zero = active[t_row];
+        let mut held = Vec::new();
+        for r in 0..t_row {
+            match self.partner[r] {
+                // At `t = 0` both rows of an equality are at their bounds when either is: the
+                // first of the two stands for both.
+                Some(o) if t_zero => {
+                    if r < o && (active[r] || active[o]) {
+                        held.push(Held::Equality(r));
+                    }
+                }
+                _ => {
+                    if active[r] {
+                        held.push(Held::Inequality(r));
+                    }
+                }
+            }
+        }
+        // Rows whose gradients depend on those before them are left out with a zero
+        // multiplier: the same frame's height held by an equality at the step's end and by an
+        // inequality on the grid, the mirror's twelve end-pose equalities of rank six. Their
+        // bounds must then follow from the others' (`polish` checks every row). Equalities go
+        // first, so that an inequality is what gives way; among inequalities the smallest
+        // slack at the interior point first, so that of two rows with one gradient the tighter
+        // stays (an end-pose row and its mirror image, whose linearisations agree only to
+        // second order).
+        let order = |h: &Held| match *h {
+            Held::Equality(_) => f64::NEG_INFINITY,
+            Held::Inequality(r) => slack[r],
+        };
+        held.sort_by(|a, b| order(a).total_cmp(&order(b)));
+        let mut basis: Vec<DVector<f64>> = Vec::new();
+        held.retain(|h| {
+            let row = self.a.row(h.row()).columns(0, n).transpose();
+            let mut v = row.clone();
+            for u in &basis {
+                let c = u.dot(&v);
+                v.axpy(-c, u, 1.0);
+            }
+            let independent = v.norm() > DEPENDENT * row.norm();
+            if independent {
+                basis.push(v.normalize());
+            }
+            independent
+        });
+        held
+    }
+
+    /// The KKT system `[P A'; A 0] (x, lambda) = (-q, b)` on the first `n` columns with the
+    /// `held` rows.
+    fn system(&self, held: &[Held], n: usize) -> (DMatrix<f64>, DVector<f64>) {
+        let m = held.len();
+        let mut kkt = DMatrix::zeros(n + m, n + m);
+        kkt.view_mut((0, 0), (n, n))
+            .copy_from(&self.p.view((0, 0), (n, n)));
+        for (i, h) in held.iter().enumerate() {
+            let r = h.row();
+            for c in 0..n {
+                kkt[(n + i, c)] = self.a[(r, c)];
+                kkt[(c, n + i)] = self.a[(r, c)];
+            }
+        }
+        let mut rhs = DVector::zeros(n + m);
+        rhs.rows_mut(0, n).copy_from(&(-self.q.rows(0, n)));
+        for (i, h) in held.iter().enumerate() {
+            rhs[n + i] = self.b[h.row()];
+        }
+        (kkt, rhs)
     }
 
     /// The multipliers in Clarabel's layout, if they satisfy the QP's sign conditions

@@ -4,8 +4,9 @@
 //! - [`fusion`]: which products become multiply-adds, decided once for the whole model;
 //! - [`lower`]: the nodes a function reaches, in topological order, into `let` statements;
 //! - [`parts`]: a statement list as one block, or cut by liveness into functions;
+//! - [`methods`]: the table of generated methods, each declared once;
 //! - [`method`]: a method of the trait and its portable and fused instantiations;
-//! - [`model`]: what each function computes, their bodies, and the model's items around them;
+//! - [`model`]: each method's bodies planned from the table and emitted, and the model's items;
 //! - [`tree`] (the static `TREE`), [`names`], [`counts`].
 //!
 //! Nothing else is emitted: no loops, no branches on model data, no allocation.
@@ -14,6 +15,7 @@ mod counts;
 mod fusion;
 mod lower;
 mod method;
+mod methods;
 mod model;
 mod names;
 mod parts;
@@ -26,7 +28,6 @@ use crate::algo::{Jacobians, LaneJacobians};
 use crate::sym::{Graph, Id, LId, LaneGraph};
 use counts::Counts;
 use fusion::Context;
-use method::Signature;
 use parts::{Arith, Body, Emitted, Outs, PartSpec};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
@@ -152,9 +153,9 @@ impl Emitter<'_> {
 }
 
 impl Emitter<'_> {
-    /// The bodies of a Jacobian function: the scalar one (portable, and fused too when there is
-    /// no lane body) and the lane one (fused), with `ret` building the value from either.
-    fn jacobian(
+    /// The bodies of a method: the scalar one (portable, and fused too when there is no lane
+    /// body) and the lane one of a Jacobian (fused), with `ret` building the value from either.
+    fn scalar_and_lanes(
         &self,
         name: &str,
         scalar: &Outputs,
@@ -308,192 +309,3 @@ fn constants(joint_names: &[&str], frame_names: &[&str]) -> syn::Result<Vec<Toke
     }
     Ok(consts)
 }
-
-/// Every body of the model's trait methods.
-struct Bodies {
-    rnea: Body,
-    rnea_d: Body,
-    rnea_d_lanes: Option<Body>,
-    mass: Body,
-    frame_pos: Body,
-    frame_jac: Body,
-    frame_rot: Body,
-    frame_ang: Body,
-    com: Body,
-    gcom: Body,
-    zmp: Body,
-    zmp_d: Body,
-    zmp_d_lanes: Option<Body>,
-    force: Body,
-    force_d: Body,
-}
-
-/// The trait's methods (with their doc comments and counts) and the inherent items they call.
-fn trait_methods<'a>(
-    krate: &TokenStream,
-    n: &Literal,
-    b: &'a Bodies,
-    fused: bool,
-) -> (Vec<TokenStream>, Vec<TokenStream>) {
-    let doc = |what: &str, c: Counts| format!("{what}\n\n{}", c.doc());
-    // The counts of the fused code, where it has its own body in lanes.
-    let lanes_doc = |f: &Option<Body>| match f {
-        Some(f) => format!("\n\n{}", f.counts.lanes_doc()),
-        None => String::new(),
-    };
-    let q_of = |uses: bool| if uses { quote!(q) } else { quote!(_q) };
-    // What a method takes: `(q, qd, qdd)`, `q` alone, or a frame index and `q`.
-    enum Takes {
-        State,
-        Q,
-        FrameQ,
-    }
-    let row = |summary: &str,
-               name: &'static str,
-               takes: Takes,
-               ret: TokenStream,
-               body: &'a Body,
-               lanes: &'a Option<Body>|
-     -> MethodRow<'a> {
-        let q = q_of(body.uses[0]);
-        let params = match takes {
-            Takes::State => params(body.uses, n),
-            Takes::Q => quote!(#q: &[f64; #n]),
-            Takes::FrameQ => quote!(frame: usize, #q: &[f64; #n]),
-        };
-        let doc = doc(summary, body.counts) + &lanes_doc(lanes);
-        (doc, name, params, ret, body, lanes.as_ref())
-    };
-    let none = &None;
-    let frame = "(largest arm's count below)";
-    let methods: Vec<MethodRow> = vec![
-        row(
-            "Inverse dynamics: the unrolled Newton-Euler recursions (eqs 5-7).",
-            "rnea",
-            Takes::State,
-            quote!([f64; #n]),
-            &b.rnea,
-            none,
-        ),
-        row(
-            "Torques and their exact Jacobians w.r.t. q, qd, qdd.",
-            "rnea_derivatives",
-            Takes::State,
-            quote!(#krate::RneaDerivatives<#n>),
-            &b.rnea_d,
-            &b.rnea_d_lanes,
-        ),
-        row(
-            "Joint-space mass matrix M(q) = d tau / d qdd.",
-            "mass_matrix",
-            Takes::Q,
-            quote!([[f64; #n]; #n]),
-            &b.mass,
-            none,
-        ),
-        row(
-            &format!("World position of a frame {frame}."),
-            "frame_position",
-            Takes::FrameQ,
-            quote!([f64; 3]),
-            &b.frame_pos,
-            none,
-        ),
-        row(
-            &format!("Jacobian d position / d q of a frame {frame}."),
-            "frame_jacobian",
-            Takes::FrameQ,
-            quote!([[f64; #n]; 3]),
-            &b.frame_jac,
-            none,
-        ),
-        row(
-            &format!("Rotation `root_R_frame` of a frame {frame}."),
-            "frame_rotation",
-            Takes::FrameQ,
-            quote!([[f64; 3]; 3]),
-            &b.frame_rot,
-            none,
-        ),
-        row(
-            &format!("Angular Jacobian of a frame, `omega = J qd` in root axes {frame}."),
-            "frame_angular_jacobian",
-            Takes::FrameQ,
-            quote!([[f64; #n]; 3]),
-            &b.frame_ang,
-            none,
-        ),
-        row(
-            "Centre of mass of the moving bodies, root frame.",
-            "com",
-            Takes::Q,
-            quote!([f64; 3]),
-            &b.com,
-            none,
-        ),
-        row(
-            "Ground projection of the centre of mass (eq 11).",
-            "gcom",
-            Takes::Q,
-            quote!([f64; 3]),
-            &b.gcom,
-            none,
-        ),
-        row(
-            "Zero-moment point on the ground plane (eq 10 with rotational inertia).",
-            "zmp",
-            Takes::State,
-            quote!([f64; 3]),
-            &b.zmp,
-            none,
-        ),
-        row(
-            "ZMP and its exact Jacobians w.r.t. q, qd, qdd.",
-            "zmp_derivatives",
-            Takes::State,
-            quote!(#krate::ZmpDerivatives<#n>),
-            &b.zmp_d,
-            &b.zmp_d_lanes,
-        ),
-        row(
-            "Support force: what the stance foot transmits to the moving bodies, root frame.",
-            "support_force",
-            Takes::State,
-            quote!([f64; 3]),
-            &b.force,
-            none,
-        ),
-        row(
-            "Support force and its exact Jacobians w.r.t. q, qd, qdd.",
-            "support_force_derivatives",
-            Takes::State,
-            quote!(#krate::ForceDerivatives<#n>),
-            &b.force_d,
-            none,
-        ),
-    ];
-    methods
-        .into_iter()
-        .map(|(doc, name, params, ret, scalar, lanes)| {
-            let sig = Signature {
-                krate,
-                name,
-                params,
-                ret,
-            };
-            let (item, m) = method::method(&sig, scalar, lanes, fused);
-            (item, quote!(#[doc = #doc] #[inline] #m))
-        })
-        .unzip()
-}
-
-/// A method to emit: doc comment, name, parameters, return type, its scalar body and its lane
-/// body (the fused code of a Jacobian, if it has one).
-type MethodRow<'a> = (
-    String,
-    &'a str,
-    TokenStream,
-    TokenStream,
-    &'a Body,
-    Option<&'a Body>,
-);

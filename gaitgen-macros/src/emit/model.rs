@@ -1,17 +1,19 @@
-//! The model's items: what each function computes ([`Plan`]), their bodies ([`bodies`]), and
-//! the struct, its constants and its `GaitModel` implementation around them ([`items`]).
+//! The model's items: what each method's bodies compute ([`Planned`], from the method table
+//! [`METHODS`]), the bodies themselves ([`bodies`]), and the struct, its constants and its
+//! `GaitModel` implementation around them ([`items`]).
 
+use super::method::{self, Signature};
+use super::methods::{Def, Takes, Value, METHODS};
 use super::{
-    array, constants, flatten, frame_match, jac_ids, jacobian_matrices, lane_ids, matrix,
-    trait_methods, tree, Bodies, Emitter, Outputs,
+    array, constants, flatten, frame_match, jac_ids, jacobian_matrices, lane_ids, matrix, params,
+    tree, Emitter, Outputs,
 };
-use crate::algo::{Jacobians, LaneJacobians, Program};
+use crate::algo::{LaneJacobians, Program};
 use crate::emit::fusion::Context;
 use crate::emit::names::literal;
 use crate::emit::parts::{Arith, Body, Outs};
-use crate::sym::Id;
 use proc_macro2::{Ident, Literal, TokenStream};
-use quote::quote;
+use quote::{format_ident, quote};
 
 /// Emits the model struct, its constants and its `GaitModel` implementation.
 pub fn model(
@@ -20,12 +22,8 @@ pub fn model(
     krate: &TokenStream,
     fused: bool,
 ) -> syn::Result<TokenStream> {
-    let plan = Plan::new(p, fused);
-    let (mut all_scalars, mut all_lanes) = (Vec::new(), Vec::new());
-    for b in plan.all() {
-        all_scalars.extend(&b.scalars);
-        all_lanes.extend(&b.lanes);
-    }
+    let plan: Vec<Planned> = METHODS.iter().map(|d| Planned::new(d, p, fused)).collect();
+    let (all_scalars, all_lanes) = fusion_outputs(&plan);
     let ariths: &[Arith] = if fused {
         &[Arith::Portable, Arith::Fused]
     } else {
@@ -38,36 +36,39 @@ pub fn model(
         dof: p.tree.dof(),
         ariths,
     };
-    let bodies = bodies(&e, p, plan, krate);
+    let bodies: Vec<Bodies> = plan.into_iter().map(|m| bodies(&e, p, m, krate)).collect();
     items(p, ty, krate, &bodies, fused)
 }
 
-/// What each function of the model computes, in the order the fusion context sees them.
-struct Plan {
-    rnea: Outputs,
-    rnea_d: Outputs,
-    mass: Outputs,
-    com: Outputs,
-    gcom: Outputs,
-    zmp: Outputs,
-    zmp_d: Outputs,
-    /// The fused lane bodies of the two Jacobians that have them.
-    rnea_d_lanes: Option<Outputs>,
-    zmp_d_lanes: Option<Outputs>,
-    /// One per frame.
-    frame_pos: Vec<Outputs>,
-    frame_jac: Vec<Outputs>,
-    frame_rot: Vec<Outputs>,
-    frame_ang: Vec<Outputs>,
-    force: Outputs,
-    force_d: Outputs,
+/// What one method's bodies compute: the scalar body (one per frame for a frame method), and
+/// the fused body in lanes of a Jacobian that has one.
+struct Planned<'p> {
+    def: &'static Def,
+    /// Per arm (one, or one per frame): what it returns and the nodes it computes.
+    arms: Vec<(Value<'p>, Outputs)>,
+    lanes: Option<Outputs>,
 }
 
-impl Plan {
-    fn new(p: &Program, fused: bool) -> Plan {
-        let jac_body = |values: &[Id], jac: &Jacobians| {
-            Outputs::scalar([values.to_vec(), jac_ids(jac)].concat())
+impl<'p> Planned<'p> {
+    fn new(def: &'static Def, p: &'p Program, fused: bool) -> Planned<'p> {
+        let arms = if def.per_frame() {
+            p.tree.frames.len()
+        } else {
+            1
         };
+        let arms: Vec<_> = (0..arms)
+            .map(|k| {
+                let value = (def.value)(p, k);
+                let outputs = Outputs::scalar(match &value {
+                    Value::Array(ids) => ids.clone(),
+                    Value::Matrix(rows) => flatten(rows),
+                    Value::Derivatives { value, jac, .. } => {
+                        [value.to_vec(), jac_ids(jac)].concat()
+                    }
+                });
+                (value, outputs)
+            })
+            .collect();
         // The fused (AVX2) code of a Jacobian along q, qd and qdd carries four derivatives to
         // a register: a quarter of the instructions, in three independent chains (one per input
         // family) that the CPU overlaps. Measured on biped4, `rnea_derivatives` 107 -> 93 ns and
@@ -77,170 +78,159 @@ impl Plan {
         // (`rnea_derivatives` 127 -> 151 ns): those stay scalar.
         // d tau / d qdd stays scalar there too, bit-identical to `mass_matrix` (3 ns more than
         // in lanes, measured).
-        let lanes_body = |values: &[Id], jac: &Jacobians, lanes: &Option<LaneJacobians>| {
-            let lanes = lanes.as_ref().filter(|_| fused)?;
-            let scalar_dqdd = match lanes.dqdd {
-                Some(_) => Vec::new(),
-                None => flatten(&jac.dqdd),
-            };
-            Some(Outputs {
-                scalars: [values.to_vec(), scalar_dqdd].concat(),
-                lanes: lane_ids(lanes),
-            })
+        let lanes = match arms.first() {
+            Some((
+                Value::Derivatives {
+                    value,
+                    jac,
+                    lanes: Some(lanes),
+                    ..
+                },
+                _,
+            )) if fused => {
+                let scalar_dqdd = match lanes.dqdd {
+                    Some(_) => Vec::new(),
+                    None => flatten(&jac.dqdd),
+                };
+                Some(Outputs {
+                    scalars: [value.to_vec(), scalar_dqdd].concat(),
+                    lanes: lane_ids(lanes),
+                })
+            }
+            _ => None,
         };
-        let per_frame = |frames: usize, rows: &dyn Fn(usize) -> Vec<Id>| {
-            (0..frames)
-                .map(|k| Outputs::scalar(rows(k)))
-                .collect::<Vec<_>>()
-        };
-        Plan {
-            rnea: Outputs::scalar(p.tau.clone()),
-            rnea_d: jac_body(&p.tau, &p.tau_jac),
-            mass: Outputs::scalar(flatten(&p.tau_jac.dqdd)),
-            com: Outputs::scalar(p.com.to_vec()),
-            gcom: Outputs::scalar(p.gcom.to_vec()),
-            zmp: Outputs::scalar(p.zmp.to_vec()),
-            zmp_d: jac_body(&p.zmp, &p.zmp_jac),
-            rnea_d_lanes: lanes_body(&p.tau, &p.tau_jac, &p.tau_lanes),
-            zmp_d_lanes: lanes_body(&p.zmp, &p.zmp_jac, &p.zmp_lanes),
-            frame_pos: per_frame(p.frame_pos.len(), &|k| p.frame_pos[k].to_vec()),
-            frame_jac: per_frame(p.frame_jac.len(), &|k| flatten(&p.frame_jac[k])),
-            frame_rot: per_frame(p.frame_rot.len(), &|k| {
-                p.frame_rot[k].iter().flatten().copied().collect()
-            }),
-            frame_ang: per_frame(p.frame_ang_jac.len(), &|k| flatten(&p.frame_ang_jac[k])),
-            force: Outputs::scalar(p.support_force.to_vec()),
-            force_d: jac_body(&p.support_force, &p.support_force_jac),
+        Planned { def, arms, lanes }
+    }
+}
+
+/// The outputs the fusion decisions are taken over, scalar and lane: the whole-model methods'
+/// scalar bodies, then the lane bodies, then the frame methods' arms, each in the table's order
+/// (the methods not [`Def::fused_over`] left out).
+fn fusion_outputs(plan: &[Planned]) -> (Vec<crate::sym::Id>, Vec<crate::sym::LId>) {
+    let over = || plan.iter().filter(|m| m.def.fused_over);
+    let whole = over()
+        .filter(|m| !m.def.per_frame())
+        .flat_map(|m| &m.arms[0].1.scalars);
+    let lanes = over().flat_map(|m| &m.lanes);
+    let frames = over()
+        .filter(|m| m.def.per_frame())
+        .flat_map(|m| m.arms.iter().flat_map(|(_, o)| &o.scalars));
+    let scalars = whole
+        .chain(lanes.clone().flat_map(|o| &o.scalars))
+        .chain(frames)
+        .copied()
+        .collect();
+    (scalars, lanes.flat_map(|o| &o.lanes).copied().collect())
+}
+
+/// One method's emitted bodies: the scalar one and the fused one in lanes, if any.
+struct Bodies {
+    def: &'static Def,
+    scalar: Body,
+    lanes: Option<Body>,
+}
+
+/// The return value of `value` from the body's outputs `o` (and its lanes, for a lane body).
+fn returned(
+    value: &Value,
+    o: &Outs,
+    lanes: Option<&LaneJacobians>,
+    dof: usize,
+    krate: &TokenStream,
+) -> TokenStream {
+    match value {
+        Value::Array(ids) => array(o, ids),
+        Value::Matrix(rows) => matrix(o, rows),
+        Value::Derivatives {
+            ty,
+            fields,
+            value,
+            jac,
+            ..
+        } => {
+            let ty = format_ident!("{}", ty);
+            let [f, fq, fqd, fqdd] = fields.map(|f| format_ident!("{}", f));
+            let v = array(o, value);
+            let [dq, dqd, dqdd] = jacobian_matrices(o, jac, lanes, dof);
+            quote!(#krate::#ty { #f: #v, #fq: #dq, #fqd: #dqd, #fqdd: #dqdd })
         }
     }
-
-    /// The outputs the fusion context decides on, in its order (the support force's bodies are
-    /// emitted with those decisions and are not among them).
-    fn all(&self) -> impl Iterator<Item = &Outputs> {
-        [
-            &self.rnea,
-            &self.rnea_d,
-            &self.mass,
-            &self.com,
-            &self.gcom,
-            &self.zmp,
-            &self.zmp_d,
-        ]
-        .into_iter()
-        .chain(self.rnea_d_lanes.iter().chain(&self.zmp_d_lanes))
-        .chain(&self.frame_pos)
-        .chain(&self.frame_jac)
-        .chain(&self.frame_rot)
-        .chain(&self.frame_ang)
-    }
 }
 
-/// Every function's body, emitted by `e`.
-fn bodies(e: &Emitter, p: &Program, mut plan: Plan, krate: &TokenStream) -> Bodies {
-    let (dof, ariths) = (e.dof, e.ariths);
-    let rnea = e.body(&plan.rnea, "rnea", ariths, &|o| array(o, &p.tau));
-    let rnea_d_ret = |o: &Outs, lanes: Option<&LaneJacobians>| {
-        let tau = array(o, &p.tau);
-        let [dq, dqd, dqdd] = jacobian_matrices(o, &p.tau_jac, lanes, dof);
-        quote!(#krate::RneaDerivatives { tau: #tau, dtau_dq: #dq, dtau_dqd: #dqd, dtau_dqdd: #dqdd })
-    };
-    let (rnea_d, rnea_d_lanes) = e.jacobian(
-        "rnea_derivatives",
-        &plan.rnea_d,
-        plan.rnea_d_lanes.take(),
-        p.tau_lanes.as_ref(),
-        &rnea_d_ret,
-    );
-    let mass = e.body(&plan.mass, "mass_matrix", ariths, &|o| {
-        matrix(o, &p.tau_jac.dqdd)
-    });
-    let com = e.body(&plan.com, "com", ariths, &|o| array(o, &p.com));
-    let gcom = e.body(&plan.gcom, "gcom", ariths, &|o| array(o, &p.gcom));
-    let zmp = e.body(&plan.zmp, "zmp", ariths, &|o| array(o, &p.zmp));
-    let zmp_d_ret = |o: &Outs, lanes: Option<&LaneJacobians>| {
-        let z = array(o, &p.zmp);
-        let [dq, dqd, dqdd] = jacobian_matrices(o, &p.zmp_jac, lanes, dof);
-        quote!(#krate::ZmpDerivatives { zmp: #z, dzmp_dq: #dq, dzmp_dqd: #dqd, dzmp_dqdd: #dqdd })
-    };
-    let (zmp_d, zmp_d_lanes) = e.jacobian(
-        "zmp_derivatives",
-        &plan.zmp_d,
-        plan.zmp_d_lanes.take(),
-        p.zmp_lanes.as_ref(),
-        &zmp_d_ret,
-    );
-    let force = e.body(&plan.force, "support_force", ariths, &|o| {
-        array(o, &p.support_force)
-    });
-    let force_d = e.body(&plan.force_d, "support_force_derivatives", ariths, &|o| {
-        let f = array(o, &p.support_force);
-        let [dq, dqd, dqdd] = jacobian_matrices(o, &p.support_force_jac, None, dof);
-        quote!(#krate::ForceDerivatives { force: #f, dforce_dq: #dq, dforce_dqd: #dqd, dforce_dqdd: #dqdd })
-    });
-    let [frame_pos, frame_jac, frame_rot, frame_ang] = frame_bodies(e, p, &plan, krate);
-    Bodies {
-        rnea,
-        rnea_d,
-        rnea_d_lanes,
-        mass,
-        frame_pos,
-        frame_jac,
-        frame_rot,
-        frame_ang,
-        com,
-        gcom,
-        zmp,
-        zmp_d,
-        zmp_d_lanes,
-        force,
-        force_d,
-    }
-}
-
-/// The four frame functions, each a `match` on the frame index with one straight-line arm per
-/// frame: positions, Jacobians, rotations, angular Jacobians.
-fn frame_bodies(e: &Emitter, p: &Program, plan: &Plan, krate: &TokenStream) -> [Body; 4] {
-    let n = Literal::usize_unsuffixed(e.dof);
-    let name = &p.tree.name;
-    let n_frames = p.tree.frames.len();
-    let panic_msg = format!("frame index {{}} out of range: `{name}` has {n_frames} frames");
-    let frame_fn = |fname: &str,
-                    outs: &[Outputs],
-                    ret_ty: TokenStream,
-                    ret: &dyn Fn(&Outs, usize) -> TokenStream| {
-        let arms = outs
+/// The bodies of a planned method, emitted by `e`: a frame method's a `match` of its arms.
+fn bodies(e: &Emitter, p: &Program, m: Planned, krate: &TokenStream) -> Bodies {
+    let (def, dof) = (m.def, e.dof);
+    if def.per_frame() {
+        let n = Literal::usize_unsuffixed(dof);
+        let panic_msg = format!(
+            "frame index {{}} out of range: `{}` has {} frames",
+            p.tree.name,
+            p.tree.frames.len()
+        );
+        let arms = m
+            .arms
             .iter()
             .enumerate()
-            .map(|(k, b)| e.body(b, &format!("{fname}_{k}"), e.ariths, &|o| ret(o, k)))
+            .map(|(k, (value, outs))| {
+                let name = format!("{}_{k}", def.name);
+                e.body(outs, &name, e.ariths, &|o| {
+                    returned(value, o, None, dof, krate)
+                })
+            })
             .collect();
-        frame_match(krate, fname, arms, &ret_ty, &n, &panic_msg, e.ariths)
+        let ret = (def.ret)(krate, &n);
+        let scalar = frame_match(krate, def.name, arms, &ret, &n, &panic_msg, e.ariths);
+        return Bodies {
+            def,
+            scalar,
+            lanes: None,
+        };
+    }
+    let (value, outs) = &m.arms[0];
+    let lane_jac = match value {
+        Value::Derivatives { lanes, .. } => *lanes,
+        _ => None,
     };
-    [
-        frame_fn(
-            "frame_position",
-            &plan.frame_pos,
-            quote!([f64; 3]),
-            &|o, k| array(o, &p.frame_pos[k]),
-        ),
-        frame_fn(
-            "frame_jacobian",
-            &plan.frame_jac,
-            quote!([[f64; #n]; 3]),
-            &|o, k| matrix(o, &p.frame_jac[k]),
-        ),
-        frame_fn(
-            "frame_rotation",
-            &plan.frame_rot,
-            quote!([[f64; 3]; 3]),
-            &|o, k| matrix(o, &p.frame_rot[k].map(|r| r.to_vec())),
-        ),
-        frame_fn(
-            "frame_angular_jacobian",
-            &plan.frame_ang,
-            quote!([[f64; #n]; 3]),
-            &|o, k| matrix(o, &p.frame_ang_jac[k]),
-        ),
-    ]
+    let ret = |o: &Outs, lanes: Option<&LaneJacobians>| returned(value, o, lanes, dof, krate);
+    let (scalar, lanes) = e.scalar_and_lanes(def.name, outs, m.lanes, lane_jac, &ret);
+    Bodies { def, scalar, lanes }
+}
+
+/// The trait's methods (with their doc comments and counts) and the inherent items they call.
+fn trait_methods(
+    krate: &TokenStream,
+    n: &Literal,
+    bodies: &[Bodies],
+    fused: bool,
+) -> (Vec<TokenStream>, Vec<TokenStream>) {
+    bodies
+        .iter()
+        .map(|b| {
+            let q = if b.scalar.uses[0] {
+                quote!(q)
+            } else {
+                quote!(_q)
+            };
+            let params = match b.def.takes {
+                Takes::State => params(b.scalar.uses, n),
+                Takes::Q => quote!(#q: &[f64; #n]),
+                Takes::FrameQ => quote!(frame: usize, #q: &[f64; #n]),
+            };
+            let mut doc = format!("{}\n\n{}", b.def.summary, b.scalar.counts.doc());
+            // The counts of the fused code, where it has its own body in lanes.
+            if let Some(lanes) = &b.lanes {
+                doc += &format!("\n\n{}", lanes.counts.lanes_doc());
+            }
+            let sig = Signature {
+                krate,
+                name: b.def.name,
+                params,
+                ret: (b.def.ret)(krate, n),
+            };
+            let (item, m) = method::method(&sig, &b.scalar, b.lanes.as_ref(), fused);
+            (item, quote!(#[doc = #doc] #[inline] #m))
+        })
+        .unzip()
 }
 
 /// The struct, its inherent constants and helpers, and its `GaitModel` implementation.
@@ -248,7 +238,7 @@ fn items(
     p: &Program,
     ty: &Ident,
     krate: &TokenStream,
-    bodies: &Bodies,
+    bodies: &[Bodies],
     fused: bool,
 ) -> syn::Result<TokenStream> {
     let tree = &p.tree;
