@@ -167,9 +167,7 @@ pub fn lower(
     ctx: &Context,
 ) -> Lowered {
     let (lane_order, outputs, order) = reach(g, lg, outputs, lane_outputs);
-    let outputs = &outputs;
     let reached: HashSet<Id> = order.iter().copied().collect();
-    let fused = |id: Id| ctx.fused.contains(&id);
     let mut b = Builder {
         l: Lowered {
             instrs: Vec::new(),
@@ -181,13 +179,46 @@ pub fn lower(
         },
         g,
     };
-    // The sines and cosines of all the angles come from one vectorised call (they can cost
-    // more than the rest of a small model's arithmetic). Angles are joint coordinates (named
-    // after them: `s0`, `c0`) or sums of them and offsets (numbered: `s_0`, `c_0`), written
-    // out in the call's argument list.
+    lower_angles(&mut b, &order, &reached);
+    let needed = needed(&b, &outputs);
+    let mut next = 0usize;
+    for &n in order.iter().filter(|&&n| needed[n as usize]) {
+        let expr = match g.node(n) {
+            Node::Const(bits) => literal(f64::from_bits(bits)),
+            Node::Var(v) => input(&mut b, v),
+            Node::Sin(a) | Node::Cos(a) => {
+                // Unless bound together with its twin by `sin_cos`.
+                if !b.l.exprs.contains_key(&n) {
+                    lower_lone_trig(&mut b, n, a, &reached);
+                }
+                continue;
+            }
+            _ => {
+                // A product fused into the multiply-add that uses it is emitted there.
+                let Some((value, reads)) = operation(&mut b, n, ctx) else {
+                    continue;
+                };
+                let name = format_ident!("x{}", next);
+                next += 1;
+                b.push(vec![Val::S(n)], &reads, &[], quote!(let #name = #value;));
+                quote!(#name)
+            }
+        };
+        b.l.exprs.insert(n, expr);
+    }
+    lower_lanes(&mut b, lg, &lane_order, ctx);
+    b.l
+}
+
+/// The sines and cosines of all the angles come from one vectorised call (they can cost more
+/// than the rest of a small model's arithmetic). Angles are joint coordinates (named after
+/// them: `s0`, `c0`) or sums of them and offsets (numbered: `s_0`, `c_0`), written out in the
+/// call's argument list.
+fn lower_angles(b: &mut Builder, order: &[Id], reached: &HashSet<Id>) {
+    let g = b.g;
     let mut angles: Vec<(String, TokenStream, Option<Id>, Option<Id>)> = Vec::new();
     let mut seen_angles = HashSet::new();
-    for &n in &order {
+    for &n in order {
         if let Node::Sin(a) | Node::Cos(a) = g.node(n) {
             if let Some(arg) = angle_expr(g, a) {
                 if seen_angles.insert(a) {
@@ -202,119 +233,111 @@ pub fn lower(
             }
         }
     }
-    if !angles.is_empty() {
-        let (mut pats, mut args, mut defs) = (Vec::new(), Vec::new(), Vec::new());
-        b.l.counts.trig += angles.len();
-        for (i, arg, sin, cos) in angles {
-            let mut pat = |id: Option<Id>, name: String| match id {
-                Some(id) => {
-                    let ident = format_ident!("{}", name);
-                    b.l.exprs.insert(id, quote!(#ident));
-                    defs.push(Val::S(id));
-                    quote!(#ident)
-                }
-                None => quote!(_),
-            };
-            let ps = pat(sin, format!("s{i}"));
-            let pc = pat(cos, format!("c{i}"));
-            pats.push(quote!((#ps, #pc)));
-            args.push(arg);
-        }
-        b.l.uses[0] = true;
-        b.push(
-            defs,
-            &[],
-            &[],
-            quote!(let [#(#pats),*] = A::sin_cos([#(#args),*]);),
-        );
+    if angles.is_empty() {
+        return;
     }
-    // The nodes the body still computes: the angles of the `sin_cos` call are written in its
-    // arguments, so nothing below a bound sine or cosine is needed for them.
-    let mut needed = vec![false; g.len()];
+    let (mut pats, mut args, mut defs) = (Vec::new(), Vec::new(), Vec::new());
+    b.l.counts.trig += angles.len();
+    for (i, arg, sin, cos) in angles {
+        let mut pat = |id: Option<Id>, name: String| match id {
+            Some(id) => {
+                let ident = format_ident!("{}", name);
+                b.l.exprs.insert(id, quote!(#ident));
+                defs.push(Val::S(id));
+                quote!(#ident)
+            }
+            None => quote!(_),
+        };
+        let ps = pat(sin, format!("s{i}"));
+        let pc = pat(cos, format!("c{i}"));
+        pats.push(quote!((#ps, #pc)));
+        args.push(arg);
+    }
+    b.l.uses[0] = true;
+    b.push(
+        defs,
+        &[],
+        &[],
+        quote!(let [#(#pats),*] = A::sin_cos([#(#args),*]);),
+    );
+}
+
+/// The nodes the body still computes, by index: the angles of the `sin_cos` call are written
+/// in its arguments, so nothing below a bound sine or cosine is needed for them.
+fn needed(b: &Builder, outputs: &[Id]) -> Vec<bool> {
+    let mut needed = vec![false; b.g.len()];
     let mut stack: Vec<Id> = outputs.to_vec();
     while let Some(id) = stack.pop() {
         if std::mem::replace(&mut needed[id as usize], true) || b.l.exprs.contains_key(&id) {
             continue;
         }
-        stack.extend(g.operands(id).ids());
+        stack.extend(b.g.operands(id).ids());
     }
-    let mut next = 0usize;
-    for &n in order.iter().filter(|&&n| needed[n as usize]) {
-        let expr = match g.node(n) {
-            Node::Const(bits) => literal(f64::from_bits(bits)),
-            Node::Var(v) => {
-                let (k, name, i) = match v {
-                    Var::Q(i) => (0, "q", i),
-                    Var::Qd(i) => (1, "qd", i),
-                    Var::Qdd(i) => (2, "qdd", i),
-                };
-                b.l.uses[k] = true;
-                let name = Ident::new(name, Span::call_site());
-                let i = Literal::usize_unsuffixed(i as usize);
-                quote!(#name[#i])
-            }
-            Node::Sin(a) | Node::Cos(a) => {
-                if b.l.exprs.contains_key(&n) {
-                    continue; // bound together with its twin by `sin_cos`
-                }
-                lower_lone_trig(&mut b, n, a, &reached);
-                continue;
-            }
-            node => {
-                let (value, reads) = match node {
-                    Node::Neg(a) => {
-                        b.l.counts.negs += 1;
-                        let x = b.expr(a);
-                        (quote!(-#x), vec![a])
-                    }
-                    Node::Add(a, c) | Node::Sub(a, c) if fused(a) || fused(c) => {
-                        b.l.counts.adds += 1;
-                        b.l.counts.fmas += 1;
-                        let sub = matches!(node, Node::Sub(..));
-                        let (product, other) = if fused(a) { (a, c) } else { (c, a) };
-                        let Node::Mul(m1, m2) = g.node(product) else {
-                            unreachable!("only products are fused")
-                        };
-                        let (x1, x2, y) = (b.expr(m1), b.expr(m2), b.expr(other));
-                        let f = multiply_add("", sub, product == a);
-                        (quote!(A::#f(#x1, #x2, #y)), vec![m1, m2, other])
-                    }
-                    Node::Add(a, c) => {
-                        b.l.counts.adds += 1;
-                        let (x, y) = (b.expr(a), b.expr(c));
-                        (quote!(#x + #y), vec![a, c])
-                    }
-                    Node::Sub(a, c) => {
-                        b.l.counts.adds += 1;
-                        let (x, y) = (b.expr(a), b.expr(c));
-                        (quote!(#x - #y), vec![a, c])
-                    }
-                    Node::Mul(..) if fused(n) => {
-                        b.l.counts.muls += 1;
-                        continue; // emitted inside the multiply-add that uses it
-                    }
-                    Node::Mul(a, c) => {
-                        b.l.counts.muls += 1;
-                        let (x, y) = (b.expr(a), b.expr(c));
-                        (quote!(#x * #y), vec![a, c])
-                    }
-                    Node::Div(a, c) => {
-                        b.l.counts.divs += 1;
-                        let (x, y) = (b.expr(a), b.expr(c));
-                        (quote!(#x / #y), vec![a, c])
-                    }
-                    _ => unreachable!("leaves are handled above"),
-                };
-                let name = format_ident!("x{}", next);
-                next += 1;
-                b.push(vec![Val::S(n)], &reads, &[], quote!(let #name = #value;));
-                quote!(#name)
-            }
-        };
-        b.l.exprs.insert(n, expr);
+    needed
+}
+
+/// An input, `q[i]`, `qd[i]` or `qdd[i]`, marked read.
+fn input(b: &mut Builder, v: Var) -> TokenStream {
+    let (k, name, i) = match v {
+        Var::Q(i) => (0, "q", i),
+        Var::Qd(i) => (1, "qd", i),
+        Var::Qdd(i) => (2, "qdd", i),
+    };
+    b.l.uses[k] = true;
+    let name = Ident::new(name, Span::call_site());
+    let i = Literal::usize_unsuffixed(i as usize);
+    quote!(#name[#i])
+}
+
+/// An arithmetic node's value expression and the nodes it reads, counted; `None` for a product
+/// fused into the sum that uses it (counted here, written there).
+fn operation(b: &mut Builder, n: Id, ctx: &Context) -> Option<(TokenStream, Vec<Id>)> {
+    let fused = |id: Id| ctx.fused.contains(&id);
+    let node = b.g.node(n);
+    let c = &mut b.l.counts;
+    match node {
+        Node::Neg(_) => c.negs += 1,
+        Node::Add(..) | Node::Sub(..) => c.adds += 1,
+        Node::Mul(..) => c.muls += 1,
+        Node::Div(..) => c.divs += 1,
+        _ => unreachable!("leaves are lowered apart"),
     }
-    lower_lanes(&mut b, lg, &lane_order, ctx);
-    b.l
+    let binary = |b: &Builder, a: Id, c: Id| (b.expr(a), b.expr(c));
+    Some(match node {
+        Node::Neg(a) => {
+            let x = b.expr(a);
+            (quote!(-#x), vec![a])
+        }
+        Node::Add(a, c) | Node::Sub(a, c) if fused(a) || fused(c) => {
+            b.l.counts.fmas += 1;
+            let sub = matches!(node, Node::Sub(..));
+            let (product, other) = if fused(a) { (a, c) } else { (c, a) };
+            let Node::Mul(m1, m2) = b.g.node(product) else {
+                unreachable!("only products are fused")
+            };
+            let (x1, x2, y) = (b.expr(m1), b.expr(m2), b.expr(other));
+            let f = multiply_add("", sub, product == a);
+            (quote!(A::#f(#x1, #x2, #y)), vec![m1, m2, other])
+        }
+        Node::Mul(..) if fused(n) => return None,
+        Node::Add(a, c) => {
+            let (x, y) = binary(b, a, c);
+            (quote!(#x + #y), vec![a, c])
+        }
+        Node::Sub(a, c) => {
+            let (x, y) = binary(b, a, c);
+            (quote!(#x - #y), vec![a, c])
+        }
+        Node::Mul(a, c) => {
+            let (x, y) = binary(b, a, c);
+            (quote!(#x * #y), vec![a, c])
+        }
+        Node::Div(a, c) => {
+            let (x, y) = binary(b, a, c);
+            (quote!(#x / #y), vec![a, c])
+        }
+        _ => unreachable!("leaves are lowered apart"),
+    })
 }
 
 /// A sine or cosine whose argument is not an angle expression: its own call, both of the pair

@@ -314,88 +314,159 @@ fn parted(
     spec: &PartSpec,
     ret: &dyn Fn(&Outs) -> TokenStream,
 ) -> Emitted {
-    let krate = spec.krate;
-    let n = l.instrs.len();
-    let span = intervals(l);
-    let bounds = cuts(&liveness(&span, n), n);
-    let mut part_of = vec![0usize; n];
-    for (p, w) in bounds.windows(2).enumerate() {
-        part_of[w[0]..w[1]].iter_mut().for_each(|x| *x = p);
+    let layout = Layout::new(l, scalars, lanes, spec);
+    let items: Vec<TokenStream> = (0..layout.parts()).map(|p| layout.part_items(p)).collect();
+    let value = ret(&layout.outs(scalars, lanes));
+    let drivers = spec
+        .ariths
+        .iter()
+        .map(|&a| (a, layout.driver(a, &value)))
+        .collect();
+    Emitted::Parts {
+        items: quote!(#(#items)*),
+        drivers,
     }
-    let (slot, n_slots, n_lane_slots) = slots(l, &span, &part_of);
-    // Output slots: each distinct bound output once.
-    let mut out_slot: HashMap<Val, usize> = HashMap::new();
-    for &s in scalars {
-        if l.is_bound(s) {
+}
+
+/// Where a parted body's statements and values go: the parts' bounds, the scratch slots of the
+/// values that cross parts, the output slots, and the parameters every part takes.
+struct Layout<'a> {
+    l: &'a Lowered,
+    spec: &'a PartSpec<'a>,
+    /// Where each value is bound and last read.
+    span: HashMap<Val, (usize, usize)>,
+    /// `[0, c1, ..., n]`.
+    bounds: Vec<usize>,
+    /// The part of each statement.
+    part_of: Vec<usize>,
+    /// The scratch slot of each crossing value (scalar `t` or lane `lt`).
+    slot: HashMap<Val, usize>,
+    /// The output slot of each distinct bound output (scalar `out` or lane `lout`).
+    out_slot: HashMap<Val, usize>,
+    lane_out: HashMap<Val, usize>,
+    /// The scratch and output arrays: name, length, whether of lanes (`A::Lanes`) or of
+    /// lanes unpacked (`[f64; 4]`).
+    arrays: [(&'static str, usize, Elem); 4],
+}
+
+/// What an array between parts holds.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Elem {
+    Scalar,
+    Lanes,
+    Unpacked,
+}
+
+impl<'a> Layout<'a> {
+    fn new(l: &'a Lowered, scalars: &[Id], lanes: &[LId], spec: &'a PartSpec<'a>) -> Self {
+        let n = l.instrs.len();
+        let span = intervals(l);
+        let bounds = cuts(&liveness(&span, n), n);
+        let mut part_of = vec![0usize; n];
+        for (p, w) in bounds.windows(2).enumerate() {
+            part_of[w[0]..w[1]].iter_mut().for_each(|x| *x = p);
+        }
+        let (slot, n_slots, n_lane_slots) = slots(l, &span, &part_of);
+        // Output slots: each distinct bound output once.
+        let mut out_slot: HashMap<Val, usize> = HashMap::new();
+        for &s in scalars.iter().filter(|&&s| l.is_bound(s)) {
             let k = out_slot.len();
             out_slot.entry(Val::S(s)).or_insert(k);
         }
+        let mut lane_out: HashMap<Val, usize> = HashMap::new();
+        for &v in lanes {
+            let k = lane_out.len();
+            lane_out.entry(Val::L(v)).or_insert(k);
+        }
+        let arrays = [
+            ("t", n_slots, Elem::Scalar),
+            ("lt", n_lane_slots, Elem::Lanes),
+            ("out", out_slot.len(), Elem::Scalar),
+            ("lout", lane_out.len(), Elem::Unpacked),
+        ];
+        Layout {
+            l,
+            spec,
+            span,
+            bounds,
+            part_of,
+            slot,
+            out_slot,
+            lane_out,
+            arrays,
+        }
     }
-    let n_out = out_slot.len();
-    let mut lane_out: HashMap<Val, usize> = HashMap::new();
-    for &v in lanes {
-        let k = lane_out.len();
-        lane_out.entry(Val::L(v)).or_insert(k);
-    }
-    let n_lane_out = lane_out.len();
-    let name_of = |v: Val| match v {
-        Val::S(id) => l.exprs[&id].clone(),
-        Val::L(id) => l.lane_exprs[&id].clone(),
-    };
-    let lit = Literal::usize_unsuffixed;
-    let dof = lit(spec.dof);
 
-    // The parameters every part takes, with the arithmetic `a` in their types.
-    let inputs: Vec<_> = ["q", "qd", "qdd"]
-        .iter()
-        .zip(l.uses)
-        .filter(|(_, used)| *used)
-        .map(|(name, _)| format_ident!("{}", name))
-        .collect();
-    let sized = |k: usize| Literal::usize_unsuffixed(k);
-    let arrays = [
-        (quote!(t), n_slots, false),
-        (quote!(lt), n_lane_slots, true),
-        (quote!(out), n_out, false),
-        (quote!(lout), n_lane_out, false),
-    ];
-    let sig = |a: &TokenStream| {
-        let mut ps: Vec<TokenStream> = inputs.iter().map(|q| quote!(#q: &[f64; #dof])).collect();
-        if l.has_lanes() {
+    fn parts(&self) -> usize {
+        self.bounds.len() - 1
+    }
+
+    /// The inputs the body reads.
+    fn inputs(&self) -> Vec<proc_macro2::Ident> {
+        ["q", "qd", "qdd"]
+            .iter()
+            .zip(self.l.uses)
+            .filter(|(_, used)| *used)
+            .map(|(name, _)| format_ident!("{}", name))
+            .collect()
+    }
+
+    /// The parameters of a part, in the arithmetic `a`.
+    fn params(&self, a: &TokenStream) -> TokenStream {
+        let (krate, dof) = (self.spec.krate, Literal::usize_unsuffixed(self.spec.dof));
+        let mut ps: Vec<TokenStream> = self
+            .inputs()
+            .iter()
+            .map(|q| quote!(#q: &[f64; #dof]))
+            .collect();
+        if self.l.has_lanes() {
             ps.push(quote!(simd: <#a as #krate::arith::Arith>::Simd));
         }
-        for (name, len, lanes) in &arrays {
-            if *len > 0 {
-                let len = sized(*len);
-                let elem = match (lanes, name.to_string().as_str()) {
-                    (true, _) => quote!(<#a as #krate::arith::Arith>::Lanes),
-                    (false, "lout") => quote!([f64; 4]),
-                    _ => quote!(f64),
-                };
-                ps.push(quote!(#name: &mut [#elem; #len]));
-            }
+        for &(name, len, elem) in self.arrays.iter().filter(|a| a.1 > 0) {
+            let (name, len) = (format_ident!("{}", name), Literal::usize_unsuffixed(len));
+            let elem = match elem {
+                Elem::Lanes => quote!(<#a as #krate::arith::Arith>::Lanes),
+                Elem::Unpacked => quote!([f64; 4]),
+                Elem::Scalar => quote!(f64),
+            };
+            ps.push(quote!(#name: &mut [#elem; #len]));
         }
         quote!(#(#ps),*)
-    };
-    let mut args: Vec<TokenStream> = inputs.iter().map(|q| quote!(#q)).collect();
-    if l.has_lanes() {
-        args.push(quote!(simd));
     }
-    args.extend(arrays.iter().filter(|a| a.1 > 0).map(|a| a.0.clone()));
-    let generic_a = quote!(A);
 
-    let mut items = Vec::new();
-    let n_parts = bounds.len() - 1;
-    for (p, w) in bounds.windows(2).enumerate() {
+    /// The arguments a part is called with.
+    fn args(&self) -> Vec<TokenStream> {
+        let mut args: Vec<TokenStream> = self.inputs().iter().map(|q| quote!(#q)).collect();
+        if self.l.has_lanes() {
+            args.push(quote!(simd));
+        }
+        let arrays = self.arrays.iter().filter(|a| a.1 > 0);
+        args.extend(arrays.map(|a| {
+            let name = format_ident!("{}", a.0);
+            quote!(#name)
+        }));
+        args
+    }
+
+    fn name_of(&self, v: Val) -> TokenStream {
+        match v {
+            Val::S(id) => self.l.exprs[&id].clone(),
+            Val::L(id) => self.l.lane_exprs[&id].clone(),
+        }
+    }
+
+    /// Part `p`'s statements. Each value bound by an earlier part is loaded once, right before
+    /// the first statement here that reads it (loaded at the part's start, they would all be
+    /// live at once, and spilled); each value a later part reads, and each output, is stored
+    /// right after it is bound.
+    fn statements(&self, p: usize) -> Vec<TokenStream> {
+        let lit = Literal::usize_unsuffixed;
         let mut stmts = Vec::new();
-        // Loads: each value bound by an earlier part is loaded once, right before the first
-        // statement here that reads it (loaded at the part's start, they would all be live at
-        // once, and spilled).
         let mut loaded = std::collections::HashSet::new();
-        for instr in &l.instrs[w[0]..w[1]] {
+        for instr in &self.l.instrs[self.bounds[p]..self.bounds[p + 1]] {
             for &u in &instr.uses {
-                if part_of[span[&u].0] < p && loaded.insert(u) {
-                    let (name, k) = (name_of(u), lit(slot[&u]));
+                if self.part_of[self.span[&u].0] < p && loaded.insert(u) {
+                    let (name, k) = (self.name_of(u), lit(self.slot[&u]));
                     stmts.push(match u {
                         Val::S(_) => quote!(let #name = t[#k];),
                         Val::L(_) => quote!(let #name = lt[#k];),
@@ -404,47 +475,51 @@ fn parted(
             }
             stmts.push(instr.code.clone());
             for &d in &instr.defs {
-                let name = name_of(d);
-                if let Some(&k) = slot.get(&d) {
-                    let k = lit(k);
+                let name = self.name_of(d);
+                if let Some(k) = self.slot.get(&d).copied().map(lit) {
                     stmts.push(match d {
                         Val::S(_) => quote!(t[#k] = #name;),
                         Val::L(_) => quote!(lt[#k] = #name;),
                     });
                 }
-                if let Some(&k) = out_slot.get(&d) {
-                    let k = lit(k);
+                if let Some(k) = self.out_slot.get(&d).copied().map(lit) {
                     stmts.push(quote!(out[#k] = #name;));
                 }
-                if let Some(&k) = lane_out.get(&d) {
-                    let k = lit(k);
+                if let Some(k) = self.lane_out.get(&d).copied().map(lit) {
                     stmts.push(quote!(lout[#k] = A::to_array(#name);));
                 }
             }
         }
-        let part = format_ident!("{}_p{}", spec.name, p);
+        stmts
+    }
+
+    /// Part `p`: the generic function, and its non-inlined wrapper in each arithmetic.
+    fn part_items(&self, p: usize) -> TokenStream {
+        let (krate, name) = (self.spec.krate, self.spec.name);
+        let n_parts = self.parts();
+        let stmts = self.statements(p);
+        let part = format_ident!("{}_p{}", name, p);
         let doc = format!(
-            "Part {} of {n_parts} of `{}`, in the arithmetic `A`.",
-            p + 1,
-            spec.name
+            "Part {} of {n_parts} of `{name}`, in the arithmetic `A`.",
+            p + 1
         );
-        let sig_a = sig(&generic_a);
-        items.push(quote! {
+        let sig_a = self.params(&quote!(A));
+        let mut items = vec![quote! {
             #[doc = #doc]
             #[inline(always)]
             #[allow(unused_variables)]
             fn #part<A: #krate::arith::Arith>(#sig_a) {
                 #(#stmts)*
             }
-        });
-        for &a in spec.ariths {
-            let wrapper = format_ident!("{}_p{}_{}", spec.name, p, a.suffix());
+        }];
+        let args = self.args();
+        for &a in self.spec.ariths {
+            let wrapper = format_ident!("{}_p{}_{}", name, p, a.suffix());
             let path = a.path(krate);
-            let sig_x = sig(&path);
+            let sig_x = self.params(&path);
             let doc = format!(
-                "Part {} of {n_parts} of `{}`, in {} arithmetic.",
+                "Part {} of {n_parts} of `{name}`, in {} arithmetic.",
                 p + 1,
-                spec.name,
                 a.suffix()
             );
             items.push(match a {
@@ -467,66 +542,54 @@ fn parted(
                 },
             });
         }
+        quote!(#(#items)*)
     }
 
-    // The value, from the output arrays.
-    let mut outs = Outs {
-        scalars: HashMap::new(),
-        lanes: HashMap::new(),
-    };
-    for &s in scalars {
-        let e = match out_slot.get(&Val::S(s)) {
-            Some(&k) => {
-                let k = lit(k);
-                quote!(out[#k])
-            }
-            None => l.exprs[&s].clone(),
+    /// How the value reads the outputs: from the output arrays (an output never bound, a
+    /// constant or an input, as its expression).
+    fn outs(&self, scalars: &[Id], lanes: &[LId]) -> Outs {
+        let lit = Literal::usize_unsuffixed;
+        let scalar = |s: Id| match self.out_slot.get(&Val::S(s)).copied().map(lit) {
+            Some(k) => quote!(out[#k]),
+            None => self.l.exprs[&s].clone(),
         };
-        outs.scalars.insert(s, e);
+        let lane = |v: LId| {
+            let k = lit(self.lane_out[&Val::L(v)]);
+            quote!(lout[#k])
+        };
+        Outs {
+            scalars: scalars.iter().map(|&s| (s, scalar(s))).collect(),
+            lanes: lanes.iter().map(|&v| (v, lane(v))).collect(),
+        }
     }
-    for &v in lanes {
-        let k = lit(lane_out[&Val::L(v)]);
-        outs.lanes.insert(v, quote!(lout[#k]));
-    }
-    let value = ret(&outs);
-    let mut drivers = HashMap::new();
-    for &a in spec.ariths {
-        let path = a.path(krate);
+
+    /// The driver in the arithmetic `a`: the arrays, each part's wrapper in turn, the value.
+    fn driver(&self, a: Arith, value: &TokenStream) -> TokenStream {
+        let (krate, path) = (self.spec.krate, a.path(self.spec.krate));
         let mut stmts = Vec::new();
-        if l.has_lanes() {
+        if self.l.has_lanes() {
             stmts.push(quote!(let simd = <#path as #krate::arith::Arith>::simd();));
         }
-        if n_slots > 0 {
-            let s = sized(n_slots);
-            stmts.push(quote!(let t = &mut [0.0f64; #s];));
+        for &(name, len, elem) in self.arrays.iter().filter(|a| a.1 > 0) {
+            let (name, len) = (format_ident!("{}", name), Literal::usize_unsuffixed(len));
+            stmts.push(match elem {
+                Elem::Scalar => quote!(let #name = &mut [0.0f64; #len];),
+                Elem::Lanes => quote!(
+                    let #name = &mut [<#path as #krate::arith::Arith>::lanes(simd, [0.0; 4]); #len];
+                ),
+                Elem::Unpacked => quote!(let #name = &mut [[0.0f64; 4]; #len];),
+            });
         }
-        if n_lane_slots > 0 {
-            let s = sized(n_lane_slots);
-            stmts.push(quote!(
-                let lt = &mut [<#path as #krate::arith::Arith>::lanes(simd, [0.0; 4]); #s];
-            ));
-        }
-        if n_out > 0 {
-            let s = sized(n_out);
-            stmts.push(quote!(let out = &mut [0.0f64; #s];));
-        }
-        if n_lane_out > 0 {
-            let s = sized(n_lane_out);
-            stmts.push(quote!(let lout = &mut [[0.0f64; 4]; #s];));
-        }
-        for p in 0..n_parts {
-            let wrapper = format_ident!("{}_p{}_{}", spec.name, p, a.suffix());
+        let args = self.args();
+        for p in 0..self.parts() {
+            let wrapper = format_ident!("{}_p{}_{}", self.spec.name, p, a.suffix());
             stmts.push(match a {
                 Arith::Portable => quote!(Self::#wrapper(#(#args),*);),
                 // SAFETY: the fused driver runs only where `arith::fused_available()`.
                 Arith::Fused => quote!(unsafe { Self::#wrapper(#(#args),*) };),
             });
         }
-        drivers.insert(a, quote!({ #(#stmts)* #value }));
-    }
-    Emitted::Parts {
-        items: quote!(#(#items)*),
-        drivers,
+        quote!({ #(#stmts)* #value })
     }
 }
 
