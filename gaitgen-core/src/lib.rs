@@ -34,7 +34,7 @@ pub mod sqp;
 pub use gaitgen_model as model;
 
 pub use gait::{problem, quadrature, spec, trajectory};
-pub use model::{arith, tree, trig};
+pub use model::{arith, coupling, tree, trig};
 #[cfg(feature = "figures")]
 pub use report::plot;
 

@@ -1,6 +1,8 @@
 //! What generated code is: the [`GaitModel`] trait `gait_model!` implements, with what the
 //! generated code calls and carries: [`arith`] (its two arithmetics, portable and fused),
-//! [`trig`] (sines and cosines) and [`tree`] (the static model description for the oracle).
+//! [`trig`] (sines and cosines), [`coupling`] (joints that follow a function of their
+//! coordinate: mimics, OpenSim's splines) and [`tree`] (the static model description for the
+//! oracle).
 //!
 //! `#![no_std]` and without allocation, so that a compiled model runs on firmware. The default
 //! feature `std` adds the run-time choice of the fused (AVX2 and FMA) code on x86-64; without
@@ -13,6 +15,7 @@
 extern crate std;
 
 pub mod arith;
+pub mod coupling;
 mod float;
 pub mod tree;
 pub mod trig;

@@ -4,6 +4,8 @@
 //! frames) so that the interpreted algorithms of `gaitgen::oracle` can run the same model with
 //! loops: the independent check of the generated code, and the baseline of the benchmarks.
 
+use crate::coupling::Coupling;
+
 /// A rigid transform: `x_parent = rot * x_child + pos`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pose {
@@ -33,13 +35,12 @@ pub struct JointModel {
     pub origin: Pose,
     /// Unit axis in the joint frame.
     pub axis: [f64; 3],
-    /// The generalised coordinate driving the joint (its own, or its mimic master's).
+    /// The generalised coordinate driving the joint (its own, or the one it follows).
     pub coordinate: usize,
-    /// Position = `multiplier * q[coordinate] + offset` (1 and 0 for an independent joint).
-    pub multiplier: f64,
-    /// See `multiplier`.
-    pub offset: f64,
-    /// Whether the joint follows a URDF `<mimic>` master instead of owning a coordinate.
+    /// The joint's position as a function of that coordinate (`q` itself for a URDF joint).
+    pub coupling: Coupling,
+    /// Whether the joint follows a coordinate it does not own (a URDF `<mimic>`, or an OpenSim
+    /// transform axis after the first that its coordinate drives).
     pub mimic: bool,
 }
 
@@ -72,7 +73,7 @@ pub struct FrameModel {
 }
 
 /// A validated kinematic tree: bodies depth-first from the root, each non-root body moved by
-/// its joint, whose position is `multiplier * q[coordinate] + offset`.
+/// its joint, whose position is `coupling(q[coordinate])`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TreeModel {
     /// Robot name.

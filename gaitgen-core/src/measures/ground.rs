@@ -145,9 +145,8 @@ pub fn reach<M: GaitModel<N>, const N: usize>() -> f64 {
         let slide = match j.kind {
             JointKind::Prismatic => {
                 let [lo, hi] = M::POSITION_LIMITS[j.coordinate];
-                let far = (j.multiplier * lo + j.offset)
-                    .abs()
-                    .max((j.multiplier * hi + j.offset).abs());
+                let at = |x: f64| j.coupling.derivative(x, 0).abs();
+                let far = at(lo).max(at(hi));
                 if far.is_finite() {
                     far
                 } else {

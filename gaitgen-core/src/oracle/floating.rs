@@ -70,7 +70,12 @@ impl Held<'_> {
     }
 
     /// The forward pass from a given root motion.
-    fn pass(&self, p: &Poses<f64>, root: RootMotion, qd: &[f64], qdd: &[f64]) -> Motion {
+    fn pass(
+        &self,
+        p: &Poses<f64>,
+        root: RootMotion,
+        (q, qd, qdd): (&[f64], &[f64], &[f64]),
+    ) -> Motion {
         let n = self.tree.bodies.len();
         let mut m = Motion {
             w: vec![root.w; n],
@@ -87,8 +92,9 @@ impl Held<'_> {
             let v_in = mat_t_vec(e, add(m.v[par], cross(w, r)));
             let a_in = mat_t_vec(e, add(add(m.a[par], cross(wd, r)), cross(w, cross(w, r))));
             let (w_in, wd_in) = (mat_t_vec(e, w), mat_t_vec(e, wd));
-            let k = joint.multiplier;
-            let (xd, xdd) = (k * qd[joint.coordinate], k * qdd[joint.coordinate]);
+            let (c, x, xr) = (&joint.coupling, q[joint.coordinate], qd[joint.coordinate]);
+            let k = c.derivative(x, 1);
+            let (xd, xdd) = (k * xr, k * qdd[joint.coordinate] + c.derivative(x, 2) * xr * xr);
             match joint.kind {
                 JointKind::Revolute => {
                     m.w[i] = add(w_in, scale(xd, u));
@@ -109,7 +115,7 @@ impl Held<'_> {
     }
 
     /// The root's velocity that holds the held body still at joint velocities `qd`.
-    fn root_velocity(&self, p: &Poses<f64>, qd: &[f64]) -> (V, V) {
+    fn root_velocity(&self, p: &Poses<f64>, q: &[f64], qd: &[f64]) -> (V, V) {
         let (h, zero) = (self.body(), vec![0.0; qd.len()]);
         let r = &p.rot[h];
         let still = RootMotion {
@@ -119,10 +125,10 @@ impl Held<'_> {
             a: ZERO,
         };
         // omega_h = R^T omega_root + (its value with the root still).
-        let w = scale(-1.0, mat_vec(r, self.pass(p, still, qd, &zero).w[h]));
+        let w = scale(-1.0, mat_vec(r, self.pass(p, still, (q, qd, &zero)).w[h]));
         // v_h = R^T v_root + (its value with the root turning at w but not sliding).
         let turning = RootMotion { w, ..still };
-        let v = scale(-1.0, mat_vec(r, self.pass(p, turning, qd, &zero).v[h]));
+        let v = scale(-1.0, mat_vec(r, self.pass(p, turning, (q, qd, &zero)).v[h]));
         (w, v)
     }
 
@@ -131,7 +137,7 @@ impl Held<'_> {
         let tree = self.tree;
         let p = poses(tree, q);
         let h = self.body();
-        let (w, v) = self.root_velocity(&p, qd);
+        let (w, v) = self.root_velocity(&p, q, qd);
         // wd_h = R^T wd_root + wd_h0 and a_h = R^T (a_root + wd_root x p_h) + a_h0, where
         // wd_h0 and a_h0 are the held body's accelerations with the root's set to zero.
         let free = RootMotion {
@@ -140,13 +146,13 @@ impl Held<'_> {
             v,
             a: ZERO,
         };
-        let m0 = self.pass(&p, free, qd, qdd);
+        let m0 = self.pass(&p, free, (q, qd, qdd));
         let wd = scale(-1.0, mat_vec(&p.rot[h], m0.wd[h]));
         let a = sub(
             scale(-1.0, mat_vec(&p.rot[h], m0.a[h])),
             cross(wd, p.pos[h]),
         );
-        let m = self.pass(&p, RootMotion { w, wd, v, a }, qd, qdd);
+        let m = self.pass(&p, RootMotion { w, wd, v, a }, (q, qd, qdd));
 
         // Gravity in root axes, from the held frame's.
         let held_rot = mat_mul(&p.rot[h], &tree.frames[self.frame].offset.rot);
@@ -188,13 +194,13 @@ impl Held<'_> {
                 JointKind::Prismatic => dot(j.axis, fs[i]),
                 JointKind::Revolute => dot(j.axis, ns[i]),
             };
-            tau[j.coordinate] += j.multiplier * axial;
+            tau[j.coordinate] += j.coupling.derivative(q[j.coordinate], 1) * axial;
         }
         // Virtual work: the root's wrench times the root velocity each joint rate implies.
         for (k, t) in tau.iter_mut().enumerate() {
             let mut e = vec![0.0; qd.len()];
             e[k] = 1.0;
-            let (zw, zv) = self.root_velocity(&p, &e);
+            let (zw, zv) = self.root_velocity(&p, q, &e);
             *t += dot(fs[0], zv) + dot(ns[0], zw);
         }
         let up = self

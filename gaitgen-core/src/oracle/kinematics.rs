@@ -46,7 +46,7 @@ pub fn poses<S: Scalar>(tree: &TreeModel, q: &[S]) -> Poses<S> {
         };
         let origin_rot = m_const::<S>(joint.origin.rot);
         let origin_pos = v_const::<S>(joint.origin.pos);
-        let x = S::from_f64(joint.multiplier) * q[joint.coordinate] + S::from_f64(joint.offset);
+        let x = coupled(&joint.coupling, q[joint.coordinate], 0);
         let (r, t) = match joint.kind {
             JointKind::Revolute => (mat_mul(&origin_rot, &rodrigues(joint.axis, x)), origin_pos),
             JointKind::Prismatic => (

@@ -41,8 +41,12 @@ pub fn rnea<S: Scalar>(tree: &TreeModel, q: &[S], qd: &[S], qdd: &[S]) -> Wrench
         let w_in = mat_t_vec(e, w[par]);
         let wd_in = mat_t_vec(e, wd[par]);
         let acc = mat_t_vec(e, acc_parent);
-        let k = S::from_f64(joint.multiplier);
-        let (xd, xdd) = (k * qd[joint.coordinate], k * qdd[joint.coordinate]);
+        // The joint's rates through its coupling `x = f(q)`: `xd = f' qd`,
+        // `xdd = f' qdd + f'' qd^2`.
+        let (qc, qdc) = (q[joint.coordinate], qd[joint.coordinate]);
+        let k = coupled(&joint.coupling, qc, 1);
+        let xd = k * qdc;
+        let xdd = k * qdd[joint.coordinate] + coupled(&joint.coupling, qc, 2) * qdc * qdc;
         match joint.kind {
             JointKind::Revolute => {
                 w[i] = add(w_in, scale(xd, u));
@@ -80,8 +84,8 @@ pub fn rnea<S: Scalar>(tree: &TreeModel, q: &[S], qd: &[S], qdd: &[S]) -> Wrench
             m[par] = add(m[par], np);
         }
     }
-    // Generalised forces by virtual work: each joint's axial component, times its multiplier,
-    // goes to the coordinate that drives it.
+    // Generalised forces by virtual work: each joint's axial component, times its rate per unit
+    // rate of the coordinate that drives it (`f'(q)`), goes to that coordinate.
     let mut tau = vec![S::from_f64(0.0); tree.dof()];
     for (i, b) in tree.bodies.iter().enumerate().skip(1) {
         let Some(j) = b.joint else { continue };
@@ -89,7 +93,8 @@ pub fn rnea<S: Scalar>(tree: &TreeModel, q: &[S], qd: &[S], qdd: &[S]) -> Wrench
             JointKind::Prismatic => dot(v_const(j.axis), f[i]),
             JointKind::Revolute => dot(v_const(j.axis), m[i]),
         };
-        tau[j.coordinate] = tau[j.coordinate] + S::from_f64(j.multiplier) * axial;
+        let k = coupled(&j.coupling, q[j.coordinate], 1);
+        tau[j.coordinate] = tau[j.coordinate] + k * axial;
     }
     Wrenches {
         tau,

@@ -18,6 +18,10 @@ pub trait Scalar:
     fn sin(self) -> Self;
     /// Cosine.
     fn cos(self) -> Self;
+    /// The value, without any derivative.
+    fn value(self) -> f64;
+    /// `f(self)` for a function of value `value` and slope `slope` at `self.value()`.
+    fn chain(self, value: f64, slope: f64) -> Self;
 }
 
 impl Scalar for f64 {
@@ -29,6 +33,12 @@ impl Scalar for f64 {
     }
     fn cos(self) -> Self {
         f64::cos(self)
+    }
+    fn value(self) -> f64 {
+        self
+    }
+    fn chain(self, value: f64, _slope: f64) -> Self {
+        value
     }
 }
 
@@ -96,6 +106,19 @@ impl Scalar for Dual {
         let (s, c) = self.v.sin_cos();
         Dual::new(c, -s * self.d)
     }
+    fn value(self) -> f64 {
+        self.v
+    }
+    fn chain(self, value: f64, slope: f64) -> Self {
+        Dual::new(value, slope * self.d)
+    }
+}
+
+/// The `order`-th derivative of the coupling `c` at `x` (the joint's position for order 0, its
+/// rate per unit coordinate rate for order 1), carried through `S`'s derivative.
+pub fn coupled<S: Scalar>(c: &crate::coupling::Coupling, x: S, order: usize) -> S {
+    let v = x.value();
+    x.chain(c.derivative(v, order), c.derivative(v, order + 1))
 }
 
 /// 3-vector.

@@ -10,8 +10,8 @@
 //! Then for each joint `j`, the wrench about its frame origin that a unit acceleration of it needs
 //! from its subtree: `(n, f) = (J u, u x h)` for a revolute joint, `(h x u, m u)` for a prismatic
 //! one. `M_jj` is its axial part; carried towards the root (`f' = E f`, `n' = E n + r x f'`), its
-//! axial part at each ancestor `i` is `M_ij`. Mimic joints combine as the torques do (virtual
-//! work): `M_ab = sum k_i k_j M_ij` over the joints `i` of coordinate `a` and `j` of `b`.
+//! axial part at each ancestor `i` is `M_ij`. Coupled joints combine as the torques do (virtual
+//! work): `M_ab = sum f_i'(q) f_j'(q) M_ij` over the joints `i` of coordinate `a` and `j` of `b`.
 //!
 //! The same wrenches carried on into the root frame are the derivatives of the root wrench (the
 //! ground reaction the ZMP is made of) with respect to `qdd`: the wrench is linear in `qdd`.
@@ -19,7 +19,7 @@
 //! Forward-mode differentiation of the RNEA along `qdd` computes the same matrix, but carries each
 //! unit acceleration through the whole subtree of its joint; the CRBA does the subtree once.
 
-use super::kinematics::Kinematics;
+use super::kinematics::{coupling, Kinematics};
 use crate::ir::{JointKind, Tree};
 use crate::sym::{Graph, Id, M3, V3, ZERO};
 
@@ -112,7 +112,9 @@ pub fn crba(g: &mut Graph, tree: &Tree, kin: &Kinematics) -> Crba {
                 JointKind::Revolute => g.dot(ui, nm),
                 JointKind::Prismatic => g.dot(ui, f),
             };
-            let k = g.constant(ji.multiplier * joint.multiplier);
+            let ki = coupling(g, ji, 1);
+            let kj = coupling(g, joint, 1);
+            let k = g.mul(ki, kj);
             let x = g.mul(k, axial);
             // (i, j) with i an ancestor of j, or j itself: both orders of the pair belong to the
             // sum, and M_ij = M_ji.
@@ -133,7 +135,7 @@ pub fn crba(g: &mut Graph, tree: &Tree, kin: &Kinematics) -> Crba {
             f = fp;
             if p == 0 {
                 // The wrench in the root frame: this joint's share of d(root wrench) / d qdd.
-                let k = g.constant(joint.multiplier);
+                let k = coupling(g, joint, 1);
                 let (rn, rf) = root[joint.coordinate];
                 let (kn, kf) = (g.v_scale(k, nm), g.v_scale(k, f));
                 root[joint.coordinate] = (g.v_add(rn, kn), g.v_add(rf, kf));

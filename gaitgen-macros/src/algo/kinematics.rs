@@ -1,8 +1,8 @@
 //! Forward kinematics (eqs 1-4): joint transforms, world poses of bodies and frames, and the
 //! centre of mass of the moving bodies.
 
-use crate::ir::{Body, Joint, JointKind, Tree};
-use crate::sym::{Graph, Id, Var, M3, V3};
+use crate::ir::{Body, Coupling, Joint, JointKind, Tree};
+use crate::sym::{Graph, Id, Var, M3, V3, ZERO};
 
 /// `root_R_body = C Rot(u, theta)`: a constant rotation `C` and one rotation about a constant
 /// unit axis `u` (body frame) by a symbolic angle `theta`. Joints about parallel axes compose
@@ -147,7 +147,7 @@ impl Kinematics {
             let parent = body.parent.expect("non-root bodies have a parent");
             let joint = body.joint.as_ref().expect("non-root bodies have a joint");
             let turn = match joint.kind {
-                JointKind::Revolute => Some((joint.axis, joint_input(g, joint, Var::Q, true))),
+                JointKind::Revolute => Some((joint.axis, coupling(g, joint, 0))),
                 JointKind::Prismatic => None,
             };
             k.axis_angle[i] = k.axis_angle[parent].and_then(|f| f.then(g, &joint.origin.rot, turn));
@@ -179,7 +179,8 @@ impl Kinematics {
 
     /// The angular Jacobian of `body` (`omega = J qd`, root axes), `[axis][coordinate]`: each
     /// revolute joint between the root and the body turns it about its axis in root axes, times
-    /// its multiplier (`qd` of the coordinate that drives it); prismatic joints do not turn it.
+    /// its coupling's rate `f'(q)` (`qd` of the coordinate that drives it); prismatic joints do not
+    /// turn it.
     pub fn angular_jacobian(&self, g: &mut Graph, tree: &Tree, body: usize) -> Vec<Vec<Id>> {
         let mut jac = vec![vec![crate::sym::ZERO; tree.dof()]; 3];
         let mut b = body;
@@ -193,7 +194,7 @@ impl Kinematics {
                 // (Rot(u, q) u = u), so the parent's rotation and the origin's carry it.
                 let axis = g.v_const(joint.origin.rotate(joint.axis));
                 let world = g.mat_vec(&self.rot[parent], axis);
-                let k = g.constant(joint.multiplier);
+                let k = coupling(g, joint, 1);
                 for (row, w) in jac.iter_mut().zip(world) {
                     let term = g.mul(k, w);
                     row[joint.coordinate] = g.add(row[joint.coordinate], term);
@@ -221,19 +222,60 @@ impl Kinematics {
     }
 }
 
-/// A joint's position, velocity or acceleration from its coordinate:
-/// `multiplier * x[coordinate] (+ offset for positions)`; just the variable for an
-/// independent joint.
-pub fn joint_input(g: &mut Graph, joint: &Joint, var: fn(u16) -> Var, with_offset: bool) -> Id {
-    let x = g.var(var(joint.coordinate as u16));
-    let k = g.constant(joint.multiplier);
-    let scaled = g.mul(k, x);
-    if with_offset {
-        let o = g.constant(joint.offset);
-        g.add(scaled, o)
-    } else {
-        scaled
+/// The `order`-th derivative of the joint's coupling at its coordinate, `f^(order)(q)`:
+/// order 0 is the joint's position, order 1 its rate per unit rate of the coordinate (the
+/// constant multiplier of a linear coupling: 1 for a joint of its own).
+pub fn coupling(g: &mut Graph, joint: &Joint, order: u8) -> Id {
+    let q = g.var(Var::Q(joint.coordinate as u16));
+    match &joint.coupling {
+        Coupling::Linear { multiplier, offset } => match order {
+            0 => {
+                let k = g.constant(*multiplier);
+                let scaled = g.mul(k, q);
+                let o = g.constant(*offset);
+                g.add(scaled, o)
+            }
+            1 => g.constant(*multiplier),
+            _ => ZERO,
+        },
+        Coupling::Polynomial(c) => {
+            // Horner's rule on the coefficients differentiated `order` times.
+            let n = c.len();
+            let mut acc = ZERO;
+            for (i, &ci) in c.iter().enumerate().take(n.saturating_sub(order as usize)) {
+                let p = n - 1 - i;
+                let falling: f64 = (0..order as usize).map(|k| (p - k) as f64).product();
+                let term = g.constant(falling * ci);
+                let shifted = g.mul(acc, q);
+                acc = g.add(shifted, term);
+            }
+            acc
+        }
+        Coupling::Spline(s) => g.spline(s, order, q),
     }
+}
+
+/// The joint's velocity, `f'(q) qd`.
+pub fn joint_velocity(g: &mut Graph, joint: &Joint) -> Id {
+    let qd = g.var(Var::Qd(joint.coordinate as u16));
+    let k = coupling(g, joint, 1);
+    g.mul(k, qd)
+}
+
+/// The joint's acceleration, `f'(q) qdd + f''(q) qd^2` (the second term zero for a linear
+/// coupling).
+pub fn joint_acceleration(g: &mut Graph, joint: &Joint) -> Id {
+    let qdd = g.var(Var::Qdd(joint.coordinate as u16));
+    let k = coupling(g, joint, 1);
+    let linear = g.mul(k, qdd);
+    let curvature = coupling(g, joint, 2);
+    if curvature == ZERO {
+        return linear;
+    }
+    let qd = g.var(Var::Qd(joint.coordinate as u16));
+    let qd2 = g.mul(qd, qd);
+    let centripetal = g.mul(curvature, qd2);
+    g.add(linear, centripetal)
 }
 
 /// `parent_R_body` and the body origin in the parent frame for the joint moving `body`.
@@ -241,7 +283,7 @@ fn joint_transform(g: &mut Graph, body: &Body) -> (M3, V3) {
     let joint = body.joint.as_ref().expect("non-root bodies have a joint");
     let origin_rot = g.m_const(joint.origin.rot);
     let origin_pos = g.v_const(joint.origin.pos);
-    let q = joint_input(g, joint, Var::Q, true);
+    let q = coupling(g, joint, 0);
     match joint.kind {
         JointKind::Revolute => {
             let s = g.sin(q);

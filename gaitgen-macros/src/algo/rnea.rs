@@ -11,9 +11,9 @@
 //! `n_i = N + c x F + sum (E_k n_k + p_k x E_k f_k)`; the joint torque is the axial component
 //! `tau_i = u . n_i` (revolute, eq 5) or the axial force `u . f_i` (prismatic).
 
-use super::kinematics::{joint_input, Kinematics};
+use super::kinematics::{coupling, joint_acceleration, joint_velocity, Kinematics};
 use crate::ir::{JointKind, Tree};
-use crate::sym::{Graph, Id, Var, V3};
+use crate::sym::{Graph, Id, V3};
 
 /// The symbolic result of the RNEA.
 #[derive(Debug)]
@@ -46,8 +46,8 @@ impl Rnea {
             let p = body.parent.expect("non-root bodies have a parent");
             let e = &kin.rel_rot[i];
             let r = kin.rel_pos[i];
-            let qd = joint_input(g, joint, Var::Qd, false);
-            let qdd = joint_input(g, joint, Var::Qdd, false);
+            let qd = joint_velocity(g, joint);
+            let qdd = joint_acceleration(g, joint);
             let u = g.v_const(joint.axis);
             let u_qd = g.v_scale(qd, u);
             let u_qdd = g.v_scale(qdd, u);
@@ -123,7 +123,7 @@ impl Rnea {
             }
         }
         // The generalised force of each coordinate: the axial component at its joint, plus
-        // `multiplier` times that of every joint mimicking it (virtual work).
+        // `f'(q)` times that of every joint that follows it through a coupling `f` (virtual work).
         let mut tau = vec![crate::sym::ZERO; tree.dof()];
         for (i, body) in tree.bodies.iter().enumerate().skip(1) {
             let joint = body.joint.as_ref().expect("non-root bodies have a joint");
@@ -132,7 +132,7 @@ impl Rnea {
                 JointKind::Revolute => g.dot(u, m[i]),
                 JointKind::Prismatic => g.dot(u, f[i]),
             };
-            let k = g.constant(joint.multiplier);
+            let k = coupling(g, joint, 1);
             let share = g.mul(k, axial);
             tau[joint.coordinate] = g.add(tau[joint.coordinate], share);
         }

@@ -13,6 +13,9 @@ pub struct Counts {
     pub negs: usize,
     /// `sin_cos` calls (a lone `sin` or `cos` counts as one).
     pub trig: usize,
+    /// Spline evaluations (a value or a derivative of a coupling spline: a search among its
+    /// knots and a cubic).
+    pub splines: usize,
     /// Multiplications whose product feeds a single sum, emitted as one multiply-add
     /// (fused where the CPU has FMA; counted in `muls` and `adds` too).
     pub fmas: usize,
@@ -38,8 +41,14 @@ impl Counts {
         } else {
             String::new()
         };
+        let splines = if self.splines > 0 {
+            format!(", {} spline evaluations", self.splines)
+        } else {
+            String::new()
+        };
         format!(
-            "Operation count: {} add/sub, {} mul{fused}, {} div, {} neg, {} sin/cos evaluations.",
+            "Operation count: {} add/sub, {} mul{fused}, {} div, {} neg, {} sin/cos \
+             evaluations{splines}.",
             self.adds, self.muls, self.divs, self.negs, self.trig
         )
     }
@@ -66,7 +75,7 @@ impl Counts {
 
     /// Scalar operations, for choosing the largest of several bodies.
     fn scalar_ops(&self) -> usize {
-        self.adds + self.muls + self.divs + self.trig
+        self.adds + self.muls + self.divs + self.trig + self.splines
     }
 
     /// The larger of two counts (by scalar operations).

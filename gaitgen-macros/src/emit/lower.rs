@@ -186,6 +186,16 @@ pub fn lower(
         let expr = match g.node(n) {
             Node::Const(bits) => literal(f64::from_bits(bits)),
             Node::Var(v) => input(&mut b, v),
+            Node::Spline { spline, order, a } => {
+                b.l.counts.splines += 1;
+                let x = b.expr(a);
+                let (s, k) = (spline_name(spline), Literal::u8_unsuffixed(order));
+                let name = format_ident!("x{}", next);
+                next += 1;
+                let code = quote!(let #name = Self::#s.derivative(#x, #k););
+                b.push(vec![Val::S(n)], &[a], &[], code);
+                quote!(#name)
+            }
             Node::Sin(a) | Node::Cos(a) => {
                 // Unless bound together with its twin by `sin_cos`.
                 if !b.l.exprs.contains_key(&n) {
@@ -274,6 +284,11 @@ fn needed(b: &Builder, outputs: &[Id]) -> Vec<bool> {
         stack.extend(b.g.operands(id).ids());
     }
     needed
+}
+
+/// The inherent constant holding the graph's spline `index` (`SPLINE_3`).
+pub fn spline_name(index: u32) -> Ident {
+    format_ident!("SPLINE_{}", index)
 }
 
 /// An input, `q[i]`, `qd[i]` or `qdd[i]`, marked read.

@@ -246,7 +246,13 @@ fn items(
     let name = &tree.name;
     let joint_names: Vec<&str> = tree.joints().map(|j| j.name.as_str()).collect();
     let frame_names: Vec<&str> = tree.frames.iter().map(|f| f.name.as_str()).collect();
-    let consts = constants(&joint_names, &frame_names)?;
+    let mut consts = constants(&joint_names, &frame_names)?;
+    consts.extend(p.graph.splines().iter().enumerate().map(|(i, s)| {
+        let name = crate::emit::lower::spline_name(i as u32);
+        let value = tree::spline(s, krate);
+        let doc = format!("A spline joints follow their coordinates along ({} knots).", s.knots.len());
+        quote!(#[doc = #doc] #[allow(dead_code)] const #name: #krate::coupling::Spline = #value;)
+    }));
     let mass = literal(tree.moving_mass());
     let gravity = tree.gravity.map(literal);
     let tree_tokens = tree::tree_model(tree, krate);

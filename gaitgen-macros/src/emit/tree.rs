@@ -1,7 +1,7 @@
 //! The validated tree as static data (`TREE`), which the interpreted oracle runs on.
 
 use super::names::literal;
-use crate::ir::{JointKind, Pose, Tree};
+use crate::ir::{Coupling, JointKind, Pose, Spline, Tree};
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 
@@ -40,12 +40,11 @@ pub fn tree_model(tree: &Tree, krate: &TokenStream) -> TokenStream {
                 let origin = pose(&j.origin);
                 let axis = v3(&j.axis);
                 let coordinate = Literal::usize_unsuffixed(j.coordinate);
-                let multiplier = literal(j.multiplier);
-                let offset = literal(j.offset);
+                let coupling = coupling(&j.coupling, krate);
                 let mimic = j.mimic;
                 quote!(Some(#krate::tree::JointModel {
                     name: #jname, kind: #kind, origin: #origin, axis: #axis,
-                    coordinate: #coordinate, multiplier: #multiplier, offset: #offset, mimic: #mimic,
+                    coordinate: #coordinate, coupling: #coupling, mimic: #mimic,
                 }))
             }
             None => quote!(None),
@@ -70,3 +69,32 @@ pub fn tree_model(tree: &Tree, krate: &TokenStream) -> TokenStream {
         gravity: #gravity,
     })
 }
+
+/// A coupling as `gaitgen::coupling::Coupling`.
+fn coupling(c: &Coupling, krate: &TokenStream) -> TokenStream {
+    match c {
+        Coupling::Linear { multiplier, offset } => {
+            let (m, o) = (literal(*multiplier), literal(*offset));
+            quote!(#krate::coupling::Coupling::Linear { multiplier: #m, offset: #o })
+        }
+        Coupling::Polynomial(coefficients) => {
+            let c = coefficients.iter().map(|&x| literal(x));
+            quote!(#krate::coupling::Coupling::Polynomial(&[#(#c),*]))
+        }
+        Coupling::Spline(s) => {
+            let s = spline(s, krate);
+            quote!(#krate::coupling::Coupling::Spline(&#s))
+        }
+    }
+}
+
+/// A spline as `gaitgen::coupling::Spline`.
+pub fn spline(s: &Spline, krate: &TokenStream) -> TokenStream {
+    let knots = s.knots.iter().map(|&x| literal(x));
+    let coefficients = s.coefficients.iter().map(|c| {
+        let c = c.map(literal);
+        quote!([#(#c),*])
+    });
+    quote!(#krate::coupling::Spline { knots: &[#(#knots),*], coefficients: &[#(#coefficients),*] })
+}
+

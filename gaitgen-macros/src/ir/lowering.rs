@@ -8,10 +8,13 @@
 //! `X_child_parent(q) = M(a, q)^-1 O^-1 = M(-a, q) O^-1`: a joint at the child link's frame
 //! moving about (along) `-a` by the same `q`, followed by the fixed offset `O^-1` to the parent
 //! link's frame. The parent link becomes a body whose frame is that joint frame, with the link's
-//! frame and inertia at `O^-1` in it. A mimic joint keeps its multiplier and offset (the
-//! negated axis carries the sign), and the torque conjugate to `q` is the same generalised force.
+//! frame and inertia at `O^-1` in it. A coupled joint keeps its coupling `f` (the negated axis
+//! carries the sign: `M(a, f(q))^-1 = M(-a, f(q))`), and the torque conjugate to `q` is the same
+//! generalised force.
 
-use super::{Body, Frame, Inertia, Joint, JointKind, Limits, Pose, RawJointKind, RawModel, Tree};
+use super::{
+    Body, Coupling, Frame, Inertia, Joint, JointKind, Limits, Pose, RawJointKind, RawModel, Tree,
+};
 use std::collections::HashMap;
 
 /// The walk's inputs and the tree it builds.
@@ -32,11 +35,13 @@ impl Lowering<'_> {
     pub fn visit(&mut self, link: usize, body: usize, pose: Pose, owns_body: bool) {
         self.visited[link] = true;
         let raw = self.raw;
-        self.tree.frames.push(Frame {
-            name: raw.links[link].name.clone(),
-            body,
-            offset: pose,
-        });
+        if raw.links[link].frame {
+            self.tree.frames.push(Frame {
+                name: raw.links[link].name.clone(),
+                body,
+                offset: pose,
+            });
+        }
         if !owns_body {
             // A link merged through a fixed joint, or a reversed joint's parent link placed at
             // the joint's inverse origin: its inertia joins the body's.
@@ -81,8 +86,7 @@ impl Lowering<'_> {
                     origin,
                     axis: joint.axis.map(|x| super::geometry::clean(sign * x / n)),
                     coordinate: 0,
-                    multiplier: 1.0,
-                    offset: 0.0,
+                    coupling: Coupling::IDENTITY,
                     mimic: false,
                     limits: self.limits[j],
                 }),

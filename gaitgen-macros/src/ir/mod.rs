@@ -9,11 +9,13 @@
 //! [`lowering`]), each link's joints in file order; body `i` (for `i >= 1`) is moved by joint
 //! `i - 1`, which is generalised coordinate `q[i - 1]` (mimic joints aside).
 
+mod coupling;
 mod geometry;
 mod lowering;
 mod raw;
 mod tree;
 
+pub use coupling::{Coupling, Spline};
 pub use geometry::{Inertia, Pose};
 pub use raw::*;
 pub use tree::*;

@@ -1,6 +1,6 @@
 //! The raw model: links and joints as a loader read them from the file, names unresolved.
 
-use super::{Inertia, Pose};
+use super::{Coupling, Inertia, Pose};
 use crate::error::{ensure, Error, Result};
 
 /// `` `a`, `b`, `c` ``, shortened after eight names.
@@ -30,6 +30,9 @@ pub struct RawLink {
     pub name: String,
     /// Inertia in the link frame (massless when the file gives none).
     pub inertia: Inertia,
+    /// Whether the link is a named frame of the model (`FRAME_NAMES`); the links a loader adds
+    /// between the steps of one joint (an OpenSim joint's transform axes) are not.
+    pub frame: bool,
 }
 
 /// A joint as written in the file.
@@ -47,8 +50,9 @@ pub struct RawJoint {
     pub origin: Pose,
     /// Motion axis in the joint frame (normalised by [`Tree::build`]).
     pub axis: [f64; 3],
-    /// `<mimic joint multiplier offset>`, if the file gives one.
-    pub mimic: Option<RawMimic>,
+    /// How the joint follows a coordinate (a URDF `<mimic>`, an OpenSim transform axis), if
+    /// the file says; `None`: it owns its coordinate and its position is that coordinate.
+    pub coupling: Option<RawCoupling>,
     /// `<limit>`, as far as the file gives it.
     pub limits: RawLimits,
 }
@@ -123,15 +127,17 @@ impl Limits {
     };
 }
 
-/// A URDF `<mimic>`: this joint's position is `multiplier * q(joint) + offset`.
+/// How a joint's position follows a coordinate: `function(q)`, with `q` its own coordinate or
+/// that of the joint it follows.
 #[derive(Clone, Debug)]
-pub struct RawMimic {
-    /// The joint followed.
-    pub joint: String,
-    /// Multiplier (URDF default 1).
-    pub multiplier: f64,
-    /// Offset (URDF default 0).
-    pub offset: f64,
+pub struct RawCoupling {
+    /// The joint whose coordinate drives this one (`None`: its own).
+    pub follows: Option<String>,
+    /// The position as a function of that coordinate.
+    pub function: Coupling,
+    /// Whether it applies only when asked (a URDF `<mimic>`: the macro's `mimic = true`); an
+    /// OpenSim coupling is the model and always applies.
+    pub optional: bool,
 }
 
 /// A model as loaded, before validation.

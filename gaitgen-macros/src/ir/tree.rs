@@ -4,7 +4,7 @@
 
 use super::lowering::Lowering;
 use super::raw::names_list;
-use super::{Inertia, Limits, Pose, RawJoint, RawJointKind, RawModel};
+use super::{Coupling, Inertia, Limits, Pose, RawJoint, RawJointKind, RawModel};
 use crate::error::{ensure, Error, Result};
 use std::collections::HashMap;
 
@@ -28,13 +28,12 @@ pub struct Joint {
     pub origin: Pose,
     /// Unit motion axis in the joint (= body) frame.
     pub axis: [f64; 3],
-    /// The generalised coordinate that drives the joint: its own, or its mimic master's.
+    /// The generalised coordinate that drives the joint: its own, or the one it follows.
     pub coordinate: usize,
-    /// Position = `multiplier * q[coordinate] + offset` (1 and 0 for an independent joint).
-    pub multiplier: f64,
-    /// See `multiplier`.
-    pub offset: f64,
-    /// Whether the joint follows another (`<mimic>` honoured) instead of owning a coordinate.
+    /// Position = `coupling(q[coordinate])` (`q[coordinate]` itself for a joint of its own).
+    pub coupling: Coupling,
+    /// Whether the joint follows another's coordinate (a `<mimic>` honoured, an OpenSim
+    /// transform axis after the first its coordinate drives) instead of owning one.
     pub mimic: bool,
     /// Position, effort and velocity limits.
     pub limits: Limits,
@@ -264,23 +263,32 @@ fn file_root(raw: &RawModel, parent_joint: &[Option<usize>]) -> Result<usize> {
 }
 
 impl Tree {
-    /// Numbers the independent joints in body order and points mimic joints at their masters.
+    /// Numbers the joints that own a coordinate in body order, and points the joints that follow
+    /// one (a `<mimic>` honoured, an OpenSim transform axis) at it, with their couplings.
     fn assign_coordinates(&mut self, raw: &RawModel, honour_mimic: bool) -> Result<()> {
-        let mimic_of = |name: &str| {
+        // The coupling that applies to each joint, by name.
+        let coupling_of = |name: &str| {
             raw.joints
                 .iter()
                 .find(|j| j.name == name)
-                .and_then(|j| j.mimic.clone())
+                .and_then(|j| j.coupling.clone())
+                .filter(|c| honour_mimic || !c.optional)
         };
         let mut next = 0;
         let mut coordinate_of = HashMap::new();
         for body in self.bodies.iter_mut() {
             if let Some(j) = body.joint.as_mut() {
-                j.mimic = honour_mimic && mimic_of(&j.name).is_some();
+                let coupling = coupling_of(&j.name);
+                j.mimic = coupling.as_ref().is_some_and(|c| c.follows.is_some());
                 if !j.mimic {
                     j.coordinate = next;
                     coordinate_of.insert(j.name.clone(), (next, j.kind));
                     next += 1;
+                }
+                if let Some(c) = coupling {
+                    let what = format!("joint `{}`", j.name);
+                    ensure!(c.function.is_finite(), "{what}: its coupling is not finite");
+                    j.coupling = c.function;
                 }
             }
         }
@@ -288,27 +296,28 @@ impl Tree {
             let Some(j) = body.joint.as_mut().filter(|j| j.mimic) else {
                 continue;
             };
-            let m = mimic_of(&j.name).expect("checked above");
-            let what = format!("joint `{}`: <mimic joint=\"{}\">", j.name, m.joint);
-            ensure!(
-                m.multiplier.is_finite() && m.offset.is_finite(),
-                "{what}: multiplier and offset must be finite"
-            );
-            let &(master, kind) = coordinate_of.get(&m.joint).ok_or_else(|| {
+            let c = coupling_of(&j.name).expect("checked above");
+            let master = c.follows.as_deref().expect("a follower follows");
+            let what = if c.optional {
+                format!("joint `{}`: <mimic joint=\"{master}\">", j.name)
+            } else {
+                format!("joint `{}`: coordinate `{master}`", j.name)
+            };
+            let &(coordinate, kind) = coordinate_of.get(master).ok_or_else(|| {
                 Error::new(format!(
                     "{what}: the mimicked joint is not a movable joint with its own coordinate \
                      (missing, fixed, or itself a mimic)"
                 ))
             })?;
+            // A `<mimic>` follows a joint of its kind; an OpenSim translation may follow a
+            // rotation's coordinate (the knee's).
             ensure!(
-                kind == j.kind,
+                !c.optional || kind == j.kind,
                 "{what}: a {:?} joint cannot mimic a {:?} joint",
                 j.kind,
                 kind
             );
-            j.coordinate = master;
-            j.multiplier = m.multiplier;
-            j.offset = m.offset;
+            j.coordinate = coordinate;
         }
         Ok(())
     }

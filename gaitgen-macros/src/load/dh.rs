@@ -84,6 +84,7 @@ pub fn parse(text: &str) -> Result<RawModel> {
     let mut links = vec![RawLink {
         name: base.clone(),
         inertia: Inertia::ZERO,
+        frame: true,
     }];
     let mut joints = Vec::new();
     let mut parent = base;
@@ -150,12 +151,13 @@ pub fn parse(text: &str) -> Result<RawModel> {
                 child: name.clone(),
                 origin,
                 axis: z,
-                mimic: None,
+                coupling: None,
                 limits,
             });
             links.push(RawLink {
                 name: name.clone(),
                 inertia,
+                frame: true,
             });
         } else {
             let axis_link = format!("{name}_axis");
@@ -171,7 +173,7 @@ pub fn parse(text: &str) -> Result<RawModel> {
                 child: axis_link.clone(),
                 origin,
                 axis: z,
-                mimic: None,
+                coupling: None,
                 limits,
             });
             joints.push(RawJoint {
@@ -181,16 +183,18 @@ pub fn parse(text: &str) -> Result<RawModel> {
                 child: name.clone(),
                 origin: rest,
                 axis: z,
-                mimic: None,
+                coupling: None,
                 limits: RawLimits::default(),
             });
             links.push(RawLink {
                 name: axis_link,
                 inertia: Inertia::ZERO,
+                frame: true,
             });
             links.push(RawLink {
                 name: name.clone(),
                 inertia,
+                frame: true,
             });
         }
         parent = name;

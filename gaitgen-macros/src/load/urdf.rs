@@ -8,7 +8,9 @@
 //! `mimic = true` honours it (otherwise mimic joints are independent, as in Pinocchio's default).
 
 use crate::error::{ensure, Error, Result};
-use crate::ir::{Inertia, Pose, RawJoint, RawJointKind, RawLimits, RawLink, RawMimic, RawModel};
+use crate::ir::{
+    Coupling, Inertia, Pose, RawCoupling, RawJoint, RawJointKind, RawLimits, RawLink, RawModel,
+};
 
 /// Parses a URDF document.
 pub fn parse(text: &str) -> Result<RawModel> {
@@ -37,6 +39,7 @@ pub fn parse(text: &str) -> Result<RawModel> {
             RawLink {
                 name: l.name.clone(),
                 inertia: local.transformed(&pose),
+                frame: true,
             }
         })
         .collect();
@@ -65,10 +68,13 @@ pub fn parse(text: &str) -> Result<RawModel> {
                 child: j.child.link.clone(),
                 origin: Pose::from_xyz_rpy(j.origin.xyz.0, j.origin.rpy.0),
                 axis: j.axis.xyz.0,
-                mimic: j.mimic.as_ref().map(|m| RawMimic {
-                    joint: m.joint.clone(),
-                    multiplier: m.multiplier.unwrap_or(1.0),
-                    offset: m.offset.unwrap_or(0.0),
+                coupling: j.mimic.as_ref().map(|m| RawCoupling {
+                    follows: Some(m.joint.clone()),
+                    function: Coupling::Linear {
+                        multiplier: m.multiplier.unwrap_or(1.0),
+                        offset: m.offset.unwrap_or(0.0),
+                    },
+                    optional: true,
                 }),
                 limits: match j.joint_type {
                     // A continuous joint turns without bound, whatever its <limit> says.

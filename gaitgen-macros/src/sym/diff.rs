@@ -47,6 +47,15 @@ impl Graph {
                     let da = d[a as usize];
                     self.neg(da)
                 }
+                Node::Spline { spline, order, a } => {
+                    let da = d[a as usize];
+                    if da == ZERO {
+                        ZERO
+                    } else {
+                        let slope = self.spline_node(spline, order + 1, a);
+                        self.mul(slope, da)
+                    }
+                }
                 Node::Add(a, b) => {
                     let (da, db) = (d[a as usize], d[b as usize]);
                     self.add(da, db)
@@ -124,6 +133,15 @@ impl Graph {
                     }
                 }
                 Node::Neg(a) => lg.neg(d[a as usize]),
+                Node::Spline { spline, order, a } => {
+                    let da = d[a as usize];
+                    if da == LZERO {
+                        LZERO
+                    } else {
+                        let slope = self.spline_node(spline, order + 1, a);
+                        lg.scale(self, da, slope)
+                    }
+                }
                 Node::Add(a, b) => lg.add(self, d[a as usize], d[b as usize]),
                 Node::Sub(a, b) => lg.sub(d[a as usize], d[b as usize]),
                 Node::Mul(a, b) => {

@@ -6,6 +6,7 @@
 //! `--x = x`, ...). Node ids are handed out in creation order, and a node is only ever created
 //! after its operands, so increasing id order is a topological order.
 
+use crate::ir::Spline;
 use std::collections::HashMap;
 
 /// Index of a node in a [`Graph`].
@@ -43,6 +44,16 @@ pub enum Node {
     Div(Id, Id),
     /// `-a`.
     Neg(Id),
+    /// The `order`-th derivative of the graph's spline `spline` at `a` (a joint following its
+    /// coordinate along a spline, [`Graph::spline`]).
+    Spline {
+        /// Index into the graph's splines.
+        spline: u32,
+        /// 0 for the value.
+        order: u8,
+        /// The argument.
+        a: Id,
+    },
 }
 
 /// A hash-consed node store: each distinct node once, ids in creation order. A node is only
@@ -110,6 +121,8 @@ impl<N: Copy + Eq + std::hash::Hash> Dag<N> {
 #[derive(Debug)]
 pub struct Graph {
     dag: Dag<Node>,
+    /// The splines `Node::Spline` evaluates, each once.
+    splines: Vec<Spline>,
 }
 
 /// The constant `0.0`, always node 0.
@@ -126,7 +139,10 @@ impl Default for Graph {
 impl Graph {
     /// A graph holding only the constants 0 and 1.
     pub fn new() -> Self {
-        let mut g = Graph { dag: Dag::new() };
+        let mut g = Graph {
+            dag: Dag::new(),
+            splines: Vec::new(),
+        };
         let zero = g.intern(Node::Const(0f64.to_bits()));
         let one = g.intern(Node::Const(1f64.to_bits()));
         debug_assert_eq!((zero, one), (ZERO, ONE));
@@ -186,6 +202,45 @@ impl Graph {
             Some(c) => self.constant(c.cos()),
             None => self.intern(Node::Cos(a)),
         }
+    }
+
+    /// The `order`-th derivative of `spline` at `a`; beyond its third the derivative is zero
+    /// (a cubic's), as is every derivative beyond the first outside the knots (the end lines).
+    pub fn spline(&mut self, spline: &Spline, order: u8, a: Id) -> Id {
+        if order > 3 {
+            return ZERO;
+        }
+        let index = match self.splines.iter().position(|s| s == spline) {
+            Some(i) => i,
+            None => {
+                self.splines.push(spline.clone());
+                self.splines.len() - 1
+            }
+        };
+        self.spline_node(index as u32, order, a)
+    }
+
+    /// `Node::Spline` of the graph's spline `index` (see [`Graph::spline`]).
+    pub(super) fn spline_node(&mut self, index: u32, order: u8, a: Id) -> Id {
+        if order > 3 {
+            return ZERO;
+        }
+        match self.as_const(a) {
+            Some(x) => {
+                let v = self.splines[index as usize].derivative(x, order);
+                self.constant(v)
+            }
+            None => self.intern(Node::Spline {
+                spline: index,
+                order,
+                a,
+            }),
+        }
+    }
+
+    /// The splines `Node::Spline` refers to, by index.
+    pub fn splines(&self) -> &[Spline] {
+        &self.splines
     }
 
     /// `-a`.
@@ -318,7 +373,7 @@ impl Graph {
     pub fn operands(&self, id: Id) -> Operands {
         match self.node(id) {
             Node::Const(_) | Node::Var(_) => Operands::None,
-            Node::Sin(a) | Node::Cos(a) | Node::Neg(a) => Operands::One(a),
+            Node::Sin(a) | Node::Cos(a) | Node::Neg(a) | Node::Spline { a, .. } => Operands::One(a),
             Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) | Node::Div(a, b) => {
                 Operands::Two(a, b)
             }
@@ -347,6 +402,9 @@ impl Graph {
                 Node::Sub(a, b) => get(a) - get(b),
                 Node::Mul(a, b) => get(a) * get(b),
                 Node::Div(a, b) => get(a) / get(b),
+                Node::Spline { spline, order, a } => {
+                    self.splines[spline as usize].derivative(get(a), order)
+                }
             };
             val.insert(n, v);
         }

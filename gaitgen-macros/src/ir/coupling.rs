@@ -1,0 +1,102 @@
+//! A joint's position as a function of the coordinate that drives it, as the compiler holds it
+//! (the generated code's is `gaitgen::coupling::Coupling`).
+
+/// `f` in `x = f(q)`: a URDF joint's is `q`, a `<mimic>`'s `k q + c`; an OpenSim transform
+/// axis may be a polynomial or a cubic spline (a `MultiplierFunction` is folded into the
+/// coefficients of the function it scales, [`Coupling::scaled`]).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Coupling {
+    /// `multiplier * q + offset`.
+    Linear {
+        /// The slope.
+        multiplier: f64,
+        /// The value at 0.
+        offset: f64,
+    },
+    /// Coefficients from the highest power.
+    Polynomial(Vec<f64>),
+    /// A cubic spline.
+    Spline(Spline),
+}
+
+/// A piecewise cubic: on `[x_i, x_(i+1)]`, `a + b h + c h^2 + d h^3` with `h = x - x_i`; beyond
+/// the ends, the end knot's line `a + b h` (see `gaitgen::coupling::Spline`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Spline {
+    /// Increasing abscissae, at least two.
+    pub knots: Vec<f64>,
+    /// `[a, b, c, d]` per knot.
+    pub coefficients: Vec<[f64; 4]>,
+}
+
+impl Coupling {
+    /// A joint that owns its coordinate: `f(q) = q`.
+    pub const IDENTITY: Coupling = Coupling::Linear {
+        multiplier: 1.0,
+        offset: 0.0,
+    };
+
+    /// `k f`.
+    pub fn scaled(self, k: f64) -> Coupling {
+        match self {
+            Coupling::Linear { multiplier, offset } => Coupling::Linear {
+                multiplier: k * multiplier,
+                offset: k * offset,
+            },
+            Coupling::Polynomial(c) => Coupling::Polynomial(c.iter().map(|x| k * x).collect()),
+            Coupling::Spline(s) => Coupling::Spline(Spline {
+                knots: s.knots,
+                coefficients: s.coefficients.iter().map(|c| c.map(|x| k * x)).collect(),
+            }),
+        }
+    }
+
+    /// The value at `x`.
+    pub fn value(&self, x: f64) -> f64 {
+        match self {
+            Coupling::Linear { multiplier, offset } => multiplier * x + offset,
+            Coupling::Polynomial(c) => c.iter().fold(0.0, |acc, ci| acc * x + ci),
+            Coupling::Spline(s) => s.derivative(x, 0),
+        }
+    }
+
+    /// Whether every number in it is finite.
+    pub fn is_finite(&self) -> bool {
+        match self {
+            Coupling::Linear { multiplier, offset } => multiplier.is_finite() && offset.is_finite(),
+            Coupling::Polynomial(c) => c.iter().all(|x| x.is_finite()),
+            Coupling::Spline(s) => s
+                .knots
+                .iter()
+                .chain(s.coefficients.iter().flatten())
+                .all(|x| x.is_finite()),
+        }
+    }
+}
+
+impl Spline {
+    /// The `order`-th derivative at `x`, as `gaitgen::coupling::Spline::derivative` computes it
+    /// (the right-hand piece at a knot, the last piece at the last knot, the end lines outside).
+    pub fn derivative(&self, x: f64, order: u8) -> f64 {
+        let (k, n) = (&self.knots, self.knots.len());
+        if x < k[0] || x > k[n - 1] {
+            let i = if x < k[0] { 0 } else { n - 1 };
+            let [a, b, ..] = self.coefficients[i];
+            return match order {
+                0 => a + b * (x - k[i]),
+                1 => b,
+                _ => 0.0,
+            };
+        }
+        let i = k[..n - 1].iter().rposition(|&xi| xi <= x).unwrap_or(0);
+        let [a, b, c, d] = self.coefficients[i];
+        let h = x - k[i];
+        match order {
+            0 => a + h * (b + h * (c + h * d)),
+            1 => b + h * (2.0 * c + 3.0 * h * d),
+            2 => 2.0 * c + 6.0 * h * d,
+            3 => 6.0 * d,
+            _ => 0.0,
+        }
+    }
+}
