@@ -157,7 +157,10 @@ mod tests {
         for x in [-1.0, -0.3, 0.5, 1.2, 2.0] {
             for order in 0..5 {
                 let (s, c) = (CUBIC.derivative(x, order), cubic(x, order));
-                assert!((s - c).abs() <= 1e-13, "x {x} order {order}: {s} against {c}");
+                assert!(
+                    (s - c).abs() <= 1e-13,
+                    "x {x} order {order}: {s} against {c}"
+                );
             }
         }
     }

@@ -1,6 +1,8 @@
 //! Helpers shared by the cross-check tests.
 #![allow(dead_code)]
 
+pub mod opensim;
+
 /// A small deterministic generator (SplitMix64): reproducible random states without a dependency.
 pub struct Rng(u64);
 
@@ -201,6 +203,82 @@ pub fn check_nlp_gradients<M: GaitModel<N>, const N: usize>(
                 row.name,
                 row.gradient[j]
             );
+        }
+    }
+}
+
+/// A function of (q, qd, qdd).
+type StateFn<'a, const N: usize, const K: usize> =
+    &'a dyn Fn(&[f64; N], &[f64; N], &[f64; N]) -> [f64; K];
+
+/// Central difference of `f` along coordinate `j` of input `which` (0 = q, 1 = qd, 2 = qdd).
+fn central<const N: usize, const K: usize>(
+    f: StateFn<'_, N, K>,
+    x: [[f64; N]; 3],
+    which: usize,
+    j: usize,
+    h: f64,
+) -> [f64; K] {
+    let mut p = x;
+    let mut m = x;
+    p[which][j] += h;
+    m[which][j] -= h;
+    let (fp, fm) = (f(&p[0], &p[1], &p[2]), f(&m[0], &m[1], &m[2]));
+    std::array::from_fn(|k| (fp[k] - fm[k]) / (2.0 * h))
+}
+
+/// The exact derivatives of `rnea`, `zmp` and every frame's position against central finite
+/// differences, at 20 random states.
+pub fn check_by_finite_differences<M: GaitModel<N>, const N: usize>(model: M, seed: u64) {
+    let mut rng = Rng::new(seed);
+    // Central differences have O(h^2) truncation and O(eps/h) round-off: 1e-7 relative is what
+    // they can confirm; the exact derivatives themselves are checked to 1e-10 by the oracle test.
+    let (h, tol) = (1e-5, 1e-7);
+    for _ in 0..20 {
+        let x = [
+            rng.array::<N>(-2.0, 2.0),
+            rng.array::<N>(-3.0, 3.0),
+            rng.array::<N>(-10.0, 10.0),
+        ];
+        let d = model.rnea_derivatives(&x[0], &x[1], &x[2]);
+        let rnea = |q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]| model.rnea(q, qd, qdd);
+        let jacs = [d.dtau_dq, d.dtau_dqd, d.dtau_dqdd];
+        for (which, jac) in jacs.iter().enumerate() {
+            for j in 0..N {
+                let fd = central(&rnea, x, which, j, h);
+                let exact: Vec<f64> = (0..N).map(|i| jac[i][j]).collect();
+                assert_close(
+                    &exact,
+                    &fd,
+                    tol,
+                    &format!("{} dtau/d[{which}][{j}]", M::NAME),
+                );
+            }
+        }
+        // Keep the ZMP away from a vanishing vertical reaction: scale down velocities for it.
+        let xz = [x[0], x[1].map(|v| 0.1 * v), x[2].map(|v| 0.1 * v)];
+        let zd = model.zmp_derivatives(&xz[0], &xz[1], &xz[2]);
+        let zmp = |q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]| model.zmp(q, qd, qdd);
+        for (which, jac) in [zd.dzmp_dq, zd.dzmp_dqd, zd.dzmp_dqdd].iter().enumerate() {
+            for j in 0..N {
+                let fd = central(&zmp, xz, which, j, h);
+                let exact: Vec<f64> = (0..3).map(|k| jac[k][j]).collect();
+                assert_close(
+                    &exact,
+                    &fd,
+                    tol,
+                    &format!("{} dzmp/d[{which}][{j}]", M::NAME),
+                );
+            }
+        }
+        for f in 0..M::FRAME_NAMES.len() {
+            let pos = |q: &[f64; N], _: &[f64; N], _: &[f64; N]| model.frame_position(f, q);
+            let jac = model.frame_jacobian(f, &x[0]);
+            for j in 0..N {
+                let fd = central(&pos, x, 0, j, h);
+                let exact: Vec<f64> = (0..3).map(|k| jac[k][j]).collect();
+                assert_close(&exact, &fd, tol, &format!("{} frame {f} jacobian", M::NAME));
+            }
         }
     }
 }

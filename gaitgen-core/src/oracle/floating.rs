@@ -94,7 +94,10 @@ impl Held<'_> {
             let (w_in, wd_in) = (mat_t_vec(e, w), mat_t_vec(e, wd));
             let (c, x, xr) = (&joint.coupling, q[joint.coordinate], qd[joint.coordinate]);
             let k = c.derivative(x, 1);
-            let (xd, xdd) = (k * xr, k * qdd[joint.coordinate] + c.derivative(x, 2) * xr * xr);
+            let (xd, xdd) = (
+                k * xr,
+                k * qdd[joint.coordinate] + c.derivative(x, 2) * xr * xr,
+            );
             match joint.kind {
                 JointKind::Revolute => {
                     m.w[i] = add(w_in, scale(xd, u));

@@ -250,7 +250,10 @@ fn items(
     consts.extend(p.graph.splines().iter().enumerate().map(|(i, s)| {
         let name = crate::emit::lower::spline_name(i as u32);
         let value = tree::spline(s, krate);
-        let doc = format!("A spline joints follow their coordinates along ({} knots).", s.knots.len());
+        let doc = format!(
+            "A spline joints follow their coordinates along ({} knots).",
+            s.knots.len()
+        );
         quote!(#[doc = #doc] #[allow(dead_code)] const #name: #krate::coupling::Spline = #value;)
     }));
     let mass = literal(tree.moving_mass());

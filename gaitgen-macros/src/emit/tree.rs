@@ -97,4 +97,3 @@ pub fn spline(s: &Spline, krate: &TokenStream) -> TokenStream {
     });
     quote!(#krate::coupling::Spline { knots: &[#(#knots),*], coefficients: &[#(#coefficients),*] })
 }
-

@@ -51,15 +51,6 @@ impl Coupling {
         }
     }
 
-    /// The value at `x`.
-    pub fn value(&self, x: f64) -> f64 {
-        match self {
-            Coupling::Linear { multiplier, offset } => multiplier * x + offset,
-            Coupling::Polynomial(c) => c.iter().fold(0.0, |acc, ci| acc * x + ci),
-            Coupling::Spline(s) => s.derivative(x, 0),
-        }
-    }
-
     /// Whether every number in it is finite.
     pub fn is_finite(&self) -> bool {
         match self {

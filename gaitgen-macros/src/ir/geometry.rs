@@ -38,6 +38,11 @@ impl Pose {
     pub fn rot_axis(axis: usize, angle: f64) -> Pose {
         let mut u = [0.0; 3];
         u[axis] = 1.0;
+        Pose::rotation(u, angle)
+    }
+
+    /// A pure rotation about the unit axis `u`.
+    pub fn rotation(u: [f64; 3], angle: f64) -> Pose {
         let r = Rotation3::from_axis_angle(&nalgebra::Unit::new_unchecked(Vector3::from(u)), angle);
         let mut pose = Pose::IDENTITY;
         for (i, row) in pose.rot.iter_mut().enumerate() {

@@ -1,9 +1,10 @@
 //! Stage 1b: model loading. Reads a model file into the raw IR ([`crate::ir::RawModel`]).
 //!
-//! The format is chosen by the file name: `*.urdf` (or `*.xml`) is URDF, `*.toml` is a
-//! Denavit-Hartenberg table.
+//! The format is chosen by the file name: `*.urdf` (or `*.xml`) is URDF, `*.osim` an OpenSim
+//! model, `*.toml` a Denavit-Hartenberg table.
 
 pub mod dh;
+pub mod osim;
 pub mod urdf;
 
 use crate::error::{Error, Result};
@@ -19,10 +20,12 @@ pub fn load(path: &Path) -> Result<RawModel> {
         urdf::parse(&text)
     } else if name.ends_with(".toml") {
         dh::parse(&text)
+    } else if name.ends_with(".osim") {
+        osim::parse(&text)
     } else {
         Err(Error::new(
-            "unknown model format: the file name must end in `.urdf` (URDF) or `.toml` \
-             (Denavit-Hartenberg table)",
+            "unknown model format: the file name must end in `.urdf` (URDF), `.osim` (OpenSim) \
+             or `.toml` (Denavit-Hartenberg table)",
         ))
     }
 }

@@ -1,0 +1,88 @@
+//! OpenSim models compiled by `gait_model!`: the generated code against OpenSim 4.6 itself (at
+//! random states, every force off and every coordinate unlocked: generalised forces, mass
+//! matrix, centre of mass and every body's pose, matched by name), against the interpreted
+//! oracle, and its derivatives against finite differences.
+//!
+//! The published models are OpenSim's own (models/opensim, CC BY 3.0); `full_body` is Gait2392
+//! with arms that add every other joint type and transform function
+//! (tests/models/make_full_body.py).
+#![deny(warnings, clippy::all)]
+
+mod common;
+
+use common::opensim::check_against_opensim;
+use common::{check_against_oracle, check_by_finite_differences};
+use gaitgen::{gait_model, GaitModel};
+
+gait_model!("models/opensim/gait2392_subject01.osim", name = Gait2392);
+gait_model!("models/opensim/gait2354_subject01.osim", name = Gait2354);
+gait_model!(
+    "models/opensim/gait10dof18musc_subject01.osim",
+    name = Gait10dof
+);
+gait_model!("models/opensim/arm26.osim", name = Arm26);
+gait_model!("models/opensim/tug_of_war.osim", name = TugOfWar);
+gait_model!("tests/models/full_body.osim", name = FullBody);
+
+/// OpenSim agrees to round-off (seen: 5e-16 of the largest generalised force); this is the
+/// bound, far below any modelling difference (a knee spline's millimetres give 1e-4).
+const TOL: f64 = 1e-12;
+
+#[test]
+fn gait2392_matches_opensim() {
+    assert_eq!(Gait2392::JOINT_NAMES.len(), 23);
+    check_against_opensim(
+        &Gait2392,
+        "models/opensim/gait2392_subject01.osim",
+        1,
+        5,
+        TOL,
+    );
+}
+
+#[test]
+fn gait2354_matches_opensim() {
+    check_against_opensim(
+        &Gait2354,
+        "models/opensim/gait2354_subject01.osim",
+        2,
+        5,
+        TOL,
+    );
+}
+
+#[test]
+fn gait10dof18musc_matches_opensim() {
+    check_against_opensim(
+        &Gait10dof,
+        "models/opensim/gait10dof18musc_subject01.osim",
+        3,
+        5,
+        TOL,
+    );
+}
+
+#[test]
+fn arm26_and_tug_of_war_match_opensim() {
+    check_against_opensim(&Arm26, "models/opensim/arm26.osim", 4, 5, TOL);
+    check_against_opensim(&TugOfWar, "models/opensim/tug_of_war.osim", 5, 5, TOL);
+}
+
+#[test]
+fn full_body_matches_opensim() {
+    assert_eq!(FullBody::JOINT_NAMES.len(), 41);
+    check_against_opensim(&FullBody, "tests/models/full_body.osim", 6, 5, TOL);
+}
+
+#[test]
+fn opensim_models_match_the_oracle() {
+    check_against_oracle(Gait2392, 11);
+    check_against_oracle(Gait10dof, 12);
+    check_against_oracle(FullBody, 13);
+}
+
+#[test]
+fn opensim_derivatives_match_finite_differences() {
+    check_by_finite_differences(Gait2392, 21);
+    check_by_finite_differences(FullBody, 22);
+}

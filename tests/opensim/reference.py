@@ -1,0 +1,68 @@
+"""OpenSim 4.6 as the reference for a compiled OpenSim model (tests/opensim.rs).
+
+    python reference.py MODEL.osim SEED SAMPLES > reference.json
+
+At SAMPLES random states (seeded), with every force off and every coordinate unlocked, prints the
+coordinates in OpenSim's multibody-tree order and per state: q, u (= qdot) and udot by
+coordinate name, the generalized forces of the InverseDynamicsSolver and the mass matrix (tree
+order), the whole-body centre of mass and each body's rotation and origin in ground.
+"""
+import json
+import sys
+
+import numpy as np
+import opensim as osim
+
+
+def main(path, seed, samples):
+    osim.Logger.setLevelString("error")
+    model = osim.Model(path)
+    # Rigid-body dynamics alone: no muscle, actuator, contact or limit force applies.
+    for force in model.getForceSet():
+        force.set_appliesForce(False)
+    state = model.initSystem()
+    coords = model.getCoordinateSet()
+    names = [coords.get(i).getName() for i in range(coords.getSize())]
+    order = model.getCoordinateNamesInMultibodyTreeOrder()
+    tree = [order.getElt(i) for i in range(order.size())]
+    rng = np.random.default_rng(seed)
+    solver = osim.InverseDynamicsSolver(model)
+    out = {"coordinates": tree, "samples": []}
+    for _ in range(samples):
+        q = {n: float(rng.uniform(-1.0, 1.0)) for n in names}
+        u = {n: float(rng.uniform(-2.0, 2.0)) for n in names}
+        udot = {n: float(rng.uniform(-5.0, 5.0)) for n in names}
+        for n in names:
+            c = coords.get(n)
+            c.setLocked(state, False)
+            c.setValue(state, q[n], False)
+            c.setSpeedValue(state, u[n])
+        model.realizeVelocity(state)
+        acc = osim.Vector(len(tree), 0.0)
+        for i, n in enumerate(tree):
+            acc.set(i, udot[n])
+        tau = solver.solve(state, acc)
+        m = osim.Matrix()
+        model.getMatterSubsystem().calcM(state, m)
+        com = model.calcMassCenterPosition(state)
+        bodies = {}
+        for b in model.getBodySet():
+            t = b.getTransformInGround(state)
+            bodies[b.getName()] = {
+                "R": [[t.R().get(i, j) for j in range(3)] for i in range(3)],
+                "p": [t.p().get(i) for i in range(3)],
+            }
+        out["samples"].append({
+            "q": q,
+            "u": u,
+            "udot": udot,
+            "tau": [tau.get(i) for i in range(len(tree))],
+            "mass_matrix": [[m.get(i, j) for j in range(len(tree))] for i in range(len(tree))],
+            "com": [com.get(i) for i in range(3)],
+            "bodies": bodies,
+        })
+    json.dump(out, sys.stdout)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], int(sys.argv[2]), int(sys.argv[3]))
