@@ -325,7 +325,7 @@ fn spatial_transform(j: &Element, coordinates: &[Coordinate]) -> Result<Vec<Step
             .elements()
             .find(|e| e.tag() != "coordinates" && e.tag() != "axis")
             .ok_or_else(|| Error::new(format!("{what}: no function")))?;
-        let f = function(&f)?;
+        let f = function(&f).map_err(|e| Error::new(format!("{what}: {e}")))?;
         let coordinate =
             match names.first() {
                 Some(&c) => Some(coordinates.iter().position(|k| k.name == c).ok_or_else(

@@ -71,7 +71,8 @@ impl<'a, 'i> Element<'a, 'i> {
     /// "`Tag` `name` (line N)", for messages.
     pub fn describe(&self) -> String {
         match self.name() {
-            "" => format!("<{}> (line {})", self.tag(), self.line()),
+            // A transform axis's function is always named `function`.
+            "" | "function" => format!("<{}> (line {})", self.tag(), self.line()),
             name => format!("{} `{name}` (line {})", self.tag(), self.line()),
         }
     }
