@@ -229,6 +229,7 @@ fn central<const N: usize, const K: usize>(
 
 /// The exact derivatives of `rnea`, `zmp` and every frame's position against central finite
 /// differences, at 20 random states.
+#[allow(clippy::needless_range_loop)] // index loops mirror the [i][j] of the Jacobians
 pub fn check_by_finite_differences<M: GaitModel<N>, const N: usize>(model: M, seed: u64) {
     let mut rng = Rng::new(seed);
     // Central differences have O(h^2) truncation and O(eps/h) round-off: 1e-7 relative is what

@@ -142,6 +142,7 @@ mod tests {
     /// subject01.osim), evaluated through its Python bindings: value, first and second
     /// derivatives at points inside, at the ends and beyond them.
     #[test]
+    #[allow(clippy::approx_constant)] // the file's knots, as written
     fn simm_spline_is_opensims() {
         let x = [
             -2.0944, -1.74533, -1.39626, -1.0472, -0.698132, -0.349066, -0.174533, 0.197344,
