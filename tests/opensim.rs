@@ -86,3 +86,26 @@ fn opensim_derivatives_match_finite_differences() {
     check_by_finite_differences(Gait2392, 21);
     check_by_finite_differences(FullBody, 22);
 }
+
+/// A model read at run time and run by the oracle equals the compiled one: what `gaitgen`'s
+/// commands use on a model file they have not compiled.
+#[test]
+fn a_model_read_at_run_time_equals_the_compiled_one() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("models/opensim/gait2392_subject01.osim");
+    let m = gaitgen::runtime::read(&path).expect("the model reads");
+    assert_eq!(m.joint_names, Gait2392::JOINT_NAMES);
+    assert_eq!(m.frame_names, Gait2392::FRAME_NAMES);
+    assert_eq!(m.tree, Gait2392::TREE);
+    let mut rng = common::Rng::new(31);
+    for _ in 0..5 {
+        let (q, qd, qdd) = (
+            rng.array(-1.0, 1.0),
+            rng.array(-2.0, 2.0),
+            rng.array(-5.0, 5.0),
+        );
+        let compiled = Gait2392.rnea(&q, &qd, &qdd);
+        let interpreted = gaitgen::oracle::rnea(&m.tree, &q, &qd, &qdd);
+        common::assert_close(&interpreted, &compiled, 1e-12, "rnea read at run time");
+    }
+}

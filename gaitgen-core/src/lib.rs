@@ -5,6 +5,7 @@
 //! - [`error`]: [`GaitError`], the gait layer's error;
 //! - [`oracle`]: interpreted loop-based versions of the same algorithms (the independent check
 //!   and the benchmark baseline), and the floating-base check of re-rooted trees;
+//! - [`runtime`]: a model file read at run time (the compiler's loader), for the oracle;
 //! - [`gait`]: [`trajectory`], [`quadrature`], the [`problem`] (eqs 18-28), its [`spec`]ification
 //!   from a file for any model, and the paper's feet;
 //! - [`sqp`]: the optimiser on Clarabel (the NLP, the elastic QP, the step and merit rules, the
@@ -28,6 +29,7 @@ pub mod measures;
 pub mod oracle;
 pub mod paper;
 pub mod report;
+pub mod runtime;
 pub mod sqp;
 
 /// The model layer (`gaitgen-model`): the trait, arithmetic, sines and tree of generated code.

@@ -1,25 +1,26 @@
 //! The `gait_model!` compiler.
 //!
 //! A small compiler, one module per stage:
-//! `args` (macro arguments) -> `load` (URDF via urdf-rs, DH tables via TOML) -> `ir`
-//! (validated kinematic tree) -> `sym` (hash-consed expression graph) -> `algo` (kinematics,
-//! RNEA, ZMP and their derivatives built on the graph) -> `emit` (straight-line Rust).
+//! `args` (macro arguments) -> `load` (URDF via urdf-rs, DH tables via TOML, OpenSim models) ->
+//! `ir` (validated kinematic tree; these two in the `gaitgen-ir` crate, which the run-time
+//! model reader shares) -> `sym` (hash-consed expression graph) -> `algo` (kinematics, RNEA, ZMP
+//! and their derivatives built on the graph) -> `emit` (straight-line Rust).
 //!
 //! Use it through the `gaitgen` facade crate, which documents the generated API.
 
 mod algo;
 mod args;
 mod emit;
-mod error;
-mod ir;
-mod load;
 mod sym;
+
+use gaitgen_ir::{error, ir, load};
 
 use proc_macro2::TokenStream;
 use quote::quote;
 use std::path::{Path, PathBuf};
 
-/// Compiles a URDF or Denavit-Hartenberg model into straight-line kinematics and dynamics.
+/// Compiles a URDF, Denavit-Hartenberg or OpenSim model into straight-line kinematics and
+/// dynamics.
 ///
 /// `gait_model!("models/biped4.urdf")`, `gait_model!("models/biped4.dh.toml")`,
 /// `gait_model!("robot.urdf", name = Robot, gravity = [0.0, 0.0, -9.81])`.
@@ -68,7 +69,7 @@ fn compile(path: &Path, args: &args::Args, krate: &TokenStream) -> syn::Result<T
             ))
         }
         (Some((g, _)), None) | (None, Some(g)) => g,
-        (None, None) => [0.0, 0.0, -9.81],
+        (None, None) => gaitgen_ir::DEFAULT_GRAVITY,
     };
     let root = match &args.root {
         Some(r) => Some(

@@ -1,7 +1,7 @@
 //! Compile errors of the model compiler.
 //!
-//! Every stage reports a plain message naming the element at fault; `lib.rs` attaches it to the
-//! span of the macro's path argument together with the file name.
+//! Every stage reports a plain message naming the element at fault; the macro attaches it to the
+//! span of its path argument together with the file name.
 
 use std::fmt;
 
@@ -26,6 +26,8 @@ impl fmt::Display for Error {
 pub type Result<T> = std::result::Result<T, Error>;
 
 /// Returns an error unless `cond` holds.
+#[doc(hidden)]
+#[macro_export]
 macro_rules! ensure {
     ($cond:expr, $($fmt:tt)+) => {
         if $cond {
@@ -34,4 +36,4 @@ macro_rules! ensure {
         }
     };
 }
-pub(crate) use ensure;
+pub use crate::ensure;
