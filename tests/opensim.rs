@@ -12,6 +12,7 @@ mod common;
 
 use common::opensim::check_against_opensim;
 use common::{check_against_oracle, check_by_finite_differences};
+use gaitgen::trial::dynamics::{compiled, inverse_dynamics, AppliedForce};
 use gaitgen::{gait_model, GaitModel};
 
 gait_model!("models/opensim/gait2392_subject01.osim", name = Gait2392);
@@ -87,8 +88,8 @@ fn opensim_derivatives_match_finite_differences() {
     check_by_finite_differences(FullBody, 22);
 }
 
-/// A model read at run time and run by the oracle equals the compiled one: what `gaitgen`'s
-/// commands use on a model file they have not compiled.
+/// A model read at run time and run by the oracle equals the compiled one, with an external load
+/// applied: what `gaitgen`'s commands use on a model file they have not compiled.
 #[test]
 fn a_model_read_at_run_time_equals_the_compiled_one() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -97,15 +98,23 @@ fn a_model_read_at_run_time_equals_the_compiled_one() {
     assert_eq!(m.joint_names, Gait2392::JOINT_NAMES);
     assert_eq!(m.frame_names, Gait2392::FRAME_NAMES);
     assert_eq!(m.tree, Gait2392::TREE);
+    let calcn = Gait2392::FRAME_NAMES
+        .iter()
+        .position(|n| *n == "calcn_r")
+        .expect("a foot");
     let mut rng = common::Rng::new(31);
     for _ in 0..5 {
-        let (q, qd, qdd) = (
-            rng.array(-1.0, 1.0),
-            rng.array(-2.0, 2.0),
-            rng.array(-5.0, 5.0),
-        );
-        let compiled = Gait2392.rnea(&q, &qd, &qdd);
-        let interpreted = gaitgen::oracle::rnea(&m.tree, &q, &qd, &qdd);
-        common::assert_close(&interpreted, &compiled, 1e-12, "rnea read at run time");
+        let q: [f64; 23] = rng.array(-1.0, 1.0);
+        let qd: [f64; 23] = rng.array(-2.0, 2.0);
+        let qdd: [f64; 23] = rng.array(-5.0, 5.0);
+        let load = AppliedForce {
+            frame: calcn,
+            force: rng.array(-500.0, 500.0),
+            point: rng.array(-1.0, 1.0),
+            torque: rng.array(-10.0, 10.0),
+        };
+        let ours = inverse_dynamics(&compiled(Gait2392), &q, &qd, &qdd, &[load]);
+        let interpreted = inverse_dynamics(&m, &q, &qd, &qdd, &[load]);
+        common::assert_close(&interpreted, &ours, 1e-12, "read at run time");
     }
 }

@@ -16,7 +16,9 @@
 //!   shards);
 //! - [`report`]: JSON and CSV output; SVG figures with the `figures` feature;
 //! - [`paper`]: the paper's model, weights, gaits and Table IV's measures as presets of the
-//!   above.
+//!   above;
+//! - [`trial`]: measured gaits: OpenSim's trial files, and a state's joint moments with the
+//!   measured external loads applied.
 //!
 //! Each module uses only those listed before it (`measures` uses `gait`, `report` uses
 //! `atlas`, `paper` the gait and measures layers); none imports one listed after it.
@@ -31,6 +33,7 @@ pub mod paper;
 pub mod report;
 pub mod runtime;
 pub mod sqp;
+pub mod trial;
 
 /// The model layer (`gaitgen-model`): the trait, arithmetic, sines and tree of generated code.
 pub use gaitgen_model as model;

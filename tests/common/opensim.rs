@@ -3,6 +3,7 @@
 //! them.
 
 use super::assert_close;
+use gaitgen::trial::dynamics::{compiled, inverse_dynamics, AppliedForce};
 use gaitgen::GaitModel;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -83,6 +84,19 @@ pub fn reference(model: &str, seed: u64, samples: usize) -> Value {
     serde_json::from_slice(&out.stdout).expect("reference.py prints JSON")
 }
 
+fn three(v: &Value) -> [f64; 3] {
+    let n = numbers(v);
+    [n[0], n[1], n[2]]
+}
+
+/// The model's frame named `name`.
+fn frame_of<M: GaitModel<N>, const N: usize>(name: &str) -> usize {
+    M::FRAME_NAMES
+        .iter()
+        .position(|n| *n == name)
+        .unwrap_or_else(|| panic!("no frame `{name}`"))
+}
+
 fn numbers(v: &Value) -> Vec<f64> {
     v.as_array()
         .expect("an array")
@@ -92,9 +106,10 @@ fn numbers(v: &Value) -> Vec<f64> {
 }
 
 /// Checks `model` against OpenSim 4.6 on `samples` random states of the model file `file`:
-/// generalised forces, mass matrix, centre of mass and every body's pose, matched by name, to
+/// generalised forces (without and with three random external loads), mass matrix, centre of
+/// mass and every body's pose, matched by name, to
 /// `tol` relative to each quantity's largest entry (at least 1).
-pub fn check_against_opensim<M: GaitModel<N>, const N: usize>(
+pub fn check_against_opensim<M: GaitModel<N> + Copy, const N: usize>(
     model: &M,
     file: &str,
     seed: u64,
@@ -177,6 +192,26 @@ pub fn check_against_opensim<M: GaitModel<N>, const N: usize>(
             &numbers(&s["com"]),
             tol,
             &what("centre of mass"),
+        );
+        // With external loads applied: `tau - J^T w`, for the compiled model.
+        let loads: Vec<AppliedForce> = s["loads"]
+            .as_array()
+            .expect("loads")
+            .iter()
+            .map(|l| AppliedForce {
+                frame: frame_of::<M, N>(l["body"].as_str().expect("a body")),
+                force: three(&l["force"]),
+                point: three(&l["point"]),
+                torque: three(&l["torque"]),
+            })
+            .collect();
+        let loaded = inverse_dynamics(&compiled(*model), &q, &qd, &qdd, &loads);
+        let loaded_tree: Vec<f64> = ours.iter().map(|&i| loaded[i]).collect();
+        assert_close(
+            &loaded_tree,
+            &numbers(&s["tau_loaded"]),
+            tol,
+            &what("forces with loads"),
         );
     }
 }

@@ -1,0 +1,181 @@
+//! The joint moments of a state with external loads applied: `tau = rnea(q, qd, qdd) - J^T w`,
+//! each external wrench `w` (a force at a point and a free moment) mapped to the generalised
+//! forces through the Jacobians of the body it pushes on.
+//!
+//! A force `f` at the point `p` on a body whose origin is `o`, with a free moment `m`, all in the
+//! root frame (the ground of an OpenSim model), does the virtual work `f . dp + m . dtheta`:
+//! with `dp = J_o dq + J_w dq x (p - o)` its generalised force is
+//! `J_o^T f + J_w^T ((p - o) x f + m)`, `J_o` and `J_w` the body origin's linear and angular
+//! Jacobians. OpenSim's inverse dynamics subtracts it from the torques of the free motion, as
+//! here.
+
+use super::loads::ForceSamples;
+use crate::model::GaitModel;
+use crate::runtime::RuntimeModel;
+
+/// What the dynamics of a trial need of a model: a compiled one ([`Compiled`]) or one read at run
+/// time ([`RuntimeModel`], run by the oracle).
+pub trait Multibody {
+    /// The coordinates' names.
+    fn coordinate_names(&self) -> Vec<&'static str>;
+    /// The named frames.
+    fn frame_names(&self) -> Vec<&'static str>;
+    /// Generalised forces of the free motion.
+    fn rnea(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64>;
+    /// A frame's origin, root frame.
+    fn frame_position(&self, frame: usize, q: &[f64]) -> [f64; 3];
+    /// A frame's rotation `root_R_frame`.
+    fn frame_rotation(&self, frame: usize, q: &[f64]) -> [[f64; 3]; 3];
+    /// `d origin / d q`, `[axis][coordinate]`.
+    fn frame_jacobian(&self, frame: usize, q: &[f64]) -> Vec<Vec<f64>>;
+    /// `omega = J qd` in root axes, `[axis][coordinate]`.
+    fn frame_angular_jacobian(&self, frame: usize, q: &[f64]) -> Vec<Vec<f64>>;
+}
+
+/// A compiled model as a [`Multibody`]: `Compiled::<_, 23>(Gait2392)`, or [`compiled`].
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Compiled<M, const N: usize>(pub M);
+
+/// A compiled model as a [`Multibody`].
+pub fn compiled<M: GaitModel<N>, const N: usize>(model: M) -> Compiled<M, N> {
+    Compiled(model)
+}
+
+fn array<const N: usize>(x: &[f64]) -> [f64; N] {
+    std::array::from_fn(|i| x[i])
+}
+
+impl<M: GaitModel<N>, const N: usize> Multibody for Compiled<M, N> {
+    fn coordinate_names(&self) -> Vec<&'static str> {
+        M::JOINT_NAMES.to_vec()
+    }
+    fn frame_names(&self) -> Vec<&'static str> {
+        M::FRAME_NAMES.to_vec()
+    }
+    fn rnea(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
+        self.0.rnea(&array(q), &array(qd), &array(qdd)).to_vec()
+    }
+    fn frame_position(&self, frame: usize, q: &[f64]) -> [f64; 3] {
+        self.0.frame_position(frame, &array(q))
+    }
+    fn frame_rotation(&self, frame: usize, q: &[f64]) -> [[f64; 3]; 3] {
+        self.0.frame_rotation(frame, &array(q))
+    }
+    fn frame_jacobian(&self, frame: usize, q: &[f64]) -> Vec<Vec<f64>> {
+        self.0
+            .frame_jacobian(frame, &array(q))
+            .map(|r| r.to_vec())
+            .to_vec()
+    }
+    fn frame_angular_jacobian(&self, frame: usize, q: &[f64]) -> Vec<Vec<f64>> {
+        let w = self.0.frame_angular_jacobian(frame, &array(q));
+        w.map(|r| r.to_vec()).to_vec()
+    }
+}
+
+impl Multibody for RuntimeModel {
+    fn coordinate_names(&self) -> Vec<&'static str> {
+        self.joint_names.clone()
+    }
+    fn frame_names(&self) -> Vec<&'static str> {
+        self.frame_names.clone()
+    }
+    fn rnea(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
+        crate::oracle::rnea(&self.tree, q, qd, qdd)
+    }
+    fn frame_position(&self, frame: usize, q: &[f64]) -> [f64; 3] {
+        crate::oracle::frame_position(&self.tree, frame, q)
+    }
+    fn frame_rotation(&self, frame: usize, q: &[f64]) -> [[f64; 3]; 3] {
+        crate::oracle::frame_rotation(&self.tree, frame, q)
+    }
+    fn frame_jacobian(&self, frame: usize, q: &[f64]) -> Vec<Vec<f64>> {
+        crate::oracle::frame_jacobian(&self.tree, frame, q)
+    }
+    fn frame_angular_jacobian(&self, frame: usize, q: &[f64]) -> Vec<Vec<f64>> {
+        crate::oracle::frame_angular_jacobian(&self.tree, frame, q)
+    }
+}
+
+/// A wrench on a body, root frame: a force at a point, and a free moment.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AppliedForce {
+    /// The frame (index into the model's frames) of the body pushed on.
+    pub frame: usize,
+    /// Force (N).
+    pub force: [f64; 3],
+    /// Point of application (m).
+    pub point: [f64; 3],
+    /// Free moment (N m).
+    pub torque: [f64; 3],
+}
+
+fn rotate(r: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
+    std::array::from_fn(|i| (0..3).map(|k| r[i][k] * v[k]).sum())
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// The wrench of row `row` of `samples` at `q`, in the root frame: force and torque rotated from
+/// their frame, the point placed from its (`ground` is the root). `None` for a frame the model
+/// does not have.
+pub fn applied<M: Multibody + ?Sized>(
+    model: &M,
+    samples: &ForceSamples,
+    row: usize,
+    q: &[f64],
+) -> Option<AppliedForce> {
+    let names = model.frame_names();
+    let index = |name: &str| names.iter().position(|n| *n == name);
+    let frame = index(&samples.force.body)?;
+    let [f, p, m] = samples.rows[row];
+    let to_root = |frame_name: &str, v: [f64; 3], point: bool| -> Option<[f64; 3]> {
+        let k = index(frame_name)?;
+        let r = model.frame_rotation(k, q);
+        let rotated = rotate(&r, v);
+        Some(if point {
+            let o = model.frame_position(k, q);
+            std::array::from_fn(|i| o[i] + rotated[i])
+        } else {
+            rotated
+        })
+    };
+    Some(AppliedForce {
+        frame,
+        force: to_root(&samples.force.force_frame, f, false)?,
+        point: to_root(&samples.force.point_frame, p, true)?,
+        torque: to_root(&samples.force.force_frame, m, false)?,
+    })
+}
+
+/// The generalised forces of `(q, qd, qdd)` with `loads` applied: `rnea - J^T w`.
+pub fn inverse_dynamics<M: Multibody + ?Sized>(
+    model: &M,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    loads: &[AppliedForce],
+) -> Vec<f64> {
+    let mut tau = model.rnea(q, qd, qdd);
+    for w in loads {
+        let o = model.frame_position(w.frame, q);
+        let jo = model.frame_jacobian(w.frame, q);
+        let jw = model.frame_angular_jacobian(w.frame, q);
+        let lever: [f64; 3] = std::array::from_fn(|i| w.point[i] - o[i]);
+        let moment = cross(lever, w.force);
+        let moment: [f64; 3] = std::array::from_fn(|i| moment[i] + w.torque[i]);
+        for (j, t) in tau.iter_mut().enumerate() {
+            let work: f64 = (0..3)
+                .map(|a| jo[a][j] * w.force[a] + jw[a][j] * moment[a])
+                .sum();
+            *t -= work;
+        }
+    }
+    tau
+}

@@ -1,0 +1,40 @@
+//! Measured gaits: recorded trials in OpenSim's formats, and their dynamics.
+//!
+//! - [`storage`]: OpenSim Storage files (`.mot`, `.sto`): the coordinates of an inverse-kinematics
+//!   solution, the ground reactions of the force plates;
+//! - [`loads`]: the ExternalLoads file saying which plate pushes on which body, and the wrench
+//!   each applies at a frame;
+//! - [`dynamics`]: the joint moments of a state with those loads applied, `tau = rnea - J^T f`,
+//!   for a compiled model or one read at run time.
+//!
+//! A file that cannot be used is a [`TrialError`] naming the file, the line where it has one, and
+//! the column or element at fault.
+
+pub mod dynamics;
+pub mod loads;
+pub mod storage;
+
+use std::fmt;
+use std::path::PathBuf;
+
+/// A trial file that cannot be used, with where and why.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrialError {
+    /// The file.
+    pub path: PathBuf,
+    /// The line at fault, where there is one.
+    pub line: Option<usize>,
+    /// Why (naming the column or element).
+    pub message: String,
+}
+
+impl fmt::Display for TrialError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.line {
+            Some(n) => write!(f, "{}:{n}: {}", self.path.display(), self.message),
+            None => write!(f, "{}: {}", self.path.display(), self.message),
+        }
+    }
+}
+
+impl std::error::Error for TrialError {}
