@@ -215,3 +215,24 @@ pub fn check_against_opensim<M: GaitModel<N> + Copy, const N: usize>(
         );
     }
 }
+
+/// OpenSim 4.6's InverseDynamicsTool on a synthetic walking trial of `model` (a path from the
+/// repository's root), run by `tests/opensim/trial.py` in a folder of its own: the folder, with
+/// `walk_ik.mot`, `walk_grf.mot`, `external_loads.xml` and the tool's `id.sto`.
+pub fn tool_on_trial(model: &str, name: &str) -> PathBuf {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("trial-{name}"));
+    std::fs::create_dir_all(&dir).expect("a folder for the trial");
+    let out = Command::new(python())
+        .arg(root.join("tests/opensim/trial.py"))
+        .arg(root.join(model))
+        .arg(&dir)
+        .output()
+        .expect("python runs");
+    assert!(
+        out.status.success(),
+        "trial.py failed on {model}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    dir
+}

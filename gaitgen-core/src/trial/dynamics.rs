@@ -12,6 +12,7 @@
 use super::loads::ForceSamples;
 use crate::model::GaitModel;
 use crate::runtime::RuntimeModel;
+use crate::tree::{JointKind, TreeModel};
 
 /// What the dynamics of a trial need of a model: a compiled one ([`Compiled`]) or one read at run
 /// time ([`RuntimeModel`], run by the oracle).
@@ -20,6 +21,8 @@ pub trait Multibody {
     fn coordinate_names(&self) -> Vec<&'static str>;
     /// The named frames.
     fn frame_names(&self) -> Vec<&'static str>;
+    /// Whether each coordinate is an angle (its joint revolute), else a length.
+    fn rotational(&self) -> Vec<bool>;
     /// Generalised forces of the free motion.
     fn rnea(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64>;
     /// A frame's origin, root frame.
@@ -30,6 +33,20 @@ pub trait Multibody {
     fn frame_jacobian(&self, frame: usize, q: &[f64]) -> Vec<Vec<f64>>;
     /// `omega = J qd` in root axes, `[axis][coordinate]`.
     fn frame_angular_jacobian(&self, frame: usize, q: &[f64]) -> Vec<Vec<f64>>;
+}
+
+/// Whether each coordinate of `tree` is an angle: the joint that owns it is revolute.
+pub fn rotational(tree: &TreeModel) -> Vec<bool> {
+    let mut out = vec![false; tree.dof()];
+    for j in tree
+        .bodies
+        .iter()
+        .filter_map(|b| b.joint)
+        .filter(|j| !j.mimic)
+    {
+        out[j.coordinate] = j.kind == JointKind::Revolute;
+    }
+    out
 }
 
 /// A compiled model as a [`Multibody`]: `Compiled::<_, 23>(Gait2392)`, or [`compiled`].
@@ -51,6 +68,9 @@ impl<M: GaitModel<N>, const N: usize> Multibody for Compiled<M, N> {
     }
     fn frame_names(&self) -> Vec<&'static str> {
         M::FRAME_NAMES.to_vec()
+    }
+    fn rotational(&self) -> Vec<bool> {
+        rotational(&M::TREE)
     }
     fn rnea(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
         self.0.rnea(&array(q), &array(qd), &array(qdd)).to_vec()
@@ -79,6 +99,9 @@ impl Multibody for RuntimeModel {
     }
     fn frame_names(&self) -> Vec<&'static str> {
         self.frame_names.clone()
+    }
+    fn rotational(&self) -> Vec<bool> {
+        rotational(&self.tree)
     }
     fn rnea(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
         crate::oracle::rnea(&self.tree, q, qd, qdd)

@@ -5,13 +5,17 @@
 //! - [`loads`]: the ExternalLoads file saying which plate pushes on which body, and the wrench
 //!   each applies at a frame;
 //! - [`dynamics`]: the joint moments of a state with those loads applied, `tau = rnea - J^T f`,
-//!   for a compiled model or one read at run time.
+//!   for a compiled model or one read at run time;
+//! - [`filter`]: the coordinates smoothed (zero-phase low-pass) and differentiated;
+//! - [`motion`]: a whole trial on a model, and its joint moments frame by frame.
 //!
 //! A file that cannot be used is a [`TrialError`] naming the file, the line where it has one, and
 //! the column or element at fault.
 
 pub mod dynamics;
+pub mod filter;
 pub mod loads;
+pub mod motion;
 pub mod storage;
 
 use std::fmt;

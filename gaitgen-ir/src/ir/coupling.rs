@@ -66,6 +66,18 @@ impl Coupling {
 }
 
 impl Spline {
+    /// The cubic spline of Forsythe, Malcolm and Moler (Computer Methods for Mathematical
+    /// Computations, 1977, `spline`) through the points `(x, y)`, `x` increasing: OpenSim's
+    /// `SimmSpline`. Its end conditions match the third derivatives of the cubics through the
+    /// first four and the last four points (with three points, zero third derivatives; with two,
+    /// it is the line).
+    pub fn simm(x: Vec<f64>, y: &[f64]) -> Spline {
+        Spline {
+            coefficients: fmm(&x, y),
+            knots: x,
+        }
+    }
+
     /// The `order`-th derivative at `x`, as `gaitgen::coupling::Spline::derivative` computes it
     /// (the right-hand piece at a knot, the last piece at the last knot, the end lines outside).
     pub fn derivative(&self, x: f64, order: u8) -> f64 {
@@ -90,4 +102,57 @@ impl Spline {
             _ => 0.0,
         }
     }
+}
+
+/// `[a, b, c, d]` per knot of the Forsythe-Malcolm-Moler spline through `(x, y)`; the last
+/// knot's `a` and `b` are the value and slope there.
+fn fmm(x: &[f64], y: &[f64]) -> Vec<[f64; 4]> {
+    let n = x.len();
+    if n < 3 {
+        let slope = (y[1] - y[0]) / (x[1] - x[0]);
+        return vec![[y[0], slope, 0.0, 0.0], [y[1], slope, 0.0, 0.0]];
+    }
+    let last = n - 1;
+    // The tridiagonal system for sigma (a third of the second derivative): diagonal `b`,
+    // off-diagonal `d` (the intervals), right-hand side `c` (differences of slopes).
+    let (mut b, mut c, mut d) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    d[0] = x[1] - x[0];
+    c[1] = (y[1] - y[0]) / d[0];
+    for i in 1..last {
+        d[i] = x[i + 1] - x[i];
+        b[i] = 2.0 * (d[i - 1] + d[i]);
+        c[i + 1] = (y[i + 1] - y[i]) / d[i];
+        c[i] = c[i + 1] - c[i];
+    }
+    // End conditions: the third derivative of the cubic through the end points, from divided
+    // differences (zero with three points).
+    b[0] = -d[0];
+    b[last] = -d[n - 2];
+    c[0] = 0.0;
+    c[last] = 0.0;
+    if n > 3 {
+        c[0] = c[2] / (x[3] - x[1]) - c[1] / (x[2] - x[0]);
+        c[last] = c[n - 2] / (x[last] - x[n - 3]) - c[n - 3] / (x[n - 2] - x[n - 4]);
+        c[0] = c[0] * d[0] * d[0] / (x[3] - x[0]);
+        c[last] = -c[last] * d[n - 2] * d[n - 2] / (x[last] - x[n - 4]);
+    }
+    for i in 1..n {
+        let t = d[i - 1] / b[i - 1];
+        b[i] -= t * d[i - 1];
+        c[i] -= t * c[i - 1];
+    }
+    c[last] /= b[last];
+    for i in (0..last).rev() {
+        c[i] = (c[i] - d[i] * c[i + 1]) / b[i];
+    }
+    // The polynomial coefficients.
+    b[last] = (y[last] - y[n - 2]) / d[n - 2] + d[n - 2] * (c[n - 2] + 2.0 * c[last]);
+    for i in 0..last {
+        b[i] = (y[i + 1] - y[i]) / d[i] - d[i] * (c[i + 1] + 2.0 * c[i]);
+        d[i] = (c[i + 1] - c[i]) / d[i];
+        c[i] *= 3.0;
+    }
+    c[last] *= 3.0;
+    d[last] = d[n - 2];
+    (0..n).map(|i| [y[i], b[i], c[i], d[i]]).collect()
 }

@@ -54,10 +54,7 @@ pub fn function(e: &Element) -> Result<Function> {
                 "{}: the abscissae <x> must increase",
                 what()
             );
-            Function::Of(Coupling::Spline(Spline {
-                coefficients: fmm(&x, &y),
-                knots: x,
-            }))
+            Function::Of(Coupling::Spline(Spline::simm(x, &y)))
         }
         "MultiplierFunction" => {
             let scale = numbers(e, "scale", Some(1))?[0];
@@ -81,59 +78,6 @@ pub fn function(e: &Element) -> Result<Function> {
     })
 }
 
-/// `[a, b, c, d]` per knot of the Forsythe-Malcolm-Moler spline through `(x, y)`; the last
-/// knot's `a` and `b` are the value and slope there.
-pub fn fmm(x: &[f64], y: &[f64]) -> Vec<[f64; 4]> {
-    let n = x.len();
-    if n < 3 {
-        let slope = (y[1] - y[0]) / (x[1] - x[0]);
-        return vec![[y[0], slope, 0.0, 0.0], [y[1], slope, 0.0, 0.0]];
-    }
-    let last = n - 1;
-    // The tridiagonal system for sigma (a third of the second derivative): diagonal `b`,
-    // off-diagonal `d` (the intervals), right-hand side `c` (differences of slopes).
-    let (mut b, mut c, mut d) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    d[0] = x[1] - x[0];
-    c[1] = (y[1] - y[0]) / d[0];
-    for i in 1..last {
-        d[i] = x[i + 1] - x[i];
-        b[i] = 2.0 * (d[i - 1] + d[i]);
-        c[i + 1] = (y[i + 1] - y[i]) / d[i];
-        c[i] = c[i + 1] - c[i];
-    }
-    // End conditions: the third derivative of the cubic through the end points, from divided
-    // differences (zero with three points).
-    b[0] = -d[0];
-    b[last] = -d[n - 2];
-    c[0] = 0.0;
-    c[last] = 0.0;
-    if n > 3 {
-        c[0] = c[2] / (x[3] - x[1]) - c[1] / (x[2] - x[0]);
-        c[last] = c[n - 2] / (x[last] - x[n - 3]) - c[n - 3] / (x[n - 2] - x[n - 4]);
-        c[0] = c[0] * d[0] * d[0] / (x[3] - x[0]);
-        c[last] = -c[last] * d[n - 2] * d[n - 2] / (x[last] - x[n - 4]);
-    }
-    for i in 1..n {
-        let t = d[i - 1] / b[i - 1];
-        b[i] -= t * d[i - 1];
-        c[i] -= t * c[i - 1];
-    }
-    c[last] /= b[last];
-    for i in (0..last).rev() {
-        c[i] = (c[i] - d[i] * c[i + 1]) / b[i];
-    }
-    // The polynomial coefficients.
-    b[last] = (y[last] - y[n - 2]) / d[n - 2] + d[n - 2] * (c[n - 2] + 2.0 * c[last]);
-    for i in 0..last {
-        b[i] = (y[i + 1] - y[i]) / d[i] - d[i] * (c[i + 1] + 2.0 * c[i]);
-        d[i] = (c[i + 1] - c[i]) / d[i];
-        c[i] *= 3.0;
-    }
-    c[last] *= 3.0;
-    d[last] = d[n - 2];
-    (0..n).map(|i| [y[i], b[i], c[i], d[i]]).collect()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -152,10 +96,7 @@ mod tests {
             -0.0032, 0.00179, 0.00411, 0.0041, 0.00212, -0.001, -0.0031, -0.005227, -0.005435,
             -0.005574, -0.005435, -0.00525,
         ];
-        let s = Spline {
-            knots: x.to_vec(),
-            coefficients: fmm(&x, &y),
-        };
+        let s = Spline::simm(x.to_vec(), &y);
         // (x, value, first, second), printed by OpenSim 4.6 to 17 digits.
         let opensim = [
             (-3.0, -0.019922496143608196, 0.0184656538688253, 0.0),
@@ -195,14 +136,8 @@ mod tests {
     fn simm_spline_of_two_and_three_points_is_opensims() {
         // OpenSim 4.6: two points (the line), three points, value and slope at -1.9.
         let x = [-2.0944, -1.74533, -1.39626];
-        let two = Spline {
-            knots: x[..2].to_vec(),
-            coefficients: fmm(&x[..2], &[0.0, 1.0]),
-        };
-        let three = Spline {
-            knots: x.to_vec(),
-            coefficients: fmm(&x, &[0.0, 1.0, 3.0]),
-        };
+        let two = Spline::simm(x[..2].to_vec(), &[0.0, 1.0]);
+        let three = Spline::simm(x.to_vec(), &[0.0, 1.0, 3.0]);
         for (s, v, d1) in [
             (two, 0.5569083564901023, 2.864754920216577),
             (three, 0.43352763700930474, 3.0277834144730367),

@@ -1,0 +1,178 @@
+//! A recorded trial on a model: the coordinates of every frame from an inverse-kinematics
+//! Storage file, smoothed and differentiated ([`super::filter`]), with the measured external
+//! loads at the same times, and its joint moments.
+
+use super::dynamics::{applied, inverse_dynamics, Multibody};
+use super::filter::low_pass;
+use super::loads::{ExternalLoads, ForceSamples};
+use super::storage::Storage;
+use super::TrialError;
+use gaitgen_ir::ir::Spline;
+use std::path::Path;
+
+/// OpenSim's InverseDynamicsTool's cutoff in its published setups (Hz).
+pub const DEFAULT_CUTOFF: f64 = 6.0;
+
+/// A trial: per frame, the state and the loads.
+#[derive(Clone, Debug)]
+pub struct Trial {
+    /// Frame times (s).
+    pub time: Vec<f64>,
+    /// Per frame, the coordinates (model order; rad or m), velocities and accelerations.
+    pub q: Vec<Vec<f64>>,
+    /// See `q`.
+    pub qd: Vec<Vec<f64>>,
+    /// See `q`.
+    pub qdd: Vec<Vec<f64>>,
+    /// The external forces, their samples interpolated to the frame times.
+    pub loads: Vec<ForceSamples>,
+}
+
+impl Trial {
+    /// Reads the motion `motion` (a Storage file with a column per coordinate of `model`, by
+    /// name; degrees converted for rotational coordinates when its header says so) and the
+    /// external loads of `loads` (an ExternalLoads file, with its ground reactions from `grf` or
+    /// from the file it names), filtered at `cutoff` Hz (`None`: unfiltered).
+    pub fn read<M: Multibody + ?Sized>(
+        model: &M,
+        motion: &Path,
+        loads: Option<&Path>,
+        grf: Option<&Path>,
+        cutoff: Option<f64>,
+    ) -> Result<Trial, TrialError> {
+        let storage = Storage::read(motion)?;
+        let names = model.coordinate_names();
+        let rotational = model.rotational();
+        if let Some(extra) = storage.labels.iter().find(|l| !names.contains(&l.as_str())) {
+            return Err(TrialError {
+                path: motion.to_path_buf(),
+                line: None,
+                message: format!(
+                    "column `{extra}` is not a coordinate of the model (its coordinates: {})",
+                    names.join(", ")
+                ),
+            });
+        }
+        let time = storage.time.clone();
+        let dt = if time.len() > 1 {
+            (time[time.len() - 1] - time[0]) / (time.len() - 1) as f64
+        } else {
+            1.0
+        };
+        let mut columns = Vec::with_capacity(names.len());
+        for (name, rot) in names.iter().zip(&rotational) {
+            let raw = storage.required(name)?;
+            let unit = if *rot && storage.in_degrees {
+                std::f64::consts::PI / 180.0
+            } else {
+                1.0
+            };
+            let x: Vec<f64> = raw.iter().map(|v| v * unit).collect();
+            let x = match cutoff {
+                Some(fc) => low_pass(&x, dt, fc),
+                None => x,
+            };
+            columns.push(derivatives(&time, &x));
+        }
+        let frame = |k: usize, order: usize| columns.iter().map(|c| c[order][k]).collect();
+        let n = time.len();
+        let loads = match loads {
+            Some(path) => external(path, grf, &time)?,
+            None => Vec::new(),
+        };
+        Ok(Trial {
+            q: (0..n).map(|k| frame(k, 0)).collect(),
+            qd: (0..n).map(|k| frame(k, 1)).collect(),
+            qdd: (0..n).map(|k| frame(k, 2)).collect(),
+            time,
+            loads,
+        })
+    }
+
+    /// The generalised forces of every frame with the loads applied (model order).
+    pub fn inverse_dynamics<M: Multibody + ?Sized>(&self, model: &M) -> Vec<Vec<f64>> {
+        (0..self.time.len())
+            .map(|k| {
+                let q = &self.q[k];
+                let wrenches: Vec<_> = self
+                    .loads
+                    .iter()
+                    .filter_map(|l| applied(model, l, k, q))
+                    .collect();
+                inverse_dynamics(model, q, &self.qd[k], &self.qdd[k], &wrenches)
+            })
+            .collect()
+    }
+}
+
+/// `[x, x', x'']` at the samples, from the cubic spline through them (a line for two samples,
+/// constant for one).
+fn derivatives(time: &[f64], x: &[f64]) -> [Vec<f64>; 3] {
+    if time.len() < 2 {
+        return [x.to_vec(), vec![0.0; x.len()], vec![0.0; x.len()]];
+    }
+    let s = Spline::simm(time.to_vec(), x);
+    [0, 1, 2].map(|order| time.iter().map(|&t| s.derivative(t, order)).collect())
+}
+
+/// The external forces of the ExternalLoads file `path` (ground reactions from `grf`, else from
+/// its `<datafile>`), interpolated linearly to `time`.
+fn external(
+    path: &Path,
+    grf: Option<&Path>,
+    time: &[f64],
+) -> Result<Vec<ForceSamples>, TrialError> {
+    let loads = ExternalLoads::read(path)?;
+    let grf_path = match (grf, &loads.datafile) {
+        (Some(g), _) => g.to_path_buf(),
+        (None, Some(d)) => d.clone(),
+        (None, None) => {
+            return Err(TrialError {
+                path: path.to_path_buf(),
+                line: None,
+                message: "no <datafile>: give the ground reactions' file".into(),
+            })
+        }
+    };
+    let grf = Storage::read(&grf_path)?;
+    let (t0, t1) = (grf.time[0], grf.time[grf.time.len() - 1]);
+    if let Some(&t) = time.iter().find(|&&t| t < t0 - 1e-9 || t > t1 + 1e-9) {
+        return Err(TrialError {
+            path: grf_path,
+            line: None,
+            message: format!(
+                "the motion's time {t} s is outside the ground reactions' {t0}-{t1} s"
+            ),
+        });
+    }
+    loads
+        .forces
+        .iter()
+        .map(|f| {
+            let samples = ForceSamples::of(f, &grf)?;
+            let rows = time
+                .iter()
+                .map(|&t| interpolate(&grf.time, &samples.rows, t))
+                .collect();
+            Ok(ForceSamples {
+                force: samples.force,
+                rows,
+            })
+        })
+        .collect()
+}
+
+/// Rows sampled at `at`, linearly interpolated at `t` (held at the ends).
+fn interpolate(at: &[f64], rows: &[[[f64; 3]; 3]], t: f64) -> [[f64; 3]; 3] {
+    let k = at.partition_point(|&x| x <= t);
+    if k == 0 {
+        return rows[0];
+    }
+    if k == at.len() {
+        return rows[at.len() - 1];
+    }
+    let w = (t - at[k - 1]) / (at[k] - at[k - 1]);
+    std::array::from_fn(|i| {
+        std::array::from_fn(|j| (1.0 - w) * rows[k - 1][i][j] + w * rows[k][i][j])
+    })
+}
