@@ -39,85 +39,19 @@ impl Storage {
             message,
         };
         let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l));
-        let mut in_degrees = None;
-        let mut ended = false;
-        for (n, line) in lines.by_ref() {
-            let line = line.trim();
-            if line == "endheader" {
-                ended = true;
-                break;
-            }
-            if let Some(v) = line.strip_prefix("inDegrees=") {
-                in_degrees = Some(match v.trim() {
-                    "yes" => true,
-                    "no" => false,
-                    other => {
-                        return Err(err(n, format!("inDegrees is `{other}`, not yes or no")));
-                    }
-                });
-            }
-        }
-        if !ended {
-            return Err(err(
-                1,
-                "no `endheader` line: not an OpenSim Storage file".into(),
-            ));
-        }
-        let Some(in_degrees) = in_degrees else {
-            return Err(err(
-                1,
-                "the header does not say inDegrees=yes or inDegrees=no: the angles' unit is unknown"
-                    .into(),
-            ));
-        };
-        let (n, header) = lines
+        let in_degrees = header(&mut lines).map_err(|(n, m)| err(n, m))?;
+        let (n, labels) = lines
             .by_ref()
             .find(|(_, l)| !l.trim().is_empty())
             .ok_or_else(|| err(1, "no column labels after `endheader`".into()))?;
-        let labels: Vec<String> = header.split('\t').map(|s| s.trim().to_string()).collect();
+        let labels: Vec<String> = labels.split('\t').map(|s| s.trim().to_string()).collect();
         if labels.first().map(String::as_str) != Some("time") {
             return Err(err(
                 n,
                 format!("the first column is `{}`, not `time`", labels[0]),
             ));
         }
-        let mut time = Vec::new();
-        let mut columns = vec![Vec::new(); labels.len() - 1];
-        for (n, line) in lines {
-            if line.trim().is_empty() {
-                continue;
-            }
-            let fields: Vec<&str> = line.split_whitespace().collect();
-            if fields.len() != labels.len() {
-                return Err(err(
-                    n,
-                    format!(
-                        "{} values where the labels name {}",
-                        fields.len(),
-                        labels.len()
-                    ),
-                ));
-            }
-            for (k, field) in fields.iter().enumerate() {
-                let v: f64 = field.parse().map_err(|_| {
-                    err(
-                        n,
-                        format!("column `{}`: `{field}` is not a number", labels[k]),
-                    )
-                })?;
-                if !v.is_finite() {
-                    return Err(err(n, format!("column `{}`: {v} is not finite", labels[k])));
-                }
-                if k == 0 {
-                    if time.last().is_some_and(|&t| v <= t) {
-                        return Err(err(n, format!("time {v} s does not increase")));
-                    }
-                    time.push(v);
-                } else {
-                    columns[k - 1].push(v);
-                }
-            }
-        }
+        let (time, columns) = rows(lines, &labels).map_err(|(n, m)| err(n, m))?;
         if time.is_empty() {
             return Err(err(n, "no rows after the column labels".into()));
         }
@@ -144,6 +78,72 @@ impl Storage {
             message: format!("no column `{label}`"),
         })
     }
+}
+
+/// A line number and what is wrong there.
+type LineError = (usize, String);
+
+/// Reads the header up to `endheader`: whether the angles are in degrees.
+fn header<'a>(lines: &mut impl Iterator<Item = (usize, &'a str)>) -> Result<bool, LineError> {
+    let mut in_degrees = None;
+    for (n, line) in lines.by_ref() {
+        let line = line.trim();
+        if line == "endheader" {
+            return in_degrees.ok_or_else(|| {
+                let why = "the header does not say inDegrees=yes or inDegrees=no: the angles' \
+                           unit is unknown";
+                (1, why.to_string())
+            });
+        }
+        if let Some(v) = line.strip_prefix("inDegrees=") {
+            in_degrees = Some(match v.trim() {
+                "yes" => true,
+                "no" => false,
+                other => return Err((n, format!("inDegrees is `{other}`, not yes or no"))),
+            });
+        }
+    }
+    Err((1, "no `endheader` line: not an OpenSim Storage file".into()))
+}
+
+/// Reads the rows after the labels: the times and each column's values.
+#[allow(clippy::type_complexity)]
+fn rows<'a>(
+    lines: impl Iterator<Item = (usize, &'a str)>,
+    labels: &[String],
+) -> Result<(Vec<f64>, Vec<Vec<f64>>), LineError> {
+    let mut time: Vec<f64> = Vec::new();
+    let mut columns = vec![Vec::new(); labels.len() - 1];
+    for (n, line) in lines.filter(|(_, l)| !l.trim().is_empty()) {
+        let fields: Vec<&str> = line.split_whitespace().collect();
+        if fields.len() != labels.len() {
+            let why = format!(
+                "{} values where the labels name {}",
+                fields.len(),
+                labels.len()
+            );
+            return Err((n, why));
+        }
+        for (k, field) in fields.iter().enumerate() {
+            let v: f64 = field.parse().map_err(|_| {
+                (
+                    n,
+                    format!("column `{}`: `{field}` is not a number", labels[k]),
+                )
+            })?;
+            if !v.is_finite() {
+                return Err((n, format!("column `{}`: {v} is not finite", labels[k])));
+            }
+            if k > 0 {
+                columns[k - 1].push(v);
+            } else if time.last().is_some_and(|&t| v <= t) {
+                return Err((n, format!("time {v} s does not increase")));
+            } else {
+                time.push(v);
+            }
+        }
+    }
+    Ok((time, columns))
 }
 
 #[cfg(test)]
