@@ -24,6 +24,16 @@ gait_model!(
     mimic = true,
     root = "c"
 );
+gait_model!(
+    "models/opensim/gait10dof18musc_subject01.osim",
+    name = Gait10dof
+);
+gait_model!(
+    "models/opensim/gait10dof18musc_subject01.osim",
+    name = Gait10dofFoot,
+    root = "calcn_r",
+    gravity = [0.0, -9.80665, 0.0]
+);
 gait_model!("tests/models/biped5.dh.toml");
 gait_model!(
     "tests/models/biped5.dh.toml",
@@ -151,4 +161,13 @@ fn mimic_joints_reversed_keep_their_multipliers() {
 #[test]
 fn dh_chain_standing_on_its_tip() {
     check_rerooted::<Biped5, _, 5>(Biped5Tip, "swing_ankle", 18);
+}
+
+/// An OpenSim model stood on its right heel: the chains of its CustomJoints (the knee's
+/// translations following splines of the knee angle) and PinJoints reversed, the ground and the
+/// pelvis's coordinates now beyond the pelvis.
+#[test]
+fn an_opensim_model_standing_on_its_heel() {
+    check_rerooted::<Gait10dof, _, 10>(Gait10dofFoot, "calcn_r", 19);
+    check_against_oracle(Gait10dofFoot, 20);
 }
