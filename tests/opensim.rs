@@ -180,6 +180,15 @@ fn a_trial_matches_opensims_inverse_dynamics_tool() {
         );
     }
     println!("worst: {} at {:.3}% of its peak", worst.1, 100.0 * worst.0);
+    // The plates push 400 +- 300 N up (y in OpenSim's ground), in antiphase: both feet are down
+    // at every frame, and there is no single support.
+    use gaitgen::trial::stance::{single_support, stance, vertical_forces, DEFAULT_THRESHOLD};
+    let vertical = vertical_forces(&model, &trial);
+    assert_eq!(vertical.len(), 2);
+    for f in &vertical {
+        assert!(f.iter().all(|&v| (99.9..=700.1).contains(&v)), "{f:?}");
+    }
+    assert!(single_support(&stance(&vertical, DEFAULT_THRESHOLD)).is_empty());
     // The model read at run time gives the same moments.
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("models/opensim/gait2392_subject01.osim");

@@ -23,6 +23,8 @@ pub trait Multibody {
     fn frame_names(&self) -> Vec<&'static str>;
     /// Whether each coordinate is an angle (its joint revolute), else a length.
     fn rotational(&self) -> Vec<bool>;
+    /// Gravity in the root frame (m/s^2).
+    fn gravity(&self) -> [f64; 3];
     /// Generalised forces of the free motion.
     fn rnea(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64>;
     /// A frame's origin, root frame.
@@ -72,6 +74,9 @@ impl<M: GaitModel<N>, const N: usize> Multibody for Compiled<M, N> {
     fn rotational(&self) -> Vec<bool> {
         rotational(&M::TREE)
     }
+    fn gravity(&self) -> [f64; 3] {
+        M::GRAVITY
+    }
     fn rnea(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
         self.0.rnea(&array(q), &array(qd), &array(qdd)).to_vec()
     }
@@ -102,6 +107,9 @@ impl Multibody for RuntimeModel {
     }
     fn rotational(&self) -> Vec<bool> {
         rotational(&self.tree)
+    }
+    fn gravity(&self) -> [f64; 3] {
+        self.tree.gravity
     }
     fn rnea(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
         crate::oracle::rnea(&self.tree, q, qd, qdd)

@@ -7,7 +7,8 @@
 //! - [`dynamics`]: the joint moments of a state with those loads applied, `tau = rnea - J^T f`,
 //!   for a compiled model or one read at run time;
 //! - [`filter`]: the coordinates smoothed (zero-phase low-pass) and differentiated;
-//! - [`motion`]: a whole trial on a model, and its joint moments frame by frame.
+//! - [`motion`]: a whole trial on a model, and its joint moments frame by frame;
+//! - [`stance`]: stance and single support from the ground reactions.
 //!
 //! A file that cannot be used is a [`TrialError`] naming the file, the line where it has one, and
 //! the column or element at fault.
@@ -16,6 +17,7 @@ pub mod dynamics;
 pub mod filter;
 pub mod loads;
 pub mod motion;
+pub mod stance;
 pub mod storage;
 
 use std::fmt;

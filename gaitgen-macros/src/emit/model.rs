@@ -282,6 +282,9 @@ fn items(
         tree.bodies[0].name,
     );
     let (inherent, methods) = trait_methods(krate, &n, bodies, fused);
+    // `possible_missing_comma`: an angle difference in a `sin_cos` argument list
+    // (`q[6] - (q[0] + q[1])`, a re-rooted chain's) carries the macro call's span in every token,
+    // which clippy reads as an operator on a line of its own.
     Ok(quote! {
         #[doc = #doc_struct]
         #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -291,7 +294,8 @@ fn items(
             clippy::approx_constant,
             clippy::excessive_precision,
             clippy::unreadable_literal,
-            clippy::too_many_arguments
+            clippy::too_many_arguments,
+            clippy::possible_missing_comma
         )]
         impl #ty {
             #(#consts)*
@@ -302,7 +306,8 @@ fn items(
             clippy::approx_constant,
             clippy::excessive_precision,
             clippy::unreadable_literal,
-            clippy::too_many_arguments
+            clippy::too_many_arguments,
+            clippy::possible_missing_comma
         )]
         impl #krate::GaitModel<#n> for #ty {
             const NAME: &'static str = #name;
