@@ -46,46 +46,7 @@ pub struct Crba {
 #[allow(clippy::needless_range_loop)] // indices are body numbers and coordinates, as in the text
 pub fn crba(g: &mut Graph, tree: &Tree, kin: &Kinematics) -> Crba {
     let n = tree.bodies.len();
-    // Each body's own inertia about its frame origin (constants).
-    let mut comp: Vec<Composite> = tree
-        .bodies
-        .iter()
-        .map(|b| {
-            let (m, c, ic) = (b.inertia.mass, b.inertia.com, b.inertia.inertia);
-            let cc: f64 = c.iter().map(|x| x * x).sum();
-            let j = std::array::from_fn(|a| {
-                std::array::from_fn(|k| {
-                    let delta = if a == k { cc } else { 0.0 };
-                    ic[a][k] + m * (delta - c[a] * c[k])
-                })
-            });
-            Composite {
-                m: g.constant(m),
-                h: g.v_const(c.map(|x| m * x)),
-                j: g.m_const(j),
-            }
-        })
-        .collect();
-    // Backward pass: children have larger indices than their parents.
-    for i in (1..n).rev() {
-        let p = tree.bodies[i]
-            .parent
-            .expect("non-root bodies have a parent");
-        if p == 0 {
-            continue; // the support's inertia is not needed
-        }
-        let moved = transform(g, &comp[i], &kin.rel_rot[i], kin.rel_pos[i]);
-        let c = &mut comp[p];
-        c.m = g.add(c.m, moved.m);
-        c.h = g.v_add(c.h, moved.h);
-        for a in 0..3 {
-            for b in a..3 {
-                let s = g.add(c.j[a][b], moved.j[a][b]);
-                c.j[a][b] = s;
-                c.j[b][a] = s;
-            }
-        }
-    }
+    let comp = composites(g, tree, kin);
     let dof = tree.dof();
     let mut lower = vec![vec![ZERO; dof]; dof];
     let zero = g.v_const([0.0; 3]);
@@ -154,6 +115,54 @@ pub fn crba(g: &mut Graph, tree: &Tree, kin: &Kinematics) -> Crba {
         mass: m,
         root_wrench_dqdd: root,
     }
+}
+
+/// The composite inertia of each body's subtree, in its frame (the support's own alone: it is
+/// not needed).
+#[allow(clippy::needless_range_loop)] // indices are body numbers, as in the text
+fn composites(g: &mut Graph, tree: &Tree, kin: &Kinematics) -> Vec<Composite> {
+    let n = tree.bodies.len();
+    // Each body's own inertia about its frame origin (constants).
+    let mut comp: Vec<Composite> = tree
+        .bodies
+        .iter()
+        .map(|b| {
+            let (m, c, ic) = (b.inertia.mass, b.inertia.com, b.inertia.inertia);
+            let cc: f64 = c.iter().map(|x| x * x).sum();
+            let j = std::array::from_fn(|a| {
+                std::array::from_fn(|k| {
+                    let delta = if a == k { cc } else { 0.0 };
+                    ic[a][k] + m * (delta - c[a] * c[k])
+                })
+            });
+            Composite {
+                m: g.constant(m),
+                h: g.v_const(c.map(|x| m * x)),
+                j: g.m_const(j),
+            }
+        })
+        .collect();
+    // Backward pass: children have larger indices than their parents.
+    for i in (1..n).rev() {
+        let p = tree.bodies[i]
+            .parent
+            .expect("non-root bodies have a parent");
+        if p == 0 {
+            continue; // the support's inertia is not needed
+        }
+        let moved = transform(g, &comp[i], &kin.rel_rot[i], kin.rel_pos[i]);
+        let c = &mut comp[p];
+        c.m = g.add(c.m, moved.m);
+        c.h = g.v_add(c.h, moved.h);
+        for a in 0..3 {
+            for b in a..3 {
+                let s = g.add(c.j[a][b], moved.j[a][b]);
+                c.j[a][b] = s;
+                c.j[b][a] = s;
+            }
+        }
+    }
+    comp
 }
 
 /// A child's composite inertia in its parent's frame.
