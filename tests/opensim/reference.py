@@ -49,6 +49,7 @@ def external_loads(model, state, solver, acc, tau, rng):
 
 def main(path, seed, samples):
     osim.Logger.setLevelString("error")
+    osim.Logger.removeFileSink()  # no opensim.log in the working folder
     model = osim.Model(path)
     # Rigid-body dynamics alone: no muscle, actuator, contact or limit force applies.
     for force in model.getForceSet():

@@ -27,6 +27,7 @@ def storage(path, labels, time, columns, in_degrees):
 
 def main(model_path, out):
     osim.Logger.setLevelString("error")
+    osim.Logger.removeFileSink()  # no opensim.log in the working folder
     model = osim.Model(model_path)
     model.initSystem()
     coords = model.getCoordinateSet()
