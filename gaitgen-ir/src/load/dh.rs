@@ -80,16 +80,41 @@ pub fn parse(text: &str) -> Result<RawModel> {
         }
     };
     ensure!(!table.link.is_empty(), "the DH table has no [[link]] rows");
-    let base = table.base.unwrap_or_else(|| "base".to_string());
-    let mut links = vec![RawLink {
-        name: base.clone(),
-        inertia: Inertia::ZERO,
-        frame: true,
-    }];
-    let mut joints = Vec::new();
+    let base = table.base.clone().unwrap_or_else(|| "base".to_string());
+    let mut model = RawModel {
+        name: table.name.clone().unwrap_or_else(|| "model".to_string()),
+        links: vec![RawLink {
+            name: base.clone(),
+            inertia: Inertia::ZERO,
+            frame: true,
+        }],
+        joints: Vec::new(),
+        gravity: table.gravity,
+    };
     let mut parent = base;
     for (i, row) in table.link.iter().enumerate() {
-        let n = i + 1;
+        let link = Checked::new(i + 1, row)?;
+        let name = link.name.clone();
+        link.push(&mut model, &parent, modified);
+        parent = name;
+    }
+    Ok(model)
+}
+
+/// A row's columns, checked.
+struct Checked {
+    name: String,
+    joint: String,
+    kind: RawJointKind,
+    /// `a`, `alpha`, `d`, `theta`.
+    dh: [f64; 4],
+    inertia: Inertia,
+    limits: RawLimits,
+}
+
+impl Checked {
+    /// Row `n` (from 1): every required column present and finite, a known joint type.
+    fn new(n: usize, row: &Row) -> Result<Checked> {
         let name = row
             .name
             .clone()
@@ -105,12 +130,12 @@ pub fn parse(text: &str) -> Result<RawModel> {
                     }
                 })
         };
-        let (a, alpha, d, theta) = (
+        let dh = [
             col(row.a, "a")?,
             col(row.alpha, "alpha")?,
             col(row.d, "d")?,
             col(row.theta, "theta")?,
-        );
+        ];
         let mass = col(row.mass, "mass")?;
         let com = row
             .com
@@ -125,84 +150,91 @@ pub fn parse(text: &str) -> Result<RawModel> {
             }
             None => return Err(Error::new(format!("{what}: missing column `type`"))),
         };
-        let inertia = Inertia {
-            mass,
-            com,
-            inertia: row.inertia.unwrap_or([[0.0; 3]; 3]),
-        };
-        let joint = row.joint.clone().unwrap_or_else(|| format!("{name}_joint"));
-        let limits = RawLimits {
-            lower: row.lower,
-            upper: row.upper,
-            effort: row.effort,
-            velocity: row.velocity,
-        };
+        Ok(Checked {
+            joint: row.joint.clone().unwrap_or_else(|| format!("{name}_joint")),
+            name,
+            kind,
+            dh,
+            inertia: Inertia {
+                mass,
+                com,
+                inertia: row.inertia.unwrap_or([[0.0; 3]; 3]),
+            },
+            limits: RawLimits {
+                lower: row.lower,
+                upper: row.upper,
+                effort: row.effort,
+                velocity: row.velocity,
+            },
+        })
+    }
+
+    /// The row's link and joint on `parent`: modified DH, one joint at
+    /// `Rx(alpha) Tx(a) Rz(theta) Tz(d)`; standard DH, the joint at its axis (`Rz(theta)`, and
+    /// `Tz(d)` for a prismatic one) with the rest of the transform as a fixed joint to the link.
+    fn push(self, model: &mut RawModel, parent: &str, modified: bool) {
+        let [a, alpha, d, theta] = self.dh;
         let rz = Pose::rot_axis(2, theta);
         let tz = Pose::translation([0.0, 0.0, d]);
         let tx = Pose::translation([a, 0.0, 0.0]);
         let rx = Pose::rot_axis(0, alpha);
         let z = [0.0, 0.0, 1.0];
+        let joint = |name: String, kind, parent: &str, child: &str, origin, limits| RawJoint {
+            name,
+            kind,
+            parent: parent.to_string(),
+            child: child.to_string(),
+            origin,
+            axis: z,
+            coupling: None,
+            limits,
+        };
+        let name = self.name.clone();
         if modified {
             let origin = rx.then(&tx).then(&rz).then(&tz);
-            joints.push(RawJoint {
-                name: joint,
-                kind,
-                parent: parent.clone(),
-                child: name.clone(),
+            model.joints.push(joint(
+                self.joint,
+                self.kind,
+                parent,
+                &name,
                 origin,
-                axis: z,
-                coupling: None,
-                limits,
-            });
-            links.push(RawLink {
-                name: name.clone(),
-                inertia,
-                frame: true,
-            });
+                self.limits,
+            ));
         } else {
             let axis_link = format!("{name}_axis");
-            let (origin, rest) = if kind == RawJointKind::Revolute {
+            let (origin, rest) = if self.kind == RawJointKind::Revolute {
                 (rz, tz.then(&tx).then(&rx))
             } else {
                 (rz.then(&tz), tx.then(&rx))
             };
-            joints.push(RawJoint {
-                name: joint,
-                kind,
-                parent: parent.clone(),
-                child: axis_link.clone(),
+            model.joints.push(joint(
+                self.joint,
+                self.kind,
+                parent,
+                &axis_link,
                 origin,
-                axis: z,
-                coupling: None,
-                limits,
-            });
-            joints.push(RawJoint {
-                name: format!("{name}_dh"),
-                kind: RawJointKind::Fixed,
-                parent: axis_link.clone(),
-                child: name.clone(),
-                origin: rest,
-                axis: z,
-                coupling: None,
-                limits: RawLimits::default(),
-            });
-            links.push(RawLink {
+                self.limits,
+            ));
+            let fixed = RawJointKind::Fixed;
+            let dh = format!("{name}_dh");
+            model.joints.push(joint(
+                dh,
+                fixed,
+                &axis_link,
+                &name,
+                rest,
+                RawLimits::default(),
+            ));
+            model.links.push(RawLink {
                 name: axis_link,
                 inertia: Inertia::ZERO,
                 frame: true,
             });
-            links.push(RawLink {
-                name: name.clone(),
-                inertia,
-                frame: true,
-            });
         }
-        parent = name;
+        model.links.push(RawLink {
+            name,
+            inertia: self.inertia,
+            frame: true,
+        });
     }
-    Ok(RawModel {
-        name: table.name.unwrap_or_else(|| "model".to_string()),
-        links,
-        joints,
-        gravity: table.gravity,
-    })
 }
