@@ -22,8 +22,10 @@
 //! `... -- atlas --spec robot.gait.toml --speed 0.8:1.6:0.1 --step-length 0.4:0.7:0.05` sweeps the
 //! specification's parameters (see [`atlas::AtlasArgs`] and [`gaitgen::atlas`]).
 
+pub mod analyse;
 pub mod atlas;
 mod error;
+pub mod manifest;
 
 pub use error::CliError;
 

@@ -1,9 +1,12 @@
 //! The gait measures of the paper: cost (eq 20), RMS torques (eqs 29, 31), PGM (eq 30), RMS
 //! ZMP-GCOM distance (eq 12), its static limit (eqs 13-14), DGM (eq 15) and its bound K (eq 17):
 //! their definitions here, and their evaluation on a gait of any model in [`ground`]
-//! ([`evaluate`] with a [`MeasureSetup`]).
+//! ([`evaluate`] with a [`MeasureSetup`]), and on a recorded walk's single-support windows in
+//! [`recorded`].
 
 pub mod ground;
+pub mod ranges;
+pub mod recorded;
 
 pub use crate::gait::feet::{Foot, HUMAN, PAPER_FEET, SKI, STILT};
 pub use ground::{evaluate, soles, GroundMeasures, MeasureSetup, Sole, SoleMeasures};

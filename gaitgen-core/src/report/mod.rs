@@ -11,6 +11,9 @@ pub mod figures;
 pub mod heatmap;
 #[cfg(feature = "figures")]
 pub mod plot;
+pub mod walk;
+#[cfg(feature = "figures")]
+pub mod walk_figures;
 
 pub use error::ReportError;
 #[cfg(feature = "figures")]

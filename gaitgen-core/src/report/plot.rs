@@ -56,6 +56,20 @@ pub struct Band {
     pub color: &'static str,
 }
 
+/// A vertical band `x in [lo, hi]`, shaded (a stance phase over time). Spans of one label
+/// share one legend entry.
+#[derive(Clone, Debug)]
+pub struct Span {
+    /// Label.
+    pub label: String,
+    /// Left edge.
+    pub lo: f64,
+    /// Right edge.
+    pub hi: f64,
+    /// Fill colour (CSS).
+    pub color: &'static str,
+}
+
 /// One chart.
 #[derive(Clone, Debug, Default)]
 pub struct Panel {
@@ -73,6 +87,8 @@ pub struct Panel {
     pub equal_aspect: bool,
     /// Segments drawn without legend.
     pub segments: Vec<Segment>,
+    /// Shaded vertical bands.
+    pub spans: Vec<Span>,
 }
 
 /// A line segment `(from, to, colour, opacity)` of a stick figure.
@@ -169,9 +185,22 @@ impl Panel {
         (x0, x1, y0 - pad, y1 + pad)
     }
 
-    /// The legend's entries: curves with a label, then bands.
+    /// The legend's entries: curves with a label, then bands, then spans (one per label).
     fn entries(&self) -> usize {
-        self.series.iter().filter(|s| !s.label.is_empty()).count() + self.bands.len()
+        self.series.iter().filter(|s| !s.label.is_empty()).count()
+            + self.bands.len()
+            + self.span_legend().len()
+    }
+
+    /// The spans' legend entries: the first span of each label.
+    fn span_legend(&self) -> Vec<&Span> {
+        let mut seen: Vec<&Span> = Vec::new();
+        for s in &self.spans {
+            if !seen.iter().any(|t| t.label == s.label) {
+                seen.push(s);
+            }
+        }
+        seen
     }
 
     /// Draws the panel on `area`: the chart, then its legend in a strip below.
@@ -224,6 +253,12 @@ impl Panel {
             chart.draw_series(std::iter::once(Rectangle::new(
                 [(x0, b.lo.max(y0)), (x1, b.hi.min(y1))],
                 rgb(b.color).mix(0.18).filled(),
+            )))?;
+        }
+        for s in &self.spans {
+            chart.draw_series(std::iter::once(Rectangle::new(
+                [(s.lo.max(x0), y0), (s.hi.min(x1), y1)],
+                rgb(s.color).mix(0.14).filled(),
             )))?;
         }
         chart.draw_series(self.segments.iter().map(|&(a, b, color, opacity)| {
@@ -291,14 +326,19 @@ impl Panel {
             ))?;
             k += 1;
         }
-        for b in &self.bands {
+        let bands = self.bands.iter().map(|b| (&b.label, b.color, 0.3));
+        let spans = self
+            .span_legend()
+            .into_iter()
+            .map(|s| (&s.label, s.color, 0.25));
+        for (text, color, opacity) in bands.chain(spans) {
             let (x, y) = place(k);
             legend.draw(&Rectangle::new(
                 [(x, y + 2 * S as i32), (x + len, y + 12 * S as i32)],
-                rgb(b.color).mix(0.3).filled(),
+                rgb(color).mix(opacity).filled(),
             ))?;
             legend.draw(&Text::new(
-                b.label.clone(),
+                text.clone(),
                 (x + gap, y + S as i32),
                 label.clone(),
             ))?;

@@ -35,6 +35,23 @@ pub trait Multibody {
     fn frame_jacobian(&self, frame: usize, q: &[f64]) -> Vec<Vec<f64>>;
     /// `omega = J qd` in root axes, `[axis][coordinate]`.
     fn frame_angular_jacobian(&self, frame: usize, q: &[f64]) -> Vec<Vec<f64>>;
+    /// The zero-moment point of the free motion (no external loads) on the ground plane: where
+    /// the ground would have to push for the motion to need no other external wrench.
+    fn zmp(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> [f64; 3];
+    /// Centre of mass of the moving bodies, root frame.
+    fn com(&self, q: &[f64]) -> [f64; 3];
+    /// The tree: bodies, joints, masses, frames.
+    fn tree(&self) -> &TreeModel;
+    /// Each coordinate's `[lower, upper]` position, infinite where the model gives none.
+    fn position_limits(&self) -> Vec<[f64; 2]>;
+
+    /// Velocity of the centre of mass, `d com / dt` at `(q, qd)`: exact, by the oracle on dual
+    /// numbers seeded with `qd`.
+    fn com_velocity(&self, q: &[f64], qd: &[f64]) -> [f64; 3] {
+        use crate::oracle::scalar::Dual;
+        let x: Vec<Dual> = q.iter().zip(qd).map(|(&v, &d)| Dual::new(v, d)).collect();
+        crate::oracle::kinematics::com(self.tree(), &x).map(|c| c.d)
+    }
 }
 
 /// Whether each coordinate of `tree` is an angle: the joint that owns it is revolute.
@@ -96,6 +113,18 @@ impl<M: GaitModel<N>, const N: usize> Multibody for Compiled<M, N> {
         let w = self.0.frame_angular_jacobian(frame, &array(q));
         w.map(|r| r.to_vec()).to_vec()
     }
+    fn zmp(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> [f64; 3] {
+        self.0.zmp(&array(q), &array(qd), &array(qdd))
+    }
+    fn com(&self, q: &[f64]) -> [f64; 3] {
+        self.0.com(&array(q))
+    }
+    fn tree(&self) -> &TreeModel {
+        &M::TREE
+    }
+    fn position_limits(&self) -> Vec<[f64; 2]> {
+        M::POSITION_LIMITS.to_vec()
+    }
 }
 
 impl Multibody for RuntimeModel {
@@ -125,6 +154,18 @@ impl Multibody for RuntimeModel {
     }
     fn frame_angular_jacobian(&self, frame: usize, q: &[f64]) -> Vec<Vec<f64>> {
         crate::oracle::frame_angular_jacobian(&self.tree, frame, q)
+    }
+    fn zmp(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> [f64; 3] {
+        crate::oracle::zmp(&self.tree, q, qd, qdd)
+    }
+    fn com(&self, q: &[f64]) -> [f64; 3] {
+        crate::oracle::com(&self.tree, q)
+    }
+    fn tree(&self) -> &TreeModel {
+        &self.tree
+    }
+    fn position_limits(&self) -> Vec<[f64; 2]> {
+        self.position_limits.clone()
     }
 }
 

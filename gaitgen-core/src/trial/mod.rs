@@ -8,13 +8,18 @@
 //!   for a compiled model or one read at run time;
 //! - [`filter`]: the coordinates smoothed (zero-phase low-pass) and differentiated;
 //! - [`motion`]: a whole trial on a model, and its joint moments frame by frame;
-//! - [`stance`]: stance and single support from the ground reactions.
+//! - [`stance`]: stance and single support from the ground reactions;
+//! - [`foot`]: the stance foot read off the model: its ankle, sole and reach;
+//! - [`analysis`]: a trial's frames (moments, centre of mass, ZMP, COP, XCoM) and the measures of
+//!   its single-support windows.
 //!
 //! A file that cannot be used is a [`TrialError`] naming the file, the line where it has one, and
 //! the column or element at fault.
 
+pub mod analysis;
 pub mod dynamics;
 pub mod filter;
+pub mod foot;
 pub mod loads;
 pub mod motion;
 pub mod stance;

@@ -77,7 +77,11 @@ impl Trial {
         let frame = |k: usize, order: usize| columns.iter().map(|c| c[order][k]).collect();
         let n = time.len();
         let loads = match loads {
-            Some(path) => external(path, grf, &time)?,
+            Some(path) => {
+                let samples = external(path, grf, &time)?;
+                known_bodies(model, path, &samples)?;
+                samples
+            }
             None => Vec::new(),
         };
         Ok(Trial {
@@ -103,6 +107,35 @@ impl Trial {
             })
             .collect()
     }
+}
+
+/// Every body and frame the loads name is one of the model's: else an error naming the load.
+fn known_bodies<M: Multibody + ?Sized>(
+    model: &M,
+    path: &Path,
+    loads: &[ForceSamples],
+) -> Result<(), TrialError> {
+    let frames = model.frame_names();
+    for l in loads {
+        let f = &l.force;
+        for (role, name) in [
+            ("applied_to_body", &f.body),
+            ("force_expressed_in_body", &f.force_frame),
+            ("point_expressed_in_body", &f.point_frame),
+        ] {
+            if !frames.contains(&name.as_str()) {
+                return Err(TrialError {
+                    path: path.to_path_buf(),
+                    line: None,
+                    message: format!(
+                        "ExternalForce `{}`: {role} `{name}` is not a body of the model",
+                        f.name
+                    ),
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 /// `[x, x', x'']` at the samples, from the cubic spline through them (a line for two samples,

@@ -40,6 +40,11 @@ enum Command {
     /// Optimises and measures every gait of a grid (ranges start:end:step), on every core;
     /// resumable, shardable; writes atlas.csv and heat maps.
     Atlas(Box<cli::atlas::AtlasCommand>),
+    /// The dynamics and gait measures of a recorded walk (an OpenSim, URDF or DH model read at
+    /// run time; the motion, ground reactions and external loads): joint moments, ZMP, COP,
+    /// GCOM, PGM, DGM, K, margins of stability per single-support window; or of every trial
+    /// of a manifest.
+    Analyse(Box<cli::analyse::AnalyseArgs>),
 }
 
 /// The paper's problem on biped4 with Table IV's measures (integral RMS unless `--rms`), the
@@ -81,6 +86,7 @@ fn main() {
             cli::step::<Biped4, 4>(step, &defaults)
         }
         Some(Command::Atlas(cmd)) => cli::atlas::run::<Biped4, 4>(cmd, Some(paper_preset())),
+        Some(Command::Analyse(a)) => cli::analyse::run(a),
         None => reproduce::run(&args.out, args.starts),
     };
     if let Err(msg) = result {
