@@ -144,3 +144,59 @@ fn the_stance_ankle_is_the_joints_below_the_first_massive_body() {
         .collect();
     assert_eq!(names, ["left_ankle_inversion", "left_ankle_dorsiflexion"]);
 }
+
+/// A recorded walk's measures (`measures::recorded`, the frames of a window in, the measures
+/// out) reduce to the paper's on a generated gait: biped4's human-like step sampled at the
+/// trapezoid rule's nodes, measured as a window of frames, equals `measures::evaluate` with the
+/// same rule (PGM, d-bar in the plane and along the heading, DGM and K on the human foot).
+#[test]
+fn a_recorded_window_reduces_to_the_papers_measures() {
+    use gaitgen::measures::recorded::{measure, WindowFrames, WindowSetup};
+    use gaitgen::trial::foot::SoleSize;
+    let problem =
+        paper::biped4_problem::<Biped4>(&paper::HUMAN_LIKE, &PaperOptions::default()).unwrap();
+    let sol = sqp::solve(&Biped4, &problem, &SqpOptions::default()).unwrap();
+    let traj = &sol.trajectory;
+    let n = 801;
+    let rule = gaitgen::Quadrature::Trapezoid(n);
+    let time = rule.rule(-traj.half_period, traj.half_period).nodes;
+    let (mut tau, mut zmp, mut gcom) = (Vec::new(), Vec::new(), Vec::new());
+    for &t in &time {
+        let (q, qd, qdd) = traj.state(t);
+        tau.push(Biped4.rnea(&q, &qd, &qdd).to_vec());
+        zmp.push(Biped4.zmp(&q, &qd, &qdd));
+        gcom.push(Biped4.gcom(&q));
+    }
+    let frames = WindowFrames {
+        time: &time,
+        tau: &tau,
+        zmp: &zmp,
+        cop: &vec![None; n],
+        gcom: &gcom,
+        xcom: &gcom,
+        ankle: &vec![[0.0; 3]; n],
+        heading: &vec![[1.0, 0.0, 0.0]; n],
+        up: [0.0, 0.0, 1.0],
+    };
+    let human = measures::HUMAN;
+    let mut setup = paper::measure_setup::<Biped4>(RmsConvention::Integral(rule));
+    setup.soles = vec![ground::Sole::from_foot(&human)];
+    let window = WindowSetup {
+        actuated: (0..4).collect(),
+        ankle: setup.ankle.clone(),
+        sole: SoleSize {
+            heel: human.a,
+            toe: human.b,
+            width: 0.1,
+        },
+        reach: setup.reach,
+    };
+    let ours = measure(&frames, &window);
+    let paper = measures::evaluate(&Biped4, traj, &problem.weights, problem.quadrature, &setup);
+    close(ours.pgm, paper.pgm, "PGM");
+    close(ours.dbar_zmp, paper.dbar, "dbar");
+    close(ours.dbar_zmp_sagittal, paper.dbar_sagittal, "sagittal dbar");
+    close(ours.dgm_zmp, paper.soles[0].dgm, "DGM");
+    close(ours.k, paper.soles[0].k, "K");
+    assert_eq!(ours.dgm_cop, None, "no plates, no COP");
+}

@@ -9,6 +9,8 @@
 #![deny(warnings, clippy::all)]
 
 mod common;
+#[path = "opensim/walk.rs"]
+mod walk;
 
 use common::opensim::check_against_opensim;
 use common::{check_against_oracle, check_by_finite_differences};
