@@ -140,6 +140,7 @@ fn a_trial_matches_opensims_inverse_dynamics_tool() {
         Some(&dir.join("external_loads.xml")),
         None,
         Some(6.0),
+        None,
     )
     .expect("the trial reads");
     let ours = trial.inverse_dynamics(&model);

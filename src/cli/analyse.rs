@@ -38,6 +38,10 @@ pub struct AnalyseArgs {
     /// Low-pass cutoff of the coordinates (Hz), or `none` [default: 6, OpenSim's setups'].
     #[arg(long, value_name = "HZ", value_parser = parse_cutoff)]
     pub cutoff: Option<Cutoff>,
+    /// Analyse the frames from START to END s only (OpenSim's `time_range`); the whole motion
+    /// is filtered first.
+    #[arg(long, value_name = "START:END", value_parser = parse_window)]
+    pub time: Option<[f64; 2]>,
     /// Vertical force over which a foot is in stance (N).
     #[arg(long, default_value_t = DEFAULT_THRESHOLD, value_name = "N", value_parser = super::finite)]
     pub threshold: f64,
@@ -116,6 +120,8 @@ pub struct TrialFiles {
     pub options: AnalysisOptions,
     /// The cutoff (Hz) or none.
     pub cutoff: Option<f64>,
+    /// The time range analysed.
+    pub span: Option<[f64; 2]>,
 }
 
 impl AnalyseArgs {
@@ -150,6 +156,7 @@ pub fn one<M: Multibody + ?Sized>(
         files.loads.as_deref(),
         files.grf.as_deref(),
         files.cutoff,
+        files.span,
     )
     .map_err(|e| CliError::Usage(e.to_string()))?;
     let analysis =
@@ -270,6 +277,7 @@ pub fn run(args: &AnalyseArgs) -> Result<(), CliError> {
         grf: args.grf.clone(),
         options: args.options(),
         cutoff: args.cutoff(),
+        span: args.time,
     };
     let (trial, analysis) = one(&model, &files)?;
     let report = write_trial(

@@ -146,6 +146,7 @@ fn analyse_entry(
         grf: e.grf.clone(),
         options,
         cutoff: args.cutoff(),
+        span: args.time,
     };
     let (trial, analysis) = analyse::one(model, &files)?;
     let dir = folder(out, e);

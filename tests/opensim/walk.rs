@@ -23,6 +23,7 @@ fn read<M: Multibody + ?Sized>(model: &M, cutoff: Option<f64>) -> Trial {
         Some(&walk("external_loads.xml")),
         None,
         cutoff,
+        None,
     )
     .expect("the shipped walk reads")
 }

@@ -45,6 +45,24 @@ pub trait Multibody {
     /// Each coordinate's `[lower, upper]` position, infinite where the model gives none.
     fn position_limits(&self) -> Vec<[f64; 2]>;
 
+    /// The generalised forces of the wrench `w` at `q`, `J^T w`: `J_o^T f + J_w^T ((p - o) x f
+    /// + m)` by the Jacobians of the body's origin `o`.
+    fn generalised_forces(&self, q: &[f64], w: &AppliedForce) -> Vec<f64> {
+        let o = self.frame_position(w.frame, q);
+        let jo = self.frame_jacobian(w.frame, q);
+        let jw = self.frame_angular_jacobian(w.frame, q);
+        let lever: [f64; 3] = std::array::from_fn(|i| w.point[i] - o[i]);
+        let moment = cross(lever, w.force);
+        let moment: [f64; 3] = std::array::from_fn(|i| moment[i] + w.torque[i]);
+        (0..q.len())
+            .map(|j| {
+                (0..3)
+                    .map(|a| jo[a][j] * w.force[a] + jw[a][j] * moment[a])
+                    .sum()
+            })
+            .collect()
+    }
+
     /// Velocity of the centre of mass, `d com / dt` at `(q, qd)`: exact, by the oracle on dual
     /// numbers seeded with `qd`.
     fn com_velocity(&self, q: &[f64], qd: &[f64]) -> [f64; 3] {
@@ -167,6 +185,31 @@ impl Multibody for RuntimeModel {
     fn position_limits(&self) -> Vec<[f64; 2]> {
         self.position_limits.clone()
     }
+    /// By the joints from the body to the root, on one pass of the poses: a revolute joint of
+    /// world axis `a` through its child's origin `c` takes `a . ((p - c) x f + m)`, a prismatic
+    /// one `a . f`, each times its coupling's slope in the coordinate it follows (virtual work,
+    /// the Jacobians' columns without forming them).
+    fn generalised_forces(&self, q: &[f64], w: &AppliedForce) -> Vec<f64> {
+        let tree = &self.tree;
+        let poses = crate::oracle::kinematics::poses::<f64>(tree, q);
+        let mut tau = vec![0.0; q.len()];
+        let mut b = tree.frames[w.frame].body;
+        while let (Some(parent), Some(j)) = (tree.bodies[b].parent, tree.bodies[b].joint) {
+            let axis = rotate(&poses.rot[b], j.axis);
+            let along = match j.kind {
+                JointKind::Prismatic => w.force,
+                JointKind::Revolute => {
+                    let lever: [f64; 3] = std::array::from_fn(|i| w.point[i] - poses.pos[b][i]);
+                    let m = cross(lever, w.force);
+                    std::array::from_fn(|i| m[i] + w.torque[i])
+                }
+            };
+            let slope = j.coupling.derivative(q[j.coordinate], 1);
+            tau[j.coordinate] += slope * (0..3).map(|i| axis[i] * along[i]).sum::<f64>();
+            b = parent;
+        }
+        tau
+    }
 }
 
 /// A wrench on a body, root frame: a force at a point, and a free moment.
@@ -236,17 +279,8 @@ pub fn inverse_dynamics<M: Multibody + ?Sized>(
 ) -> Vec<f64> {
     let mut tau = model.rnea(q, qd, qdd);
     for w in loads {
-        let o = model.frame_position(w.frame, q);
-        let jo = model.frame_jacobian(w.frame, q);
-        let jw = model.frame_angular_jacobian(w.frame, q);
-        let lever: [f64; 3] = std::array::from_fn(|i| w.point[i] - o[i]);
-        let moment = cross(lever, w.force);
-        let moment: [f64; 3] = std::array::from_fn(|i| moment[i] + w.torque[i]);
-        for (j, t) in tau.iter_mut().enumerate() {
-            let work: f64 = (0..3)
-                .map(|a| jo[a][j] * w.force[a] + jw[a][j] * moment[a])
-                .sum();
-            *t -= work;
+        for (t, g) in tau.iter_mut().zip(model.generalised_forces(q, w)) {
+            *t -= g;
         }
     }
     tau

@@ -32,13 +32,16 @@ impl Trial {
     /// Reads the motion `motion` (a Storage file with a column per coordinate of `model`, by
     /// name; degrees converted for rotational coordinates when its header says so) and the
     /// external loads of `loads` (an ExternalLoads file, with its ground reactions from `grf` or
-    /// from the file it names), filtered at `cutoff` Hz (`None`: unfiltered).
+    /// from the file it names), filtered at `cutoff` Hz (`None`: unfiltered). With `span`, the
+    /// frames from `span[0]` to `span[1]` s (OpenSim's `time_range`): the whole motion is
+    /// filtered and differentiated, then the frames outside are dropped.
     pub fn read<M: Multibody + ?Sized>(
         model: &M,
         motion: &Path,
         loads: Option<&Path>,
         grf: Option<&Path>,
         cutoff: Option<f64>,
+        span: Option<[f64; 2]>,
     ) -> Result<Trial, TrialError> {
         let storage = Storage::read(motion)?;
         let names = model.coordinate_names();
@@ -75,7 +78,22 @@ impl Trial {
             columns.push(derivatives(&time, &x));
         }
         let frame = |k: usize, order: usize| columns.iter().map(|c| c[order][k]).collect();
-        let n = time.len();
+        let kept: Vec<usize> = (0..time.len())
+            .filter(|&k| span.is_none_or(|[a, b]| time[k] >= a - 1e-9 && time[k] <= b + 1e-9))
+            .collect();
+        if kept.is_empty() {
+            return Err(TrialError {
+                path: motion.to_path_buf(),
+                line: None,
+                message: format!(
+                    "no frame in the time range {:?} s (the motion runs {}-{} s)",
+                    span.unwrap_or_default(),
+                    time[0],
+                    time[time.len() - 1]
+                ),
+            });
+        }
+        let time: Vec<f64> = kept.iter().map(|&k| time[k]).collect();
         let loads = match loads {
             Some(path) => {
                 let samples = external(path, grf, &time)?;
@@ -85,9 +103,9 @@ impl Trial {
             None => Vec::new(),
         };
         Ok(Trial {
-            q: (0..n).map(|k| frame(k, 0)).collect(),
-            qd: (0..n).map(|k| frame(k, 1)).collect(),
-            qdd: (0..n).map(|k| frame(k, 2)).collect(),
+            q: kept.iter().map(|&k| frame(k, 0)).collect(),
+            qd: kept.iter().map(|&k| frame(k, 1)).collect(),
+            qdd: kept.iter().map(|&k| frame(k, 2)).collect(),
             time,
             loads,
         })
