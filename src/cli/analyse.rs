@@ -93,7 +93,7 @@ fn parse_window(v: &str) -> Result<[f64; 2], String> {
 }
 
 /// `HEEL,TOE,WIDTH`, each a length (m), heel and toe not both zero, width positive.
-pub fn parse_foot(v: &str) -> Result<SoleSize, String> {
+pub(super) fn parse_foot(v: &str) -> Result<SoleSize, String> {
     let parts: Vec<&str> = v.split(',').collect();
     let [h, t, w] = parts[..] else {
         return Err(format!("`{v}` is not HEEL,TOE,WIDTH"));
