@@ -291,7 +291,15 @@ impl Panel {
             [(x0, y0), (x1, y1)],
             stroke(RGBColor(51, 51, 51), 1.0),
         ))?;
-        // The legend strip.
+        self.legend(&legend, per_row)
+    }
+
+    /// Draws the legend strip: an entry per labelled curve, band and span label, `per_row` a row.
+    fn legend<DB: DrawingBackend>(
+        &self,
+        legend: &DrawingArea<DB, Shift>,
+        per_row: usize,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
         let label = font(11);
         let place = |k: usize| {
             let (col, row) = ((k % per_row) as u32, (k / per_row) as u32);
