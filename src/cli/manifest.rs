@@ -151,7 +151,7 @@ fn analyse_entry(
     let (trial, analysis) = analyse::one(model, &files)?;
     let dir = folder(out, e);
     let partial = dir.join("partial");
-    let report = analyse::write_trial(
+    analyse::write_trial(
         model,
         &e.model,
         &files,
@@ -159,7 +159,6 @@ fn analyse_entry(
         &partial,
         !args.no_figures,
     )?;
-    let _ = report;
     for entry in std::fs::read_dir(&partial).map_err(CliError::io("read", &partial))? {
         let entry = entry.map_err(CliError::io("read", &partial))?;
         let to = dir.join(entry.file_name());

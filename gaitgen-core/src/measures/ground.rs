@@ -269,7 +269,15 @@ pub fn evaluate<M: GaitModel<N>, const N: usize>(
 /// The stance ankle's joints: those from the root to the first body with mass (the joints
 /// that turn the whole moving body about the sole).
 pub fn stance_ankle<M: GaitModel<N>, const N: usize>() -> Vec<usize> {
-    let tree = &M::TREE;
+    root_chain(&M::TREE)
+        .iter()
+        .filter(|j| !j.mimic)
+        .map(|j| j.coordinate)
+        .collect()
+}
+
+/// The joints from the root to the first body with mass, root first.
+pub(crate) fn root_chain(tree: &TreeModel) -> Vec<crate::tree::JointModel> {
     let Some(first) = tree
         .bodies
         .iter()
@@ -280,9 +288,7 @@ pub fn stance_ankle<M: GaitModel<N>, const N: usize>() -> Vec<usize> {
     let mut joints = Vec::new();
     let mut b = first;
     while let (Some(parent), Some(j)) = (tree.bodies[b].parent, tree.bodies[b].joint) {
-        if !j.mimic {
-            joints.push(j.coordinate);
-        }
+        joints.push(j);
         b = parent;
     }
     joints.reverse();

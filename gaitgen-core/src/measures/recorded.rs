@@ -28,6 +28,7 @@
 //!   moments over the vertical force), not a property of the gait.
 
 use super::dbar_lim;
+use crate::oracle::scalar::{cross, dot, sub};
 use crate::trial::foot::SoleSize;
 use serde::Serialize;
 
@@ -129,22 +130,6 @@ pub const COLUMNS: [Column; 17] = [
     ("rms_ankle", |m| Some(m.rms_ankle)),
     ("rms_actuated", |m| Some(m.rms_actuated)),
 ];
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
 
 /// `v` less its part along the unit vector `up`.
 pub fn horizontal(v: [f64; 3], up: [f64; 3]) -> [f64; 3] {

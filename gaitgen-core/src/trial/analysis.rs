@@ -13,6 +13,7 @@ use super::foot::{floating_base, SoleSize, StanceFoot};
 use super::motion::Trial;
 use super::stance::{self, Window};
 use crate::measures::recorded::{self, horizontal, WindowFrames, WindowMeasures, WindowSetup};
+use crate::oracle::scalar::{cross, dot};
 use serde::Serialize;
 
 /// How a trial is analysed.
@@ -134,24 +135,6 @@ pub struct Analysis {
     pub windows: Vec<WindowReport>,
 }
 
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-/// The upward unit normal of the ground plane, `-g / |g|`.
-fn up(gravity: [f64; 3]) -> [f64; 3] {
-    let n = dot(gravity, gravity).sqrt();
-    gravity.map(|x| -x / n)
-}
-
 /// Where the wrench `(force, moment about the origin)` has no moment about the ground plane's
 /// horizontal axes: `(up x moment) / (up . force)`, on the plane through the origin.
 fn centre_of_pressure(up: [f64; 3], force: [f64; 3], moment: [f64; 3]) -> [f64; 3] {
@@ -162,7 +145,7 @@ fn centre_of_pressure(up: [f64; 3], force: [f64; 3], moment: [f64; 3]) -> [f64; 
 /// Every frame of `trial` on `model`.
 pub fn frames<M: Multibody + ?Sized>(model: &M, trial: &Trial, threshold: f64) -> Frames {
     let g = model.gravity();
-    let e = up(g);
+    let e = model.tree().up();
     let vertical = stance::vertical_forces(model, trial);
     let mut f = Frames {
         time: trial.time.clone(),
@@ -241,7 +224,7 @@ pub fn analyse<M: Multibody + ?Sized>(
     let residuals = floating_base(tree);
     let actuated: Vec<usize> = (0..tree.dof()).filter(|j| !residuals.contains(j)).collect();
     let names = model.coordinate_names();
-    let e = up(model.gravity());
+    let e = tree.up();
     let mut reports = Vec::new();
     for (index, w) in windows(&frames, options.windows.as_deref())?
         .into_iter()

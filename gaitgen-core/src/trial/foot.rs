@@ -145,28 +145,15 @@ impl StanceFoot {
 /// The floating base's coordinates: those of the joints from the root to the first body with
 /// mass, when one of them is prismatic (the chain translates); else none.
 pub fn floating_base(tree: &TreeModel) -> Vec<usize> {
-    let Some(first) = tree
-        .bodies
+    let chain = crate::measures::ground::root_chain(tree);
+    if !chain.iter().any(|j| j.kind == JointKind::Prismatic) {
+        return Vec::new();
+    }
+    chain
         .iter()
-        .position(|b| b.mass > 0.0 && b.parent.is_some())
-    else {
-        return Vec::new();
-    };
-    let mut coordinates = Vec::new();
-    let mut translates = false;
-    let mut b = first;
-    while let (Some(parent), Some(j)) = (tree.bodies[b].parent, tree.bodies[b].joint) {
-        if !j.mimic {
-            coordinates.push(j.coordinate);
-        }
-        translates |= j.kind == JointKind::Prismatic;
-        b = parent;
-    }
-    if !translates {
-        return Vec::new();
-    }
-    coordinates.reverse();
-    coordinates
+        .filter(|j| !j.mimic)
+        .map(|j| j.coordinate)
+        .collect()
 }
 
 /// The largest distance a joint moves its child's origin from where the joint's offset puts
