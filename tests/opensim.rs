@@ -186,7 +186,7 @@ fn a_trial_matches_opensims_inverse_dynamics_tool() {
     // The plates push 400 +- 300 N up (y in OpenSim's ground), in antiphase: both feet are down
     // at every frame, and there is no single support.
     use gaitgen::trial::stance::{single_support, stance, vertical_forces, DEFAULT_THRESHOLD};
-    let vertical = vertical_forces(&model, &trial);
+    let vertical = vertical_forces(&model, &trial, &trial.wrenches(&model));
     assert_eq!(vertical.len(), 2);
     for f in &vertical {
         assert!(f.iter().all(|&v| (99.9..=700.1).contains(&v)), "{f:?}");

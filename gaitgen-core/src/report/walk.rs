@@ -106,11 +106,12 @@ impl WalkReport {
     }
 }
 
-/// A number as the CSVs write it (empty when absent or not finite).
-fn cell(v: Option<f64>) -> String {
-    match v {
-        Some(x) if x.is_finite() => format!("{x}"),
-        _ => String::new(),
+/// A comma, then a number as the CSVs write it: the shortest decimal that reads back as the same
+/// `f64` (ryu: a frames table is some ten thousand of them), nothing when absent or not finite.
+fn cell(s: &mut String, v: Option<f64>) {
+    s.push(',');
+    if let Some(x) = v.filter(|x| x.is_finite()) {
+        s.push_str(ryu::Buffer::new().format_finite(x));
     }
 }
 
@@ -125,20 +126,20 @@ pub fn windows_header() -> String {
 
 /// One window's row of the windows' table.
 pub fn windows_row(w: &WindowReport) -> String {
-    let mut r = format!(
-        "{},{},{},{},{},{},{},{},{}",
-        w.index,
-        w.stance,
-        w.load,
+    let mut r = format!("{},{},{}", w.index, w.stance, w.load);
+    let place = [
         w.start_time,
         w.end_time,
         w.sole.heel,
         w.sole.toe,
         w.sole.width,
-        w.reach
-    );
+        w.reach,
+    ];
+    for x in place {
+        cell(&mut r, Some(x));
+    }
     for (_, get) in COLUMNS {
-        let _ = write!(r, ",{}", cell(get(&w.measures)));
+        cell(&mut r, get(&w.measures));
     }
     r
 }
@@ -184,8 +185,8 @@ pub fn frames_csv(analysis: &Analysis, q: &[Vec<f64>], rotational: &[bool]) -> S
     }
     for k in 0..f.time.len() {
         let _ = write!(s, "{}", f.time[k]);
-        for x in q[k].iter().chain(&f.tau[k]) {
-            let _ = write!(s, ",{x}");
+        for &x in q[k].iter().chain(&f.tau[k]) {
+            cell(&mut s, Some(x));
         }
         let cop = f.cop[k].map_or([None; 3], |c| c.map(Some));
         let points = [f.com[k], f.com_velocity[k], f.gcom[k], f.zmp[k]]
@@ -194,14 +195,18 @@ pub fn frames_csv(analysis: &Analysis, q: &[Vec<f64>], rotational: &[bool]) -> S
             .chain(cop)
             .chain(f.xcom[k].map(Some));
         for x in points {
-            let _ = write!(s, ",{}", cell(x));
+            cell(&mut s, x);
         }
         for l in 0..analysis.loads.len() {
-            let _ = write!(s, ",{},{}", f.vertical[l][k], u8::from(f.stance[l][k]));
+            cell(&mut s, Some(f.vertical[l][k]));
+            s.push_str(if f.stance[l][k] { ",1" } else { ",0" });
         }
         match window[k] {
             Some((i, ap, ml)) => {
-                let _ = writeln!(s, ",{i},{ap},{ml}");
+                let _ = write!(s, ",{i}");
+                cell(&mut s, Some(ap));
+                cell(&mut s, Some(ml));
+                s.push('\n');
             }
             None => s.push_str(",,,\n"),
         }

@@ -8,7 +8,7 @@
 //! a partial one and is left out), or the time spans the user gives, each on the load that
 //! carries the most over it.
 
-use super::dynamics::{applied, Multibody};
+use super::dynamics::Multibody;
 use super::foot::{floating_base, SoleSize, StanceFoot};
 use super::motion::Trial;
 use super::stance::{self, Window};
@@ -146,20 +146,21 @@ fn centre_of_pressure(up: [f64; 3], force: [f64; 3], moment: [f64; 3]) -> [f64; 
 pub fn frames<M: Multibody + ?Sized>(model: &M, trial: &Trial, threshold: f64) -> Frames {
     let g = model.gravity();
     let e = model.tree().up();
-    let vertical = stance::vertical_forces(model, trial);
+    let wrenches = trial.wrenches(model);
+    let vertical = stance::vertical_forces(model, trial, &wrenches);
     let mut f = Frames {
         time: trial.time.clone(),
-        tau: trial.inverse_dynamics(model),
+        tau: trial.moments(model, &wrenches),
         stance: stance::stance(&vertical, threshold),
         vertical,
         ..Frames::default()
     };
-    for k in 0..trial.time.len() {
+    for (k, applied) in wrenches.iter().enumerate() {
         let (q, qd, qdd) = (&trial.q[k], &trial.qd[k], &trial.qdd[k]);
         let com = model.com(q);
         let v = model.com_velocity(q, qd);
         let (mut force, mut moment) = ([0.0; 3], [0.0; 3]);
-        for w in trial.loads.iter().filter_map(|l| applied(model, l, k, q)) {
+        for w in applied.iter().flatten() {
             let m = cross(w.point, w.force);
             for i in 0..3 {
                 force[i] += w.force[i];

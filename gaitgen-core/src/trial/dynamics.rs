@@ -31,6 +31,11 @@ pub trait Multibody {
     fn frame_position(&self, frame: usize, q: &[f64]) -> [f64; 3];
     /// A frame's rotation `root_R_frame`.
     fn frame_rotation(&self, frame: usize, q: &[f64]) -> [[f64; 3]; 3];
+    /// A frame's rotation and origin together, `(root_R_frame, origin)`: one pass of the poses
+    /// where the model computes them together.
+    fn frame_pose(&self, frame: usize, q: &[f64]) -> ([[f64; 3]; 3], [f64; 3]) {
+        (self.frame_rotation(frame, q), self.frame_position(frame, q))
+    }
     /// `d origin / d q`, `[axis][coordinate]`.
     fn frame_jacobian(&self, frame: usize, q: &[f64]) -> Vec<Vec<f64>>;
     /// `omega = J qd` in root axes, `[axis][coordinate]`.
@@ -167,6 +172,19 @@ impl Multibody for RuntimeModel {
     fn frame_rotation(&self, frame: usize, q: &[f64]) -> [[f64; 3]; 3] {
         crate::oracle::frame_rotation(&self.tree, frame, q)
     }
+    /// A frame on the root (the ground) without a pass; any other by one pass of the poses.
+    fn frame_pose(&self, frame: usize, q: &[f64]) -> ([[f64; 3]; 3], [f64; 3]) {
+        let f = &self.tree.frames[frame];
+        if f.body == 0 {
+            return (f.offset.rot, f.offset.pos);
+        }
+        let poses = crate::oracle::kinematics::poses::<f64>(&self.tree, q);
+        let rot = crate::oracle::scalar::mat_mul(&poses.rot[f.body], &f.offset.rot);
+        (
+            rot,
+            crate::oracle::kinematics::point(&poses, f.body, f.offset.pos),
+        )
+    }
     fn frame_jacobian(&self, frame: usize, q: &[f64]) -> Vec<Vec<f64>> {
         crate::oracle::frame_jacobian(&self.tree, frame, q)
     }
@@ -250,22 +268,18 @@ pub fn applied<M: Multibody + ?Sized>(
     let index = |name: &str| names.iter().position(|n| *n == name);
     let frame = index(&samples.force.body)?;
     let [f, p, m] = samples.rows[row];
-    let to_root = |frame_name: &str, v: [f64; 3], point: bool| -> Option<[f64; 3]> {
-        let k = index(frame_name)?;
-        let r = model.frame_rotation(k, q);
-        let rotated = rotate(&r, v);
-        Some(if point {
-            let o = model.frame_position(k, q);
-            std::array::from_fn(|i| o[i] + rotated[i])
-        } else {
-            rotated
-        })
+    let force_frame = model.frame_pose(index(&samples.force.force_frame)?, q);
+    let point_frame = if samples.force.point_frame == samples.force.force_frame {
+        force_frame
+    } else {
+        model.frame_pose(index(&samples.force.point_frame)?, q)
     };
+    let placed = rotate(&point_frame.0, p);
     Some(AppliedForce {
         frame,
-        force: to_root(&samples.force.force_frame, f, false)?,
-        point: to_root(&samples.force.point_frame, p, true)?,
-        torque: to_root(&samples.force.force_frame, m, false)?,
+        force: rotate(&force_frame.0, f),
+        point: std::array::from_fn(|i| point_frame.1[i] + placed[i]),
+        torque: rotate(&force_frame.0, m),
     })
 }
 

@@ -2,7 +2,7 @@
 //! Storage file, smoothed and differentiated ([`super::filter`]), with the measured external
 //! loads at the same times, and its joint moments.
 
-use super::dynamics::{applied, inverse_dynamics, Multibody};
+use super::dynamics::{applied, inverse_dynamics, AppliedForce, Multibody};
 use super::filter::low_pass;
 use super::loads::{ExternalLoads, ForceSamples};
 use super::storage::Storage;
@@ -111,17 +111,32 @@ impl Trial {
         })
     }
 
-    /// The generalised forces of every frame with the loads applied (model order).
-    pub fn inverse_dynamics<M: Multibody + ?Sized>(&self, model: &M) -> Vec<Vec<f64>> {
+    /// Per frame, per load: its wrench in the root frame (`None` for a load on a body the model
+    /// lacks, which [`Trial::read`] rejects).
+    pub fn wrenches<M: Multibody + ?Sized>(&self, model: &M) -> Vec<Vec<Option<AppliedForce>>> {
         (0..self.time.len())
             .map(|k| {
                 let q = &self.q[k];
-                let wrenches: Vec<_> = self
-                    .loads
-                    .iter()
-                    .filter_map(|l| applied(model, l, k, q))
-                    .collect();
-                inverse_dynamics(model, q, &self.qd[k], &self.qdd[k], &wrenches)
+                self.loads.iter().map(|l| applied(model, l, k, q)).collect()
+            })
+            .collect()
+    }
+
+    /// The generalised forces of every frame with the loads applied (model order).
+    pub fn inverse_dynamics<M: Multibody + ?Sized>(&self, model: &M) -> Vec<Vec<f64>> {
+        self.moments(model, &self.wrenches(model))
+    }
+
+    /// The generalised forces of every frame with `wrenches` ([`Trial::wrenches`]) applied.
+    pub fn moments<M: Multibody + ?Sized>(
+        &self,
+        model: &M,
+        wrenches: &[Vec<Option<AppliedForce>>],
+    ) -> Vec<Vec<f64>> {
+        (0..self.time.len())
+            .map(|k| {
+                let applied: Vec<_> = wrenches[k].iter().flatten().copied().collect();
+                inverse_dynamics(model, &self.q[k], &self.qd[k], &self.qdd[k], &applied)
             })
             .collect()
     }

@@ -2,7 +2,7 @@
 //! force of the plate under it exceeds a threshold (20 N by default, a gait lab's usual one);
 //! single support is a run of frames with exactly one foot in stance.
 
-use super::dynamics::{applied, Multibody};
+use super::dynamics::{AppliedForce, Multibody};
 use super::motion::Trial;
 
 /// The vertical force (N) above which a foot is in stance.
@@ -20,18 +20,21 @@ pub struct Window {
     pub load: usize,
 }
 
-/// Per load, per frame: the force along the upward vertical (`-g / |g|`), root frame, with the
-/// model at the trial's coordinates (a force expressed in a body is turned into the ground).
-pub fn vertical_forces<M: Multibody + ?Sized>(model: &M, trial: &Trial) -> Vec<Vec<f64>> {
+/// Per load, per frame: the force along the upward vertical (`-g / |g|`), root frame, of the
+/// trial's wrenches ([`Trial::wrenches`]; 0 where a load has none).
+pub fn vertical_forces<M: Multibody + ?Sized>(
+    model: &M,
+    trial: &Trial,
+    wrenches: &[Vec<Option<AppliedForce>>],
+) -> Vec<Vec<f64>> {
     let g = model.gravity();
     let n = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
     let up = g.map(|x| -x / n);
-    trial
-        .loads
-        .iter()
+    (0..trial.loads.len())
         .map(|load| {
-            (0..trial.time.len())
-                .map(|k| match applied(model, load, k, &trial.q[k]) {
+            wrenches
+                .iter()
+                .map(|frame| match frame[load] {
                     Some(w) => (0..3).map(|i| w.force[i] * up[i]).sum(),
                     None => 0.0,
                 })

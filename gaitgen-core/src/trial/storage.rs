@@ -115,24 +115,15 @@ fn rows<'a>(
     let mut time: Vec<f64> = Vec::new();
     let mut columns = vec![Vec::new(); labels.len() - 1];
     for (n, line) in lines.filter(|(_, l)| !l.trim().is_empty()) {
-        let fields: Vec<&str> = line.split_whitespace().collect();
-        if fields.len() != labels.len() {
-            let why = format!(
-                "{} values where the labels name {}",
-                fields.len(),
-                labels.len()
-            );
-            return Err((n, why));
-        }
-        for (k, field) in fields.iter().enumerate() {
-            let v: f64 = field.parse().map_err(|_| {
-                (
-                    n,
-                    format!("column `{}`: `{field}` is not a number", labels[k]),
-                )
-            })?;
+        let mut count = 0;
+        for (k, field) in line.split_ascii_whitespace().enumerate() {
+            count = k + 1;
+            let Some(label) = labels.get(k) else { continue };
+            let v: f64 = field
+                .parse()
+                .map_err(|_| (n, format!("column `{label}`: `{field}` is not a number")))?;
             if !v.is_finite() {
-                return Err((n, format!("column `{}`: {v} is not finite", labels[k])));
+                return Err((n, format!("column `{label}`: {v} is not finite")));
             }
             if k > 0 {
                 columns[k - 1].push(v);
@@ -141,6 +132,10 @@ fn rows<'a>(
             } else {
                 time.push(v);
             }
+        }
+        if count != labels.len() {
+            let why = format!("{count} values where the labels name {}", labels.len());
+            return Err((n, why));
         }
     }
     Ok((time, columns))

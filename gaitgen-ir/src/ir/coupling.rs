@@ -91,7 +91,7 @@ impl Spline {
                 _ => 0.0,
             };
         }
-        let i = k[..n - 1].iter().rposition(|&xi| xi <= x).unwrap_or(0);
+        let i = k[..n - 1].partition_point(|&xi| xi <= x).saturating_sub(1);
         let [a, b, c, d] = self.coefficients[i];
         let h = x - k[i];
         match order {

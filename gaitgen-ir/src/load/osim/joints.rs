@@ -20,9 +20,10 @@
 //! coordinate through their functions (`JOINT/translation1`, ...).
 
 use super::functions::{function, Function};
-use super::xml::{numbers, vec3, Element};
+use super::xml::{numbers, vec3, Element, Within};
 use crate::error::{ensure, Error, Result};
 use crate::ir::{Coupling, Inertia, Pose, RawCoupling, RawJoint, RawJointKind, RawLimits, RawLink};
+use std::fmt::Display;
 
 /// One step of a joint's chain.
 enum Step {
@@ -69,7 +70,7 @@ impl<'b> Chains<'b> {
 
     /// Adds the chain of the joint element `j`.
     pub fn add(&mut self, j: &Element) -> Result<()> {
-        let what = j.describe();
+        let what = *j;
         let (parent, x_parent_f) = self.frame(j, "socket_parent_frame")?;
         let (child, x_child_m) = self.frame(j, "socket_child_frame")?;
         let coordinates = coordinates(j)?;
@@ -212,7 +213,7 @@ fn coordinates(j: &Element) -> Result<Vec<Coordinate>> {
 
 /// The steps of a joint, by its type.
 fn steps(j: &Element, coordinates: &[Coordinate]) -> Result<Vec<Step>> {
-    let what = j.describe();
+    let what = *j;
     let n = coordinates.len();
     let expect = |count: usize| {
         ensure!(
@@ -304,7 +305,7 @@ fn spatial_transform(j: &Element, coordinates: &[Coordinate]) -> Result<Vec<Step
     let mut steps = Vec::new();
     for label in labels {
         let axis_el = find(label)?;
-        let what = format!("{} of {}", axis_el.describe(), j.describe());
+        let what = Within(axis_el, *j);
         let axis = vec3(&axis_el, "axis")?;
         let kind = if label.starts_with("rotation") {
             RawJointKind::Revolute
@@ -361,7 +362,7 @@ fn spatial_transform(j: &Element, coordinates: &[Coordinate]) -> Result<Vec<Step
 }
 
 /// The fixed offset of a constant rotation (translation) by `v` about (along) `axis`.
-fn fixed(kind: RawJointKind, axis: [f64; 3], v: f64, what: &str) -> Result<Pose> {
+fn fixed(kind: RawJointKind, axis: [f64; 3], v: f64, what: &dyn Display) -> Result<Pose> {
     let n = axis.iter().map(|x| x * x).sum::<f64>().sqrt();
     ensure!(n > 1e-12, "{what}: the axis is the zero vector");
     let u = axis.map(|x| x / n);
@@ -372,7 +373,7 @@ fn fixed(kind: RawJointKind, axis: [f64; 3], v: f64, what: &str) -> Result<Pose>
 }
 
 /// The step that owns each coordinate: the first it drives linearly, else the first it drives.
-fn owners(steps: &[Step], coordinates: &[Coordinate], what: &str) -> Result<Vec<usize>> {
+fn owners(steps: &[Step], coordinates: &[Coordinate], what: &dyn Display) -> Result<Vec<usize>> {
     coordinates
         .iter()
         .enumerate()

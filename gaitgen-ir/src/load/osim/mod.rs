@@ -26,17 +26,14 @@ use xml::{numbers, vec3, Element};
 
 /// Parses an OpenSim model document.
 pub fn parse(text: &str) -> Result<RawModel> {
-    let text = xml::sanitised(text);
-    let doc =
-        roxmltree::Document::parse(&text).map_err(|e| Error::new(format!("malformed XML: {e}")))?;
+    let doc = xml::Document::parse(text)?;
     let root = Element::root(&doc);
     ensure!(
         root.tag() == "OpenSimDocument",
         "the root element is <{}>, not <OpenSimDocument>: not an OpenSim model",
         root.tag()
     );
-    let version: u32 = doc
-        .root_element()
+    let version: u32 = root
         .attribute("Version")
         .and_then(|v| v.parse().ok())
         .unwrap_or(0);
