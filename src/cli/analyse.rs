@@ -13,6 +13,7 @@ use crate::trial::analysis::{analyse, Analysis, AnalysisOptions};
 use crate::trial::dynamics::Multibody;
 use crate::trial::foot::SoleSize;
 use crate::trial::motion::{Trial, DEFAULT_CUTOFF};
+use crate::trial::recording::Recording;
 use crate::trial::stance::DEFAULT_THRESHOLD;
 use std::path::{Path, PathBuf};
 
@@ -124,6 +125,14 @@ pub struct TrialFiles {
     pub span: Option<[f64; 2]>,
 }
 
+impl TrialFiles {
+    /// The files read, before they meet a model.
+    pub fn recording(&self) -> Result<Recording, CliError> {
+        Recording::read(&self.motion, self.loads.as_deref(), self.grf.as_deref())
+            .map_err(|e| CliError::Usage(e.to_string()))
+    }
+}
+
 impl AnalyseArgs {
     /// The options of the analysis.
     pub fn options(&self) -> AnalysisOptions {
@@ -150,17 +159,18 @@ pub fn one<M: Multibody + ?Sized>(
     model: &M,
     files: &TrialFiles,
 ) -> Result<(Trial, Analysis), CliError> {
-    let trial = Trial::read(
-        model,
-        &files.motion,
-        files.loads.as_deref(),
-        files.grf.as_deref(),
-        files.cutoff,
-        files.span,
-    )
-    .map_err(|e| CliError::Usage(e.to_string()))?;
-    let analysis =
-        analyse(model, &trial, &files.options).map_err(|e| CliError::Usage(e.to_string()))?;
+    analysed(model, &files.recording()?, files)
+}
+
+/// Analyses the trial of `recording` on `model`.
+pub fn analysed<M: Multibody + ?Sized>(
+    model: &M,
+    recording: &Recording,
+    files: &TrialFiles,
+) -> Result<(Trial, Analysis), CliError> {
+    let usage = |e: &dyn std::fmt::Display| CliError::Usage(e.to_string());
+    let trial = Trial::on(model, recording, files.cutoff, files.span).map_err(|e| usage(&e))?;
+    let analysis = analyse(model, &trial, &files.options).map_err(|e| usage(&e))?;
     Ok((trial, analysis))
 }
 
@@ -270,7 +280,6 @@ pub fn run(args: &AnalyseArgs) -> Result<(), CliError> {
             "give --model and --motion, or --manifest".into(),
         ));
     };
-    let model = model(model_path)?;
     let files = TrialFiles {
         motion: motion.clone(),
         loads: args.loads.clone(),
@@ -279,7 +288,9 @@ pub fn run(args: &AnalyseArgs) -> Result<(), CliError> {
         cutoff: args.cutoff(),
         span: args.time,
     };
-    let (trial, analysis) = one(&model, &files)?;
+    let (model, recording) = (model(model_path), files.recording());
+    let (model, recording) = (model?, recording?);
+    let (trial, analysis) = analysed(&model, &recording, &files)?;
     let report = write_trial(
         &model,
         model_path,

@@ -378,6 +378,9 @@ fn write(path: &Path, text: &str) -> Result<(), CliError> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(CliError::io("create", dir))?;
     }
+    // A file written again is replaced, not truncated: truncating a file that has data makes
+    // ext4 write the old blocks out first (a millisecond a file).
+    let _ = std::fs::remove_file(path);
     std::fs::write(path, text).map_err(CliError::io("write", path))
 }
 

@@ -8,7 +8,7 @@
 //! a partial one and is left out), or the time spans the user gives, each on the load that
 //! carries the most over it.
 
-use super::dynamics::Multibody;
+use super::dynamics::{subtract_loads, AppliedForce, Multibody};
 use super::foot::{floating_base, SoleSize, StanceFoot};
 use super::motion::Trial;
 use super::stance::{self, Window};
@@ -142,38 +142,72 @@ fn centre_of_pressure(up: [f64; 3], force: [f64; 3], moment: [f64; 3]) -> [f64; 
     cross(up, moment).map(|x| x / n)
 }
 
+/// What one frame gives: moments, COM and its velocity, ZMP, COP.
+struct FrameValues {
+    tau: Vec<f64>,
+    com: [f64; 3],
+    com_velocity: [f64; 3],
+    zmp: [f64; 3],
+    cop: Option<[f64; 3]>,
+}
+
+/// Frame `k` of `trial` with its loads' wrenches `applied`.
+fn frame<M: Multibody + ?Sized>(
+    model: &M,
+    trial: &Trial,
+    k: usize,
+    applied: &[Option<AppliedForce>],
+    threshold: f64,
+) -> FrameValues {
+    let e = model.tree().up();
+    let (q, qd, qdd) = (&trial.q[k], &trial.qd[k], &trial.qdd[k]);
+    let (com, com_velocity) = model.com_state(q, qd);
+    let (mut tau, zmp) = model.free_motion(q, qd, qdd);
+    let applied: Vec<_> = applied.iter().flatten().copied().collect();
+    subtract_loads(model, q, &mut tau, &applied);
+    let (mut force, mut moment) = ([0.0; 3], [0.0; 3]);
+    for w in &applied {
+        let m = cross(w.point, w.force);
+        for i in 0..3 {
+            force[i] += w.force[i];
+            moment[i] += m[i] + w.torque[i];
+        }
+    }
+    let cop = (dot(e, force) > threshold).then(|| centre_of_pressure(e, force, moment));
+    FrameValues {
+        tau,
+        com,
+        com_velocity,
+        zmp,
+        cop,
+    }
+}
+
 /// Every frame of `trial` on `model`.
 pub fn frames<M: Multibody + ?Sized>(model: &M, trial: &Trial, threshold: f64) -> Frames {
     let g = model.gravity();
     let e = model.tree().up();
     let wrenches = trial.wrenches(model);
+    let values: Vec<FrameValues> = wrenches
+        .iter()
+        .enumerate()
+        .map(|(k, w)| frame(model, trial, k, w, threshold))
+        .collect();
     let vertical = stance::vertical_forces(model, trial, &wrenches);
     let mut f = Frames {
         time: trial.time.clone(),
-        tau: trial.moments(model, &wrenches),
         stance: stance::stance(&vertical, threshold),
         vertical,
         ..Frames::default()
     };
-    for (k, applied) in wrenches.iter().enumerate() {
-        let (q, qd, qdd) = (&trial.q[k], &trial.qd[k], &trial.qdd[k]);
-        let com = model.com(q);
-        let v = model.com_velocity(q, qd);
-        let (mut force, mut moment) = ([0.0; 3], [0.0; 3]);
-        for w in applied.iter().flatten() {
-            let m = cross(w.point, w.force);
-            for i in 0..3 {
-                force[i] += w.force[i];
-                moment[i] += m[i] + w.torque[i];
-            }
-        }
-        f.cop
-            .push((dot(e, force) > threshold).then(|| centre_of_pressure(e, force, moment)));
-        f.com.push(com);
-        f.com_velocity.push(v);
-        f.gcom.push(horizontal(com, e));
-        f.zmp.push(model.zmp(q, qd, qdd));
-        f.xcom.push(recorded::xcom(com, v, g));
+    for v in values {
+        f.gcom.push(horizontal(v.com, e));
+        f.xcom.push(recorded::xcom(v.com, v.com_velocity, g));
+        f.com.push(v.com);
+        f.com_velocity.push(v.com_velocity);
+        f.zmp.push(v.zmp);
+        f.cop.push(v.cop);
+        f.tau.push(v.tau);
     }
     f
 }

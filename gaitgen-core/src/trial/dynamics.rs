@@ -71,9 +71,22 @@ pub trait Multibody {
     /// Velocity of the centre of mass, `d com / dt` at `(q, qd)`: exact, by the oracle on dual
     /// numbers seeded with `qd`.
     fn com_velocity(&self, q: &[f64], qd: &[f64]) -> [f64; 3] {
+        self.com_state(q, qd).1
+    }
+
+    /// The centre of mass and its velocity at `(q, qd)`, one pass of the oracle on dual numbers
+    /// seeded with `qd` (the values are the centre, the tangents its velocity).
+    fn com_state(&self, q: &[f64], qd: &[f64]) -> ([f64; 3], [f64; 3]) {
         use crate::oracle::scalar::Dual;
         let x: Vec<Dual> = q.iter().zip(qd).map(|(&v, &d)| Dual::new(v, d)).collect();
-        crate::oracle::kinematics::com(self.tree(), &x).map(|c| c.d)
+        let c = crate::oracle::kinematics::com(self.tree(), &x);
+        (c.map(|c| c.v), c.map(|c| c.d))
+    }
+
+    /// The free motion's generalised forces and its ZMP, `(rnea, zmp)`: one pass of the
+    /// recursions where the model computes both from the same wrenches.
+    fn free_motion(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> (Vec<f64>, [f64; 3]) {
+        (self.rnea(q, qd, qdd), self.zmp(q, qd, qdd))
     }
 }
 
@@ -194,6 +207,13 @@ impl Multibody for RuntimeModel {
     fn zmp(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> [f64; 3] {
         crate::oracle::zmp(&self.tree, q, qd, qdd)
     }
+    fn free_motion(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> (Vec<f64>, [f64; 3]) {
+        let w = crate::oracle::rnea::rnea(&self.tree, q, qd, qdd);
+        let e = self.tree.up();
+        let den = crate::oracle::scalar::dot(e, w.root_force);
+        let zmp = crate::oracle::scalar::cross(e, w.root_moment).map(|x| x / den);
+        (w.tau, zmp)
+    }
     fn com(&self, q: &[f64]) -> [f64; 3] {
         crate::oracle::com(&self.tree, q)
     }
@@ -292,10 +312,20 @@ pub fn inverse_dynamics<M: Multibody + ?Sized>(
     loads: &[AppliedForce],
 ) -> Vec<f64> {
     let mut tau = model.rnea(q, qd, qdd);
+    subtract_loads(model, q, &mut tau, loads);
+    tau
+}
+
+/// `tau -= J^T w` for every wrench of `loads` at `q`.
+pub fn subtract_loads<M: Multibody + ?Sized>(
+    model: &M,
+    q: &[f64],
+    tau: &mut [f64],
+    loads: &[AppliedForce],
+) {
     for w in loads {
         for (t, g) in tau.iter_mut().zip(model.generalised_forces(q, w)) {
             *t -= g;
         }
     }
-    tau
 }

@@ -2,6 +2,8 @@
 //!
 //! - [`storage`]: OpenSim Storage files (`.mot`, `.sto`): the coordinates of an inverse-kinematics
 //!   solution, the ground reactions of the force plates;
+//! - [`recording`]: a trial's files as read (a Storage motion or a CSV joint log with its
+//!   wrench columns; the ExternalLoads and its ground reactions), before they meet a model;
 //! - [`loads`]: the ExternalLoads file saying which plate pushes on which body, and the wrench
 //!   each applies at a frame;
 //! - [`dynamics`]: the joint moments of a state with those loads applied, `tau = rnea - J^T f`,
@@ -22,6 +24,7 @@ pub mod filter;
 pub mod foot;
 pub mod loads;
 pub mod motion;
+pub mod recording;
 pub mod stance;
 pub mod storage;
 

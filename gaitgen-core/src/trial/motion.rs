@@ -4,8 +4,8 @@
 
 use super::dynamics::{applied, inverse_dynamics, AppliedForce, Multibody};
 use super::filter::low_pass;
-use super::loads::{ExternalLoads, ForceSamples};
-use super::storage::Storage;
+use super::loads::ForceSamples;
+use super::recording::{LoadSamples, Recording};
 use super::TrialError;
 use gaitgen_ir::ir::Spline;
 use std::path::Path;
@@ -30,11 +30,10 @@ pub struct Trial {
 
 impl Trial {
     /// Reads the motion `motion` (a Storage file with a column per coordinate of `model`, by
-    /// name; degrees converted for rotational coordinates when its header says so) and the
-    /// external loads of `loads` (an ExternalLoads file, with its ground reactions from `grf` or
-    /// from the file it names), filtered at `cutoff` Hz (`None`: unfiltered). With `span`, the
-    /// frames from `span[0]` to `span[1]` s (OpenSim's `time_range`): the whole motion is
-    /// filtered and differentiated, then the frames outside are dropped.
+    /// name, degrees converted for rotational coordinates when its header says so; or a CSV
+    /// joint log, [`super::recording`]) and the external loads of `loads` (an ExternalLoads
+    /// file, with its ground reactions from `grf` or from the file it names), then makes the
+    /// trial on `model` ([`Trial::on`]).
     pub fn read<M: Multibody + ?Sized>(
         model: &M,
         motion: &Path,
@@ -43,12 +42,25 @@ impl Trial {
         cutoff: Option<f64>,
         span: Option<[f64; 2]>,
     ) -> Result<Trial, TrialError> {
-        let storage = Storage::read(motion)?;
+        Trial::on(model, &Recording::read(motion, loads, grf)?, cutoff, span)
+    }
+
+    /// The trial of `recording` on `model`, filtered at `cutoff` Hz (`None`: unfiltered). With
+    /// `span`, the frames from `span[0]` to `span[1]` s (OpenSim's `time_range`): the whole
+    /// motion is filtered and differentiated, then the frames outside are dropped. The loads
+    /// are interpolated linearly to the frame times.
+    pub fn on<M: Multibody + ?Sized>(
+        model: &M,
+        recording: &Recording,
+        cutoff: Option<f64>,
+        span: Option<[f64; 2]>,
+    ) -> Result<Trial, TrialError> {
+        let storage = &recording.motion;
         let names = model.coordinate_names();
         let rotational = model.rotational();
         if let Some(extra) = storage.labels.iter().find(|l| !names.contains(&l.as_str())) {
             return Err(TrialError {
-                path: motion.to_path_buf(),
+                path: storage.path.clone(),
                 line: None,
                 message: format!(
                     "column `{extra}` is not a coordinate of the model (its coordinates: {})",
@@ -83,7 +95,7 @@ impl Trial {
             .collect();
         if kept.is_empty() {
             return Err(TrialError {
-                path: motion.to_path_buf(),
+                path: storage.path.clone(),
                 line: None,
                 message: format!(
                     "no frame in the time range {:?} s (the motion runs {}-{} s)",
@@ -94,14 +106,11 @@ impl Trial {
             });
         }
         let time: Vec<f64> = kept.iter().map(|&k| time[k]).collect();
-        let loads = match loads {
-            Some(path) => {
-                let samples = external(path, grf, &time)?;
-                known_bodies(model, path, &samples)?;
-                samples
-            }
-            None => Vec::new(),
-        };
+        let mut loads = Vec::new();
+        for source in &recording.loads {
+            known_bodies(model, &source.path, &source.forces)?;
+            loads.extend(at_times(source, &time)?);
+        }
         Ok(Trial {
             q: kept.iter().map(|&k| frame(k, 0)).collect(),
             qd: kept.iter().map(|&k| frame(k, 1)).collect(),
@@ -177,55 +186,31 @@ fn derivatives(time: &[f64], x: &[f64]) -> [Vec<f64>; 3] {
     if time.len() < 2 {
         return [x.to_vec(), vec![0.0; x.len()], vec![0.0; x.len()]];
     }
-    let s = Spline::simm(time.to_vec(), x);
-    [0, 1, 2].map(|order| time.iter().map(|&t| s.derivative(t, order)).collect())
+    Spline::simm(time.to_vec(), x).at_knots()
 }
 
-/// The external forces of the ExternalLoads file `path` (ground reactions from `grf`, else from
-/// its `<datafile>`), interpolated linearly to `time`.
-fn external(
-    path: &Path,
-    grf: Option<&Path>,
-    time: &[f64],
-) -> Result<Vec<ForceSamples>, TrialError> {
-    let loads = ExternalLoads::read(path)?;
-    let grf_path = match (grf, &loads.datafile) {
-        (Some(g), _) => g.to_path_buf(),
-        (None, Some(d)) => d.clone(),
-        (None, None) => {
-            return Err(TrialError {
-                path: path.to_path_buf(),
-                line: None,
-                message: "no <datafile>: give the ground reactions' file".into(),
-            })
-        }
-    };
-    let grf = Storage::read(&grf_path)?;
-    let (t0, t1) = (grf.time[0], grf.time[grf.time.len() - 1]);
+/// The forces of `source` interpolated linearly to `time`; an error if a time lies outside
+/// the samples.
+fn at_times(source: &LoadSamples, time: &[f64]) -> Result<Vec<ForceSamples>, TrialError> {
+    let at = &source.time;
+    let (t0, t1) = (at[0], at[at.len() - 1]);
     if let Some(&t) = time.iter().find(|&&t| t < t0 - 1e-9 || t > t1 + 1e-9) {
         return Err(TrialError {
-            path: grf_path,
+            path: source.path.clone(),
             line: None,
             message: format!(
                 "the motion's time {t} s is outside the ground reactions' {t0}-{t1} s"
             ),
         });
     }
-    loads
+    Ok(source
         .forces
         .iter()
-        .map(|f| {
-            let samples = ForceSamples::of(f, &grf)?;
-            let rows = time
-                .iter()
-                .map(|&t| interpolate(&grf.time, &samples.rows, t))
-                .collect();
-            Ok(ForceSamples {
-                force: samples.force,
-                rows,
-            })
+        .map(|f| ForceSamples {
+            force: f.force.clone(),
+            rows: time.iter().map(|&t| interpolate(at, &f.rows, t)).collect(),
         })
-        .collect()
+        .collect())
 }
 
 /// Rows sampled at `at`, linearly interpolated at `t` (held at the ends).

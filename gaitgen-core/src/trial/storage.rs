@@ -51,7 +51,8 @@ impl Storage {
                 format!("the first column is `{}`, not `time`", labels[0]),
             ));
         }
-        let (time, columns) = rows(lines, &labels).map_err(|(n, m)| err(n, m))?;
+        let (time, columns) =
+            rows(lines, &labels, str::split_ascii_whitespace).map_err(|(n, m)| err(n, m))?;
         if time.is_empty() {
             return Err(err(n, "no rows after the column labels".into()));
         }
@@ -61,6 +62,44 @@ impl Storage {
             time,
             columns,
             in_degrees,
+        })
+    }
+
+    /// Parses a comma-separated table read from `path`: a line of labels, `time` first, then a
+    /// row of numbers per frame, in SI units (angles in radians). Lines starting with `#` are
+    /// comments.
+    pub fn parse_csv(path: &Path, text: &str) -> Result<Storage, TrialError> {
+        let err = |line: usize, message: String| TrialError {
+            path: path.to_path_buf(),
+            line: Some(line),
+            message,
+        };
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .map(|(i, l)| (i + 1, l))
+            .filter(|(_, l)| !l.trim_start().starts_with('#'));
+        let (n, labels) = lines
+            .by_ref()
+            .find(|(_, l)| !l.trim().is_empty())
+            .ok_or_else(|| err(1, "no line of column labels".into()))?;
+        let labels: Vec<String> = labels.split(',').map(|s| s.trim().to_string()).collect();
+        if labels.first().map(String::as_str) != Some("time") {
+            return Err(err(
+                n,
+                format!("the first column is `{}`, not `time`", labels[0]),
+            ));
+        }
+        let (time, columns) = rows(lines, &labels, comma_separated).map_err(|(n, m)| err(n, m))?;
+        if time.is_empty() {
+            return Err(err(n, "no rows after the column labels".into()));
+        }
+        Ok(Storage {
+            path: path.to_path_buf(),
+            labels: labels[1..].to_vec(),
+            time,
+            columns,
+            in_degrees: false,
         })
     }
 
@@ -106,17 +145,22 @@ fn header<'a>(lines: &mut impl Iterator<Item = (usize, &'a str)>) -> Result<bool
     Err((1, "no `endheader` line: not an OpenSim Storage file".into()))
 }
 
+fn comma_separated(line: &str) -> impl Iterator<Item = &str> {
+    line.split(',').map(str::trim)
+}
+
 /// Reads the rows after the labels: the times and each column's values.
 #[allow(clippy::type_complexity)]
-fn rows<'a>(
+fn rows<'a, F: Iterator<Item = &'a str>>(
     lines: impl Iterator<Item = (usize, &'a str)>,
     labels: &[String],
+    split: impl Fn(&'a str) -> F,
 ) -> Result<(Vec<f64>, Vec<Vec<f64>>), LineError> {
     let mut time: Vec<f64> = Vec::new();
     let mut columns = vec![Vec::new(); labels.len() - 1];
     for (n, line) in lines.filter(|(_, l)| !l.trim().is_empty()) {
         let mut count = 0;
-        for (k, field) in line.split_ascii_whitespace().enumerate() {
+        for (k, field) in split(line).enumerate() {
             count = k + 1;
             let Some(label) = labels.get(k) else { continue };
             let v: f64 = field

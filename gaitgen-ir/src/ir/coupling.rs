@@ -78,6 +78,26 @@ impl Spline {
         }
     }
 
+    /// The value, slope and second derivative at every knot: equal to [`Spline::derivative`]
+    /// there (each knot's piece read at its start, the last knot on the last piece), without a
+    /// search.
+    pub fn at_knots(&self) -> [Vec<f64>; 3] {
+        let n = self.knots.len();
+        let mut out = [0, 1, 2].map(|order| {
+            let inner = self.coefficients[..n - 1].iter();
+            let at: Vec<f64> = match order {
+                0 => inner.map(|c| c[0]).collect(),
+                1 => inner.map(|c| c[1]).collect(),
+                _ => inner.map(|c| 2.0 * c[2]).collect(),
+            };
+            at
+        });
+        for (order, v) in out.iter_mut().enumerate() {
+            v.push(self.derivative(self.knots[n - 1], order as u8));
+        }
+        out
+    }
+
     /// The `order`-th derivative at `x`, as `gaitgen::coupling::Spline::derivative` computes it
     /// (the right-hand piece at a knot, the last piece at the last knot, the end lines outside).
     pub fn derivative(&self, x: f64, order: u8) -> f64 {
@@ -155,4 +175,26 @@ fn fmm(x: &[f64], y: &[f64]) -> Vec<[f64; 4]> {
     c[last] *= 3.0;
     d[last] = d[n - 2];
     (0..n).map(|i| [y[i], b[i], c[i], d[i]]).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_knots_derivatives_are_the_splines_there() {
+        for n in [2, 3, 7] {
+            let x: Vec<f64> = (0..n)
+                .map(|i| 0.1 * i as f64 + 0.01 * (i * i) as f64)
+                .collect();
+            let y: Vec<f64> = x.iter().map(|t| (3.0 * t).sin() + t * t).collect();
+            let s = Spline::simm(x.clone(), &y);
+            let at = s.at_knots();
+            for (order, values) in at.iter().enumerate() {
+                let expected: Vec<f64> = x.iter().map(|&t| s.derivative(t, order as u8)).collect();
+                assert_eq!(values, &expected, "n {n}, order {order}");
+            }
+            assert_eq!(at[0], y);
+        }
+    }
 }

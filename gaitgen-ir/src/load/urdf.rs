@@ -43,9 +43,17 @@ pub fn parse(text: &str) -> Result<RawModel> {
             }
         })
         .collect();
+    let mut links: Vec<RawLink> = links;
+    let mut chains = Vec::new();
+    for j in &robot.joints {
+        if let Some(steps) = chain_steps(j) {
+            chains.push(chain(j, &steps, &mut links));
+        }
+    }
     let joints = robot
         .joints
         .iter()
+        .filter(|j| chain_steps(j).is_none())
         .map(|j| {
             let kind = match &j.joint_type {
                 urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
@@ -91,9 +99,80 @@ pub fn parse(text: &str) -> Result<RawModel> {
     Ok(RawModel {
         name: robot.name,
         links,
-        joints,
+        joints: joints
+            .into_iter()
+            .chain(chains.into_iter().flatten())
+            .collect(),
         gravity: None,
     })
+}
+
+/// The one-coordinate steps of a joint of several degrees of freedom (`None` for the others):
+/// suffix, kind and axis in the joint frame, in order from the parent.
+fn chain_steps(j: &urdf_rs::Joint) -> Option<Vec<(&'static str, RawJointKind, [f64; 3])>> {
+    use RawJointKind::{Prismatic as T, Revolute as R};
+    let (x, y, z) = ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]);
+    match j.joint_type {
+        urdf_rs::JointType::Floating => Some(vec![
+            ("x", T, x),
+            ("y", T, y),
+            ("z", T, z),
+            ("yaw", R, z),
+            ("pitch", R, y),
+            ("roll", R, x),
+        ]),
+        urdf_rs::JointType::Planar => {
+            let n = j.axis.xyz.0;
+            let normal = (0..3).find(|&i| n[i] != 0.0 && (0..3).all(|k| k == i || n[k] == 0.0));
+            // `precheck` rejected a normal off the joint frame's axes.
+            let normal = normal.unwrap_or(2);
+            let axes = [("x", x), ("y", y), ("z", z)];
+            let mut steps: Vec<_> = (0..3)
+                .filter(|&i| i != normal)
+                .map(|i| (axes[i].0, T, axes[i].1))
+                .collect();
+            let rotation = ["roll", "pitch", "yaw"][normal];
+            steps.push((rotation, R, n));
+            Some(steps)
+        }
+        _ => None,
+    }
+}
+
+/// The chain of `steps` from `j`'s parent to its child, through massless links added to
+/// `links`: the first step at the joint's origin, the others at their predecessor's.
+fn chain(
+    j: &urdf_rs::Joint,
+    steps: &[(&'static str, RawJointKind, [f64; 3])],
+    links: &mut Vec<RawLink>,
+) -> Vec<RawJoint> {
+    let mut parent = j.parent.link.clone();
+    let mut origin = Pose::from_xyz_rpy(j.origin.xyz.0, j.origin.rpy.0);
+    let mut joints = Vec::new();
+    for (k, &(suffix, kind, axis)) in steps.iter().enumerate() {
+        let child = if k + 1 == steps.len() {
+            j.child.link.clone()
+        } else {
+            let hidden = format!("{}/{suffix}", j.name);
+            links.push(RawLink {
+                name: hidden.clone(),
+                inertia: Inertia::ZERO,
+                frame: false,
+            });
+            hidden
+        };
+        joints.push(RawJoint {
+            name: format!("{}_{suffix}", j.name),
+            kind,
+            parent: std::mem::replace(&mut parent, child.clone()),
+            child,
+            origin: std::mem::replace(&mut origin, Pose::IDENTITY),
+            axis,
+            coupling: None,
+            limits: RawLimits::default(),
+        });
+    }
+    joints
 }
 
 /// Checks the XML and the joint elements, with positions.
@@ -179,21 +258,38 @@ fn precheck(doc: &roxmltree::Document) -> Result<()> {
         }
         let ty = el.attribute("type").unwrap_or("");
         match ty {
-            "revolute" | "continuous" | "prismatic" | "fixed" => {}
-            "floating" | "planar" | "spherical" => {
+            "revolute" | "continuous" | "prismatic" | "fixed" | "floating" | "planar" => {}
+            "spherical" => {
                 return Err(Error::new(format!(
-                    "{what}: joint type `{ty}` is not supported (the base is fixed to the ground \
-                     and every joint has one degree of freedom: use revolute, continuous, \
-                     prismatic or fixed)"
+                    "{what}: joint type `spherical` is not supported (a ball has no chain of \
+                     one-coordinate rotations free of singularities: write it as three revolute \
+                     joints through massless links, in the order your data uses)"
                 )))
             }
             "" => return Err(Error::new(format!("{what}: missing `type` attribute"))),
             _ => {
                 return Err(Error::new(format!(
                     "{what}: unknown joint type `{ty}` (expected revolute, continuous, \
-                     prismatic or fixed)"
+                     prismatic, fixed, floating or planar)"
                 )))
             }
+        }
+        if ty == "planar" {
+            let axis = el
+                .children()
+                .find(|n| n.has_tag_name("axis"))
+                .and_then(|n| n.attribute("xyz"))
+                .unwrap_or("1 0 0");
+            let v: Vec<f64> = axis
+                .split_whitespace()
+                .filter_map(|t| t.parse().ok())
+                .collect();
+            let aligned = v.len() == 3 && v.iter().filter(|x| **x != 0.0).count() == 1;
+            ensure!(
+                aligned,
+                "{what}: a planar joint's <axis xyz=\"{axis}\"> must lie along x, y or z of the \
+                 joint frame (turn the joint's <origin> instead)"
+            );
         }
         for part in ["parent", "child"] {
             let link = el
