@@ -206,3 +206,115 @@ fn a_manifest_gives_every_subjects_ranges_resumed_and_sharded() {
     assert_eq!(json(&sharded.join("summary.json"))["all"], study["all"]);
     assert!(sharded.join("ranges.svg").is_file());
 }
+
+/// A robot's joint log (CSV, a floating base) with the wrench of a foot's force-torque sensor:
+/// the wrench the motion needs from outside (the free motion's root wrench, carried to the
+/// sole's frame and axes) zeroes the six base residuals, and the COP it gives is the ZMP from
+/// the kinematics, frame by frame.
+#[test]
+fn a_robots_joint_log_with_a_foot_wrench() {
+    use gaitgen::oracle::rnea::rnea;
+    use gaitgen::trial::dynamics::Multibody;
+    use gaitgen::trial::motion::Trial;
+    let urdf = "tests/models/floating_walker.urdf";
+    let model = gaitgen::runtime::read(Path::new(urdf)).unwrap();
+    let names = model.joint_names.clone();
+    let dir = scratch("joint-log");
+    let header = |extra: &str| format!("time,{}{extra}\n", names.join(","));
+    let mut plain = header("");
+    for k in 0..=200 {
+        let t = 0.005 * k as f64;
+        let q: Vec<String> = (0..names.len())
+            .map(|i| {
+                let i = i as f64;
+                let swing = 0.05 * ((1.0 + 0.3 * i) * 6.0 * t).sin();
+                (0.1 * (i + 1.0).sin() + swing).to_string()
+            })
+            .collect();
+        plain += &format!("{t},{}\n", q.join(","));
+    }
+    let plain_path = dir.join("plain.csv");
+    std::fs::write(&plain_path, &plain).unwrap();
+    let trial = Trial::read(&model, &plain_path, None, None, None, None).unwrap();
+    let sole = model
+        .frame_names
+        .iter()
+        .position(|f| *f == "left_sole")
+        .unwrap();
+    let mut log =
+        header(",left_sole_fx,left_sole_fy,left_sole_fz,left_sole_tx,left_sole_ty,left_sole_tz");
+    for (k, row) in plain.lines().skip(1).enumerate() {
+        let (q, qd, qdd) = (&trial.q[k], &trial.qd[k], &trial.qdd[k]);
+        let w = rnea(&model.tree, q, qd, qdd);
+        let (r, p) = model.frame_pose(sole, q);
+        let (f, m) = (w.root_force, w.root_moment);
+        let about_sole = [
+            m[0] - (p[1] * f[2] - p[2] * f[1]),
+            m[1] - (p[2] * f[0] - p[0] * f[2]),
+            m[2] - (p[0] * f[1] - p[1] * f[0]),
+        ];
+        let local = |v: [f64; 3]| -> Vec<String> {
+            (0..3)
+                .map(|j| (0..3).map(|i| r[i][j] * v[i]).sum::<f64>().to_string())
+                .collect()
+        };
+        log += &format!(
+            "{row},{},{}\n",
+            local(f).join(","),
+            local(about_sole).join(",")
+        );
+    }
+    let log_path = dir.join("log.csv");
+    std::fs::write(&log_path, log).unwrap();
+    let out = dir.join("out");
+    ok(&gaitgen(&[
+        "analyse",
+        "--model",
+        urdf,
+        "--motion",
+        log_path.to_str().unwrap(),
+        "--cutoff",
+        "none",
+        "--no-figures",
+        "--out",
+        out.to_str().unwrap(),
+    ]));
+    let mut table = csv::Reader::from_path(out.join("frames.csv")).unwrap();
+    let header = table.headers().unwrap().clone();
+    let column = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let weight = model.tree.bodies.iter().map(|b| b.mass).sum::<f64>() * 9.81;
+    let base: Vec<usize> = [
+        "x_force",
+        "y_force",
+        "z_force",
+        "yaw_moment",
+        "pitch_moment",
+        "roll_moment",
+    ]
+    .iter()
+    .map(|c| column(&format!("base_{c}")))
+    .collect();
+    let mut rows = 0;
+    for row in table.records() {
+        let row = row.unwrap();
+        let value = |k: usize| row[k].parse::<f64>().unwrap();
+        for &k in &base {
+            assert!(
+                value(k).abs() < 1e-9 * weight,
+                "{}: {}",
+                &header[k],
+                value(k)
+            );
+        }
+        for axis in ["x", "y"] {
+            let (zmp, cop) = (
+                value(column(&format!("zmp_{axis}"))),
+                value(column(&format!("cop_{axis}"))),
+            );
+            assert!((zmp - cop).abs() < 1e-9, "zmp {zmp} cop {cop}");
+        }
+        assert_eq!(&row[column("left_sole_stance")], "1");
+        rows += 1;
+    }
+    assert_eq!(rows, 201);
+}
