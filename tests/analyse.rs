@@ -8,6 +8,10 @@ fn gaitgen(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_gaitgen"))
         .args(args)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env(
+            "GAITGEN_CACHE",
+            Path::new(env!("CARGO_TARGET_TMPDIR")).join("model-cache"),
+        )
         .output()
         .expect("the gaitgen binary runs")
 }

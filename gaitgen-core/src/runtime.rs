@@ -44,7 +44,37 @@ pub struct RuntimeModel {
 /// The model's tables are allocated once and kept for the life of the program (a
 /// [`TreeModel`] holds `'static` data, as the compiled one's); read each model once.
 pub fn read(path: &Path) -> Result<RuntimeModel, ModelError> {
-    let tree = gaitgen_ir::tree(path).map_err(|e| ModelError {
+    model(path, gaitgen_ir::tree(path))
+}
+
+/// Where [`read_cached`] keeps what it reads: `$GAITGEN_CACHE` (`off`: nowhere), else
+/// `$XDG_CACHE_HOME/gaitgen`, else `$HOME/.cache/gaitgen`.
+pub fn cache_dir() -> Option<PathBuf> {
+    let var = |k: &str| std::env::var_os(k).filter(|v| !v.is_empty());
+    if let Some(dir) = var("GAITGEN_CACHE") {
+        return (dir != "off").then(|| PathBuf::from(dir));
+    }
+    if let Some(dir) = var("XDG_CACHE_HOME") {
+        return Some(PathBuf::from(dir).join("gaitgen"));
+    }
+    var("HOME").map(|h| PathBuf::from(h).join(".cache").join("gaitgen"))
+}
+
+/// [`read`], an OpenSim model through the cache in [`cache_dir`]: its bodies, joints and
+/// constraints kept as the file gives them, read again at a tenth of the cost of the whole file
+/// (`gaitgen_ir::load::cache`); the same model either way.
+pub fn read_cached(path: &Path) -> Result<RuntimeModel, ModelError> {
+    match cache_dir() {
+        Some(cache) => model(path, gaitgen_ir::tree_cached(path, &cache)),
+        None => read(path),
+    }
+}
+
+fn model(
+    path: &Path,
+    tree: gaitgen_ir::error::Result<ir::Tree>,
+) -> Result<RuntimeModel, ModelError> {
+    let tree = tree.map_err(|e| ModelError {
         path: path.to_path_buf(),
         message: e.to_string(),
     })?;

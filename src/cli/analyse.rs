@@ -149,9 +149,10 @@ impl AnalyseArgs {
     }
 }
 
-/// Reads a model file at run time, its error one line naming the file.
+/// Reads a model file at run time (an OpenSim model through the cache, [`runtime::read_cached`]),
+/// its error one line naming the file.
 pub fn model(path: &Path) -> Result<RuntimeModel, CliError> {
-    runtime::read(path).map_err(|e| CliError::Usage(e.to_string()))
+    runtime::read_cached(path).map_err(|e| CliError::Usage(e.to_string()))
 }
 
 /// Reads and analyses one trial on `model`.

@@ -89,6 +89,8 @@ fn the_run_time_model_measures_as_the_compiled_one() {
         for i in 0..3 {
             same(a.frames.zmp[k][i], b.frames.zmp[k][i], "ZMP");
             same(a.frames.xcom[k][i], b.frames.xcom[k][i], "XCoM");
+            let (u, v) = (a.frames.com_velocity[k][i], b.frames.com_velocity[k][i]);
+            same(u, v, "COM velocity (dual numbers against the forward pass)");
         }
     }
     assert_eq!(a.windows.len(), b.windows.len());

@@ -92,6 +92,46 @@ pub fn com<S: Scalar>(tree: &TreeModel, q: &[S]) -> V3<S> {
     scale(S::from_f64(1.0 / tree.moving_mass()), sum)
 }
 
+/// The centre of mass and its velocity at `(q, qd)`, on one forward pass of positions and
+/// velocities: each body's angular velocity `w_i = w_p + a_i xd_i` (revolute) and origin
+/// velocity `v_i = v_p + w_p x (o_i - o_p) + a_i xd_i` (prismatic), `a_i` the world axis and
+/// `xd_i = f'(q) qd` the joint's rate through its coupling; a mass centre moves at
+/// `v_i + w_i x (c_i - o_i)`.
+pub fn com_state(tree: &TreeModel, q: &[f64], qd: &[f64]) -> ([f64; 3], [f64; 3]) {
+    com_state_on(tree, &poses(tree, q), q, qd)
+}
+
+/// [`com_state`] on the poses `p` of `q` ([`poses`]).
+pub fn com_state_on(
+    tree: &TreeModel,
+    p: &Poses<f64>,
+    q: &[f64],
+    qd: &[f64],
+) -> ([f64; 3], [f64; 3]) {
+    let n = tree.bodies.len();
+    let (mut w, mut v) = (vec![[0.0; 3]; n], vec![[0.0; 3]; n]);
+    let (mut c, mut cd) = ([0.0; 3], [0.0; 3]);
+    for (i, body) in tree.bodies.iter().enumerate().skip(1) {
+        let (Some(joint), Some(parent)) = (body.joint, body.parent) else {
+            continue;
+        };
+        let axis = mat_vec(&p.rot[i], joint.axis);
+        let xd = coupled(&joint.coupling, q[joint.coordinate], 1) * qd[joint.coordinate];
+        let lever = sub(p.pos[i], p.pos[parent]);
+        v[i] = add(v[parent], cross(w[parent], lever));
+        w[i] = w[parent];
+        match joint.kind {
+            JointKind::Revolute => w[i] = add(w[i], scale(xd, axis)),
+            JointKind::Prismatic => v[i] = add(v[i], scale(xd, axis)),
+        }
+        let at = mat_vec(&p.rot[i], body.com);
+        c = add(c, scale(body.mass, add(p.pos[i], at)));
+        cd = add(cd, scale(body.mass, add(v[i], cross(w[i], at))));
+    }
+    let m = 1.0 / tree.moving_mass();
+    (scale(m, c), scale(m, cd))
+}
+
 /// Ground projection of the centre of mass (eq 11).
 pub fn gcom<S: Scalar>(tree: &TreeModel, q: &[S]) -> V3<S> {
     let c = com(tree, q);

@@ -1,6 +1,6 @@
 //! Interpreted recursive Newton-Euler algorithm (eqs 5-7): loops over the bodies.
 
-use super::kinematics::poses;
+use super::kinematics::{poses, Poses};
 use super::scalar::*;
 use crate::tree::{JointKind, TreeModel};
 
@@ -18,8 +18,18 @@ pub struct Wrenches<S> {
 
 /// Runs the forward and backward passes.
 pub fn rnea<S: Scalar>(tree: &TreeModel, q: &[S], qd: &[S], qdd: &[S]) -> Wrenches<S> {
+    rnea_on(tree, &poses(tree, q), q, qd, qdd)
+}
+
+/// [`rnea`] on the poses `p` of `q` ([`poses`]), for callers that need them too.
+pub fn rnea_on<S: Scalar>(
+    tree: &TreeModel,
+    p: &Poses<S>,
+    q: &[S],
+    qd: &[S],
+    qdd: &[S],
+) -> Wrenches<S> {
     let n = tree.bodies.len();
-    let p = poses(tree, q);
     let zero = v_const::<S>([0.0; 3]);
     let mut w = vec![zero; n];
     let mut wd = vec![zero; n];

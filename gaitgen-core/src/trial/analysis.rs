@@ -8,7 +8,7 @@
 //! a partial one and is left out), or the time spans the user gives, each on the load that
 //! carries the most over it.
 
-use super::dynamics::{subtract_loads, AppliedForce, Multibody};
+use super::dynamics::{AppliedForce, FrameState, Multibody};
 use super::foot::{floating_base, SoleSize, StanceFoot};
 use super::motion::Trial;
 use super::stance::{self, Window};
@@ -144,10 +144,7 @@ fn centre_of_pressure(up: [f64; 3], force: [f64; 3], moment: [f64; 3]) -> [f64; 
 
 /// What one frame gives: moments, COM and its velocity, ZMP, COP.
 struct FrameValues {
-    tau: Vec<f64>,
-    com: [f64; 3],
-    com_velocity: [f64; 3],
-    zmp: [f64; 3],
+    state: FrameState,
     cop: Option<[f64; 3]>,
 }
 
@@ -161,10 +158,8 @@ fn frame<M: Multibody + ?Sized>(
 ) -> FrameValues {
     let e = model.tree().up();
     let (q, qd, qdd) = (&trial.q[k], &trial.qd[k], &trial.qdd[k]);
-    let (com, com_velocity) = model.com_state(q, qd);
-    let (mut tau, zmp) = model.free_motion(q, qd, qdd);
     let applied: Vec<_> = applied.iter().flatten().copied().collect();
-    subtract_loads(model, q, &mut tau, &applied);
+    let state = model.frame_state(q, qd, qdd, &applied);
     let (mut force, mut moment) = ([0.0; 3], [0.0; 3]);
     for w in &applied {
         let m = cross(w.point, w.force);
@@ -174,13 +169,7 @@ fn frame<M: Multibody + ?Sized>(
         }
     }
     let cop = (dot(e, force) > threshold).then(|| centre_of_pressure(e, force, moment));
-    FrameValues {
-        tau,
-        com,
-        com_velocity,
-        zmp,
-        cop,
-    }
+    FrameValues { state, cop }
 }
 
 /// Every frame of `trial` on `model`.
@@ -200,14 +189,14 @@ pub fn frames<M: Multibody + ?Sized>(model: &M, trial: &Trial, threshold: f64) -
         vertical,
         ..Frames::default()
     };
-    for v in values {
-        f.gcom.push(horizontal(v.com, e));
-        f.xcom.push(recorded::xcom(v.com, v.com_velocity, g));
-        f.com.push(v.com);
-        f.com_velocity.push(v.com_velocity);
-        f.zmp.push(v.zmp);
-        f.cop.push(v.cop);
-        f.tau.push(v.tau);
+    for FrameValues { state: s, cop } in values {
+        f.gcom.push(horizontal(s.com, e));
+        f.xcom.push(recorded::xcom(s.com, s.com_velocity, g));
+        f.com.push(s.com);
+        f.com_velocity.push(s.com_velocity);
+        f.zmp.push(s.zmp);
+        f.cop.push(cop);
+        f.tau.push(s.tau);
     }
     f
 }

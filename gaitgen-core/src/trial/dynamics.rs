@@ -68,6 +68,36 @@ pub trait Multibody {
             .collect()
     }
 
+    /// What a trial's frame needs at one state: the generalised forces with `loads` applied,
+    /// the free motion's ZMP, the centre of mass and its velocity; on one pass of the poses
+    /// where the model shares them.
+    fn frame_state(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        loads: &[AppliedForce],
+    ) -> FrameState {
+        let (mut tau, zmp) = self.free_motion(q, qd, qdd);
+        self.subtract_loads(q, &mut tau, loads);
+        let (com, com_velocity) = self.com_state(q, qd);
+        FrameState {
+            tau,
+            zmp,
+            com,
+            com_velocity,
+        }
+    }
+
+    /// `tau -= J^T w` for every wrench `w` of `loads` at `q`.
+    fn subtract_loads(&self, q: &[f64], tau: &mut [f64], loads: &[AppliedForce]) {
+        for w in loads {
+            for (t, g) in tau.iter_mut().zip(self.generalised_forces(q, w)) {
+                *t -= g;
+            }
+        }
+    }
+
     /// Velocity of the centre of mass, `d com / dt` at `(q, qd)`: exact, by the oracle on dual
     /// numbers seeded with `qd`.
     fn com_velocity(&self, q: &[f64], qd: &[f64]) -> [f64; 3] {
@@ -217,20 +247,69 @@ impl Multibody for RuntimeModel {
     fn com(&self, q: &[f64]) -> [f64; 3] {
         crate::oracle::com(&self.tree, q)
     }
+    fn com_state(&self, q: &[f64], qd: &[f64]) -> ([f64; 3], [f64; 3]) {
+        crate::oracle::kinematics::com_state(&self.tree, q, qd)
+    }
     fn tree(&self) -> &TreeModel {
         &self.tree
     }
     fn position_limits(&self) -> Vec<[f64; 2]> {
         self.position_limits.clone()
     }
-    /// By the joints from the body to the root, on one pass of the poses: a revolute joint of
-    /// world axis `a` through its child's origin `c` takes `a . ((p - c) x f + m)`, a prismatic
-    /// one `a . f`, each times its coupling's slope in the coordinate it follows (virtual work,
-    /// the Jacobians' columns without forming them).
+    /// By the joints from the body to the root ([`subtract_loads_on`]).
     fn generalised_forces(&self, q: &[f64], w: &AppliedForce) -> Vec<f64> {
-        let tree = &self.tree;
-        let poses = crate::oracle::kinematics::poses::<f64>(tree, q);
         let mut tau = vec![0.0; q.len()];
+        self.subtract_loads(q, &mut tau, std::slice::from_ref(w));
+        tau.iter_mut().for_each(|t| *t = -*t);
+        tau
+    }
+    /// By the joints from each body to the root ([`subtract_loads_on`]), on one pass of the
+    /// poses for all the loads.
+    fn subtract_loads(&self, q: &[f64], tau: &mut [f64], loads: &[AppliedForce]) {
+        if !loads.is_empty() {
+            let poses = crate::oracle::kinematics::poses::<f64>(&self.tree, q);
+            subtract_loads_on(&self.tree, &poses, q, tau, loads);
+        }
+    }
+    /// One pass of the poses for the recursions, the loads and the centre of mass.
+    fn frame_state(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        loads: &[AppliedForce],
+    ) -> FrameState {
+        use crate::oracle::{kinematics, rnea, scalar};
+        let tree = &self.tree;
+        let poses = kinematics::poses::<f64>(tree, q);
+        let w = rnea::rnea_on(tree, &poses, q, qd, qdd);
+        let e = tree.up();
+        let den = scalar::dot(e, w.root_force);
+        let zmp = scalar::cross(e, w.root_moment).map(|x| x / den);
+        let mut tau = w.tau;
+        subtract_loads_on(tree, &poses, q, &mut tau, loads);
+        let (com, com_velocity) = kinematics::com_state_on(tree, &poses, q, qd);
+        FrameState {
+            tau,
+            zmp,
+            com,
+            com_velocity,
+        }
+    }
+}
+
+/// `tau -= J^T w` for the `loads` on `tree` at `q` with poses `poses`, by the joints from each
+/// body to the root: a revolute joint of world axis `a` through its child's origin `c` takes
+/// `a . ((p - c) x f + m)`, a prismatic one `a . f`, each times its coupling's slope in the
+/// coordinate it follows (virtual work, the Jacobians' columns without forming them).
+fn subtract_loads_on(
+    tree: &TreeModel,
+    poses: &crate::oracle::kinematics::Poses<f64>,
+    q: &[f64],
+    tau: &mut [f64],
+    loads: &[AppliedForce],
+) {
+    for w in loads {
         let mut b = tree.frames[w.frame].body;
         while let (Some(parent), Some(j)) = (tree.bodies[b].parent, tree.bodies[b].joint) {
             let axis = rotate(&poses.rot[b], j.axis);
@@ -243,11 +322,23 @@ impl Multibody for RuntimeModel {
                 }
             };
             let slope = j.coupling.derivative(q[j.coordinate], 1);
-            tau[j.coordinate] += slope * (0..3).map(|i| axis[i] * along[i]).sum::<f64>();
+            tau[j.coordinate] -= slope * (0..3).map(|i| axis[i] * along[i]).sum::<f64>();
             b = parent;
         }
-        tau
     }
+}
+
+/// What a trial's frame needs at one state ([`Multibody::frame_state`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrameState {
+    /// Generalised forces with the loads applied.
+    pub tau: Vec<f64>,
+    /// The free motion's ZMP.
+    pub zmp: [f64; 3],
+    /// Centre of mass.
+    pub com: [f64; 3],
+    /// Its velocity.
+    pub com_velocity: [f64; 3],
 }
 
 /// A wrench on a body, root frame: a force at a point, and a free moment.
@@ -284,23 +375,48 @@ pub fn applied<M: Multibody + ?Sized>(
     row: usize,
     q: &[f64],
 ) -> Option<AppliedForce> {
+    Some(applied_at(
+        model,
+        frames_of(model, samples)?,
+        samples.rows[row],
+        q,
+    ))
+}
+
+/// The frames of a load: the body pushed on, the force's frame, the point's frame (indices into
+/// the model's frames); `None` for a frame the model does not have.
+pub fn frames_of<M: Multibody + ?Sized>(model: &M, samples: &ForceSamples) -> Option<[usize; 3]> {
     let names = model.frame_names();
     let index = |name: &str| names.iter().position(|n| *n == name);
-    let frame = index(&samples.force.body)?;
-    let [f, p, m] = samples.rows[row];
-    let force_frame = model.frame_pose(index(&samples.force.force_frame)?, q);
-    let point_frame = if samples.force.point_frame == samples.force.force_frame {
-        force_frame
+    let f = &samples.force;
+    Some([
+        index(&f.body)?,
+        index(&f.force_frame)?,
+        index(&f.point_frame)?,
+    ])
+}
+
+/// The wrench `[force, point, torque]` given in the frames `[body, force frame, point frame]`
+/// ([`frames_of`]), at `q` in the root frame.
+pub fn applied_at<M: Multibody + ?Sized>(
+    model: &M,
+    [body, force_frame, point_frame]: [usize; 3],
+    [f, p, m]: [[f64; 3]; 3],
+    q: &[f64],
+) -> AppliedForce {
+    let in_force = model.frame_pose(force_frame, q);
+    let in_point = if point_frame == force_frame {
+        in_force
     } else {
-        model.frame_pose(index(&samples.force.point_frame)?, q)
+        model.frame_pose(point_frame, q)
     };
-    let placed = rotate(&point_frame.0, p);
-    Some(AppliedForce {
-        frame,
-        force: rotate(&force_frame.0, f),
-        point: std::array::from_fn(|i| point_frame.1[i] + placed[i]),
-        torque: rotate(&force_frame.0, m),
-    })
+    let placed = rotate(&in_point.0, p);
+    AppliedForce {
+        frame: body,
+        force: rotate(&in_force.0, f),
+        point: std::array::from_fn(|i| in_point.1[i] + placed[i]),
+        torque: rotate(&in_force.0, m),
+    }
 }
 
 /// The generalised forces of `(q, qd, qdd)` with `loads` applied: `rnea - J^T w`.
@@ -312,20 +428,6 @@ pub fn inverse_dynamics<M: Multibody + ?Sized>(
     loads: &[AppliedForce],
 ) -> Vec<f64> {
     let mut tau = model.rnea(q, qd, qdd);
-    subtract_loads(model, q, &mut tau, loads);
+    model.subtract_loads(q, &mut tau, loads);
     tau
-}
-
-/// `tau -= J^T w` for every wrench of `loads` at `q`.
-pub fn subtract_loads<M: Multibody + ?Sized>(
-    model: &M,
-    q: &[f64],
-    tau: &mut [f64],
-    loads: &[AppliedForce],
-) {
-    for w in loads {
-        for (t, g) in tau.iter_mut().zip(model.generalised_forces(q, w)) {
-            *t -= g;
-        }
-    }
 }

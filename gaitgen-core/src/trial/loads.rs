@@ -121,10 +121,7 @@ impl ForceSamples {
             if optional && prefix.is_empty() {
                 return Ok(vec![[0.0; 3]; n]);
             }
-            let cols = ["x", "y", "z"].map(|axis| {
-                grf.required(&format!("{prefix}{axis}"))
-                    .map(<[f64]>::to_vec)
-            });
+            let cols = ["x", "y", "z"].map(|axis| grf.required(&format!("{prefix}{axis}")));
             let [x, y, z] = cols;
             let (x, y, z) = (x?, y?, z?);
             Ok((0..n).map(|i| [x[i], y[i], z[i]]).collect())

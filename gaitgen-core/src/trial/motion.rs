@@ -2,7 +2,7 @@
 //! Storage file, smoothed and differentiated ([`super::filter`]), with the measured external
 //! loads at the same times, and its joint moments.
 
-use super::dynamics::{applied, inverse_dynamics, AppliedForce, Multibody};
+use super::dynamics::{applied_at, frames_of, inverse_dynamics, AppliedForce, Multibody};
 use super::filter::low_pass;
 use super::loads::ForceSamples;
 use super::recording::{LoadSamples, Recording};
@@ -123,10 +123,14 @@ impl Trial {
     /// Per frame, per load: its wrench in the root frame (`None` for a load on a body the model
     /// lacks, which [`Trial::read`] rejects).
     pub fn wrenches<M: Multibody + ?Sized>(&self, model: &M) -> Vec<Vec<Option<AppliedForce>>> {
+        let frames: Vec<_> = self.loads.iter().map(|l| frames_of(model, l)).collect();
         (0..self.time.len())
             .map(|k| {
                 let q = &self.q[k];
-                self.loads.iter().map(|l| applied(model, l, k, q)).collect()
+                let at = |(l, f): (&ForceSamples, &Option<[usize; 3]>)| {
+                    f.map(|f| applied_at(model, f, l.rows[k], q))
+                };
+                self.loads.iter().zip(&frames).map(at).collect()
             })
             .collect()
     }

@@ -26,8 +26,19 @@ use xml::{numbers, vec3, Element};
 
 /// Parses an OpenSim model document.
 pub fn parse(text: &str) -> Result<RawModel> {
+    model(&xml::Document::parse(text)?)
+}
+
+/// Parses an OpenSim model document, and gives with it the document without what the loader
+/// skips (its forces, markers, geometry: [`xml::SKIPPED`]), which parses to the same model.
+pub fn parse_and_strip(text: &str) -> Result<(RawModel, String)> {
     let doc = xml::Document::parse(text)?;
-    let root = Element::root(&doc);
+    Ok((model(&doc)?, doc.without_skipped()))
+}
+
+/// The model of the document `doc`.
+fn model(doc: &xml::Document) -> Result<RawModel> {
+    let root = Element::root(doc);
     ensure!(
         root.tag() == "OpenSimDocument",
         "the root element is <{}>, not <OpenSimDocument>: not an OpenSim model",
