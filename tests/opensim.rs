@@ -201,3 +201,39 @@ fn a_trial_matches_opensims_inverse_dynamics_tool() {
         common::assert_close(a, b, 1e-12, "the trial read at run time");
     }
 }
+
+/// Each coordinate's `<default_value>`, found in the file's text by its `<Coordinate name>`.
+fn defaults_in(file: &str, names: &[&str]) -> Vec<f64> {
+    let text = std::fs::read_to_string(file).unwrap();
+    names
+        .iter()
+        .map(|name| {
+            let at = text.find(&format!("<Coordinate name=\"{name}\">")).unwrap();
+            let end = at + text[at..].find("</Coordinate>").unwrap();
+            let element = &text[at..end];
+            element.find("<default_value>").map_or(0.0, |v| {
+                let v = &element[v + "<default_value>".len()..];
+                v[..v.find('<').unwrap()].trim().parse().unwrap()
+            })
+        })
+        .collect()
+}
+
+/// `DEFAULT_POSITIONS` are the coordinates' `<default_value>`s, in the compiled and the run-time
+/// model; a URDF model's are zero.
+#[test]
+fn default_positions_are_the_files() {
+    let file = "models/opensim/gait2392_subject01.osim";
+    let expected = defaults_in(file, &Gait2392::JOINT_NAMES);
+    assert_eq!(Gait2392::DEFAULT_POSITIONS.to_vec(), expected);
+    assert!(expected.iter().any(|&d| d != 0.0), "{expected:?}");
+    let runtime = gaitgen::runtime::read(std::path::Path::new(file)).unwrap();
+    assert_eq!(runtime.default_positions, expected);
+    let gait10 = "models/opensim/gait10dof18musc_subject01.osim";
+    assert_eq!(
+        Gait10dof::DEFAULT_POSITIONS.to_vec(),
+        defaults_in(gait10, &Gait10dof::JOINT_NAMES)
+    );
+    gait_model!("models/biped4.urdf");
+    assert_eq!(Biped4::DEFAULT_POSITIONS, [0.0; 4]);
+}

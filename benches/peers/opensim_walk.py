@@ -12,6 +12,7 @@ redistributed here. Writes WORK/opensim_walk.json.
 import argparse
 import json
 import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -166,6 +167,10 @@ def main():
     gaitgen = os.path.join(args.repo, "target", "release", "gaitgen")
     ours = [gaitgen, "analyse", "--model", f"{work}/model.osim", "--motion", f"{work}/walk_ik.mot",
             "--loads", f"{work}/loads.xml", "--time", f"{SPAN[0]}:{SPAN[1]}", "--out", f"{work}/gaitgen"]
+    # First use: an empty model cache (the model read whole, its cache entry written).
+    cache = os.path.join(work, "model-cache")
+    shutil.rmtree(cache, ignore_errors=True)
+    os.environ["GAITGEN_CACHE"] = cache
     first = timed(ours, 1)[0]
     tool = [sys.executable, "-c", TOOL, work, str(SPAN[0]), str(SPAN[1])]
     theirs, mine = [], []

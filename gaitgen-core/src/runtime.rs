@@ -36,6 +36,8 @@ pub struct RuntimeModel {
     pub frame_names: Vec<&'static str>,
     /// Each coordinate's `[lower, upper]` position limits.
     pub position_limits: Vec<[f64; 2]>,
+    /// Each coordinate's default position (`DEFAULT_POSITIONS`).
+    pub default_positions: Vec<f64>,
 }
 
 /// Reads and validates the model file at `path` (as the macro does without options: the file's
@@ -82,6 +84,7 @@ fn model(
         joint_names: tree.joints().map(|j| leak_str(&j.name)).collect(),
         frame_names: tree.frames.iter().map(|f| leak_str(&f.name)).collect(),
         position_limits: tree.joints().map(|j| j.limits.position).collect(),
+        default_positions: tree.joints().map(|j| j.default).collect(),
         tree: tree_model(&tree),
     })
 }

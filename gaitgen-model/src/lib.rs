@@ -116,6 +116,9 @@ pub trait GaitModel<const N: usize> {
     /// Largest speed (rad/s or m/s) of each coordinate, the URDF's `<limit velocity>`; infinite
     /// where the model gives none.
     const VELOCITY_LIMITS: [f64; N];
+    /// Each coordinate's default position (rad or m): an OpenSim coordinate's
+    /// `<default_value>`; zero for URDF and DH models (emitted only where some is not zero).
+    const DEFAULT_POSITIONS: [f64; N] = [0.0; N];
 
     /// Inverse dynamics: joint torques from positions, velocities and accelerations.
     fn rnea(&self, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> [f64; N];

@@ -89,6 +89,7 @@ impl Lowering<'_> {
                     coupling: Coupling::IDENTITY,
                     mimic: false,
                     limits: self.limits[j],
+                    default: joint.default,
                 }),
                 inertia: if reversed {
                     Inertia::ZERO

@@ -55,6 +55,9 @@ pub struct RawJoint {
     pub coupling: Option<RawCoupling>,
     /// `<limit>`, as far as the file gives it.
     pub limits: RawLimits,
+    /// The coordinate's default position (an OpenSim coordinate's `<default_value>`; 0 for
+    /// URDF and DH), rad or m.
+    pub default: f64,
 }
 
 /// A joint's limits as the file gives them, `None` where it gives none (a continuous joint's

@@ -37,6 +37,9 @@ pub struct Joint {
     pub mimic: bool,
     /// Position, effort and velocity limits.
     pub limits: Limits,
+    /// The coordinate's default position (rad or m): an OpenSim coordinate's
+    /// `<default_value>`, 0 for URDF and DH.
+    pub default: f64,
 }
 
 /// A rigid body of the tree: one moving link with every link fixed to it.

@@ -188,6 +188,7 @@ impl Checked {
             axis: z,
             coupling: None,
             limits,
+            default: 0.0,
         };
         let name = self.name.clone();
         if modified {

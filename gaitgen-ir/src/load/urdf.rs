@@ -93,6 +93,7 @@ pub fn parse(text: &str) -> Result<RawModel> {
                     },
                     _ => limits.get(&j.name).copied().unwrap_or_default(),
                 },
+                default: 0.0,
             })
         })
         .collect::<Result<Vec<_>>>()?;
@@ -170,6 +171,7 @@ fn chain(
             axis,
             coupling: None,
             limits: RawLimits::default(),
+            default: 0.0,
         });
     }
     joints

@@ -270,6 +270,11 @@ fn items(
         quote!([#lo, #hi])
     });
     let effort_limits = limits.iter().map(|l| bound(l.effort));
+    let defaults: Vec<f64> = tree.joints().map(|j| j.default).collect();
+    let default_positions = defaults.iter().any(|&d| d != 0.0).then(|| {
+        let values = defaults.iter().map(|&d| literal(d));
+        quote!(const DEFAULT_POSITIONS: [f64; #n] = [#(#values),*];)
+    });
     let velocity_limits = limits.iter().map(|l| bound(l.velocity));
     let doc_struct = format!(
         "The `{name}` model compiled by `gait_model!`: {n} joints ({}), {} bodies, {} frames, \
@@ -319,6 +324,7 @@ fn items(
             const POSITION_LIMITS: [[f64; 2]; #n] = [#(#position_limits),*];
             const EFFORT_LIMITS: [f64; #n] = [#(#effort_limits),*];
             const VELOCITY_LIMITS: [f64; #n] = [#(#velocity_limits),*];
+            #default_positions
 
             #(#methods)*
         }

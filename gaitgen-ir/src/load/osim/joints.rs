@@ -44,6 +44,7 @@ enum Step {
 struct Coordinate {
     name: String,
     range: [f64; 2],
+    default: f64,
 }
 
 /// The chains of the model's joints, as raw links and joints.
@@ -123,6 +124,7 @@ impl<'b> Chains<'b> {
                     upper: Some(coordinate.range[1]),
                     ..RawLimits::default()
                 },
+                default: if owns { coordinate.default } else { 0.0 },
             });
             link = step_link;
             origin = Pose::IDENTITY;
@@ -136,6 +138,7 @@ impl<'b> Chains<'b> {
             axis: [1.0, 0.0, 0.0],
             coupling: None,
             limits: RawLimits::default(),
+            default: 0.0,
         });
         Ok(())
     }
@@ -203,9 +206,14 @@ fn coordinates(j: &Element) -> Result<Vec<Coordinate>> {
                 }
                 None => [f64::NEG_INFINITY, f64::INFINITY],
             };
+            let default = match c.child("default_value") {
+                Some(_) => numbers(&c, "default_value", Some(1))?[0],
+                None => 0.0,
+            };
             Ok(Coordinate {
                 name: c.name().to_string(),
                 range,
+                default,
             })
         })
         .collect()

@@ -8,7 +8,7 @@
 //!   axis by a function of one coordinate (the function of its `TransformAxis`, [`functions`]).
 //! - **Coordinates** are the generalised coordinates, by their OpenSim names (`JOINT_NAMES`), in
 //!   depth-first order from the ground, a `CustomJoint`'s translations before its rotations;
-//!   their `<range>` is `POSITION_LIMITS`. A locked or clamped coordinate is still a coordinate
+//!   their `<range>` is `POSITION_LIMITS`, their `<default_value>` `DEFAULT_POSITIONS`. A locked or clamped coordinate is still a coordinate
 //!   (its flags are ignored: the dynamics are those of the free tree, as OpenSim's inverse
 //!   dynamics computes them).
 //! - **Gravity** is the model's `<gravity>`, in ground (y up in OpenSim): the ground plane of the
