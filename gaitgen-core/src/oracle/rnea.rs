@@ -115,7 +115,12 @@ pub fn rnea_on<S: Scalar>(
 
 /// The ZMP from the root wrench: `p = (e x n) / (e . f)`.
 pub fn zmp<S: Scalar>(tree: &TreeModel, q: &[S], qd: &[S], qdd: &[S]) -> V3<S> {
-    let w = rnea(tree, q, qd, qdd);
+    zmp_of(tree, &rnea(tree, q, qd, qdd))
+}
+
+/// The ZMP of the root wrench of `w` ([`rnea`]): `p = (e x n) / (e . f)`, `e` the upward
+/// vertical.
+pub fn zmp_of<S: Scalar>(tree: &TreeModel, w: &Wrenches<S>) -> V3<S> {
     let e = v_const::<S>(tree.up());
     let den = dot(e, w.root_force);
     cross(e, w.root_moment).map(|x| x / den)

@@ -239,9 +239,7 @@ impl Multibody for RuntimeModel {
     }
     fn free_motion(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> (Vec<f64>, [f64; 3]) {
         let w = crate::oracle::rnea::rnea(&self.tree, q, qd, qdd);
-        let e = self.tree.up();
-        let den = crate::oracle::scalar::dot(e, w.root_force);
-        let zmp = crate::oracle::scalar::cross(e, w.root_moment).map(|x| x / den);
+        let zmp = crate::oracle::rnea::zmp_of(&self.tree, &w);
         (w.tau, zmp)
     }
     fn com(&self, q: &[f64]) -> [f64; 3] {
@@ -279,13 +277,11 @@ impl Multibody for RuntimeModel {
         qdd: &[f64],
         loads: &[AppliedForce],
     ) -> FrameState {
-        use crate::oracle::{kinematics, rnea, scalar};
+        use crate::oracle::{kinematics, rnea};
         let tree = &self.tree;
         let poses = kinematics::poses::<f64>(tree, q);
         let w = rnea::rnea_on(tree, &poses, q, qd, qdd);
-        let e = tree.up();
-        let den = scalar::dot(e, w.root_force);
-        let zmp = scalar::cross(e, w.root_moment).map(|x| x / den);
+        let zmp = rnea::zmp_of(tree, &w);
         let mut tau = w.tau;
         subtract_loads_on(tree, &poses, q, &mut tau, loads);
         let (com, com_velocity) = kinematics::com_state_on(tree, &poses, q, qd);

@@ -40,25 +40,10 @@ impl Storage {
         };
         let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l));
         let in_degrees = header(&mut lines).map_err(|(n, m)| err(n, m))?;
-        let (n, labels) = lines
-            .by_ref()
-            .find(|(_, l)| !l.trim().is_empty())
-            .ok_or_else(|| err(1, "no column labels after `endheader`".into()))?;
-        let labels: Vec<String> = labels.split('\t').map(|s| s.trim().to_string()).collect();
-        if labels.first().map(String::as_str) != Some("time") {
-            return Err(err(
-                n,
-                format!("the first column is `{}`, not `time`", labels[0]),
-            ));
-        }
-        let (time, columns) =
-            rows(lines, &labels, str::split_ascii_whitespace).map_err(|(n, m)| err(n, m))?;
-        if time.is_empty() {
-            return Err(err(n, "no rows after the column labels".into()));
-        }
+        let (labels, time, columns) = table(path, lines, '\t', str::split_ascii_whitespace)?;
         Ok(Storage {
             path: path.to_path_buf(),
-            labels: labels[1..].to_vec(),
+            labels,
             time,
             columns,
             in_degrees,
@@ -69,34 +54,15 @@ impl Storage {
     /// row of numbers per frame, in SI units (angles in radians). Lines starting with `#` are
     /// comments.
     pub fn parse_csv(path: &Path, text: &str) -> Result<Storage, TrialError> {
-        let err = |line: usize, message: String| TrialError {
-            path: path.to_path_buf(),
-            line: Some(line),
-            message,
-        };
-        let mut lines = text
+        let lines = text
             .lines()
             .enumerate()
             .map(|(i, l)| (i + 1, l))
             .filter(|(_, l)| !l.trim_start().starts_with('#'));
-        let (n, labels) = lines
-            .by_ref()
-            .find(|(_, l)| !l.trim().is_empty())
-            .ok_or_else(|| err(1, "no line of column labels".into()))?;
-        let labels: Vec<String> = labels.split(',').map(|s| s.trim().to_string()).collect();
-        if labels.first().map(String::as_str) != Some("time") {
-            return Err(err(
-                n,
-                format!("the first column is `{}`, not `time`", labels[0]),
-            ));
-        }
-        let (time, columns) = rows(lines, &labels, comma_separated).map_err(|(n, m)| err(n, m))?;
-        if time.is_empty() {
-            return Err(err(n, "no rows after the column labels".into()));
-        }
+        let (labels, time, columns) = table(path, lines, ',', comma_separated)?;
         Ok(Storage {
             path: path.to_path_buf(),
-            labels: labels[1..].to_vec(),
+            labels,
             time,
             columns,
             in_degrees: false,
@@ -117,6 +83,39 @@ impl Storage {
             message: format!("no column `{label}`"),
         })
     }
+}
+
+/// The table after a header: the first line that is not blank holds the labels (separated by
+/// `sep`, `time` first), the rest the rows (fields split by `split`). The labels after `time`,
+/// the times and the columns.
+#[allow(clippy::type_complexity)]
+fn table<'a, F: Iterator<Item = &'a str>>(
+    path: &Path,
+    mut lines: impl Iterator<Item = (usize, &'a str)>,
+    sep: char,
+    split: impl Fn(&'a str) -> F,
+) -> Result<(Vec<String>, Vec<f64>, Vec<Vec<f64>>), TrialError> {
+    let err = |line: usize, message: String| TrialError {
+        path: path.to_path_buf(),
+        line: Some(line),
+        message,
+    };
+    let (n, labels) = lines
+        .by_ref()
+        .find(|(_, l)| !l.trim().is_empty())
+        .ok_or_else(|| err(1, "no line of column labels".into()))?;
+    let labels: Vec<String> = labels.split(sep).map(|s| s.trim().to_string()).collect();
+    if labels.first().map(String::as_str) != Some("time") {
+        return Err(err(
+            n,
+            format!("the first column is `{}`, not `time`", labels[0]),
+        ));
+    }
+    let (time, columns) = rows(lines, &labels, split).map_err(|(n, m)| err(n, m))?;
+    if time.is_empty() {
+        return Err(err(n, "no rows after the column labels".into()));
+    }
+    Ok((labels[1..].to_vec(), time, columns))
 }
 
 /// A line number and what is wrong there.
