@@ -11,6 +11,7 @@
 
 use super::loads::ForceSamples;
 use crate::model::GaitModel;
+use crate::oracle::scalar::{cross, mat_vec};
 use crate::runtime::RuntimeModel;
 use crate::tree::{JointKind, TreeModel};
 
@@ -78,8 +79,9 @@ pub trait Multibody {
         qdd: &[f64],
         loads: &[AppliedForce],
     ) -> FrameState {
-        let (mut tau, zmp) = self.free_motion(q, qd, qdd);
+        let mut tau = self.rnea(q, qd, qdd);
         self.subtract_loads(q, &mut tau, loads);
+        let zmp = self.zmp(q, qd, qdd);
         let (com, com_velocity) = self.com_state(q, qd);
         FrameState {
             tau,
@@ -111,12 +113,6 @@ pub trait Multibody {
         let x: Vec<Dual> = q.iter().zip(qd).map(|(&v, &d)| Dual::new(v, d)).collect();
         let c = crate::oracle::kinematics::com(self.tree(), &x);
         (c.map(|c| c.v), c.map(|c| c.d))
-    }
-
-    /// The free motion's generalised forces and its ZMP, `(rnea, zmp)`: one pass of the
-    /// recursions where the model computes both from the same wrenches.
-    fn free_motion(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> (Vec<f64>, [f64; 3]) {
-        (self.rnea(q, qd, qdd), self.zmp(q, qd, qdd))
     }
 }
 
@@ -237,11 +233,6 @@ impl Multibody for RuntimeModel {
     fn zmp(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> [f64; 3] {
         crate::oracle::zmp(&self.tree, q, qd, qdd)
     }
-    fn free_motion(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> (Vec<f64>, [f64; 3]) {
-        let w = crate::oracle::rnea::rnea(&self.tree, q, qd, qdd);
-        let zmp = crate::oracle::rnea::zmp_of(&self.tree, &w);
-        (w.tau, zmp)
-    }
     fn com(&self, q: &[f64]) -> [f64; 3] {
         crate::oracle::com(&self.tree, q)
     }
@@ -308,7 +299,7 @@ fn subtract_loads_on(
     for w in loads {
         let mut b = tree.frames[w.frame].body;
         while let (Some(parent), Some(j)) = (tree.bodies[b].parent, tree.bodies[b].joint) {
-            let axis = rotate(&poses.rot[b], j.axis);
+            let axis = mat_vec(&poses.rot[b], j.axis);
             let along = match j.kind {
                 JointKind::Prismatic => w.force,
                 JointKind::Revolute => {
@@ -350,35 +341,6 @@ pub struct AppliedForce {
     pub torque: [f64; 3],
 }
 
-fn rotate(r: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
-    std::array::from_fn(|i| (0..3).map(|k| r[i][k] * v[k]).sum())
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-/// The wrench of row `row` of `samples` at `q`, in the root frame: force and torque rotated from
-/// their frame, the point placed from its (`ground` is the root). `None` for a frame the model
-/// does not have.
-pub fn applied<M: Multibody + ?Sized>(
-    model: &M,
-    samples: &ForceSamples,
-    row: usize,
-    q: &[f64],
-) -> Option<AppliedForce> {
-    Some(applied_at(
-        model,
-        frames_of(model, samples)?,
-        samples.rows[row],
-        q,
-    ))
-}
-
 /// The frames of a load: the body pushed on, the force's frame, the point's frame (indices into
 /// the model's frames); `None` for a frame the model does not have.
 pub fn frames_of<M: Multibody + ?Sized>(model: &M, samples: &ForceSamples) -> Option<[usize; 3]> {
@@ -393,7 +355,8 @@ pub fn frames_of<M: Multibody + ?Sized>(model: &M, samples: &ForceSamples) -> Op
 }
 
 /// The wrench `[force, point, torque]` given in the frames `[body, force frame, point frame]`
-/// ([`frames_of`]), at `q` in the root frame.
+/// ([`frames_of`]), at `q` in the root frame: force and torque rotated from their frame, the
+/// point placed from its (`ground` is the root).
 pub fn applied_at<M: Multibody + ?Sized>(
     model: &M,
     [body, force_frame, point_frame]: [usize; 3],
@@ -406,12 +369,12 @@ pub fn applied_at<M: Multibody + ?Sized>(
     } else {
         model.frame_pose(point_frame, q)
     };
-    let placed = rotate(&in_point.0, p);
+    let placed = mat_vec(&in_point.0, p);
     AppliedForce {
         frame: body,
-        force: rotate(&in_force.0, f),
+        force: mat_vec(&in_force.0, f),
         point: std::array::from_fn(|i| in_point.1[i] + placed[i]),
-        torque: rotate(&in_force.0, m),
+        torque: mat_vec(&in_force.0, m),
     }
 }
 

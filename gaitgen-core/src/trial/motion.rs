@@ -137,15 +137,7 @@ impl Trial {
 
     /// The generalised forces of every frame with the loads applied (model order).
     pub fn inverse_dynamics<M: Multibody + ?Sized>(&self, model: &M) -> Vec<Vec<f64>> {
-        self.moments(model, &self.wrenches(model))
-    }
-
-    /// The generalised forces of every frame with `wrenches` ([`Trial::wrenches`]) applied.
-    pub fn moments<M: Multibody + ?Sized>(
-        &self,
-        model: &M,
-        wrenches: &[Vec<Option<AppliedForce>>],
-    ) -> Vec<Vec<f64>> {
+        let wrenches = self.wrenches(model);
         (0..self.time.len())
             .map(|k| {
                 let applied: Vec<_> = wrenches[k].iter().flatten().copied().collect();

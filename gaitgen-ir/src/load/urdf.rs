@@ -44,16 +44,15 @@ pub fn parse(text: &str) -> Result<RawModel> {
         })
         .collect();
     let mut links: Vec<RawLink> = links;
-    let mut chains = Vec::new();
+    let (mut chains, mut single) = (Vec::new(), Vec::new());
     for j in &robot.joints {
-        if let Some(steps) = chain_steps(j) {
-            chains.push(chain(j, &steps, &mut links));
+        match chain_steps(j) {
+            Some(steps) => chains.extend(chain(j, &steps, &mut links)),
+            None => single.push(j),
         }
     }
-    let joints = robot
-        .joints
-        .iter()
-        .filter(|j| chain_steps(j).is_none())
+    let joints = single
+        .into_iter()
         .map(|j| {
             let kind = match &j.joint_type {
                 urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
@@ -100,10 +99,7 @@ pub fn parse(text: &str) -> Result<RawModel> {
     Ok(RawModel {
         name: robot.name,
         links,
-        joints: joints
-            .into_iter()
-            .chain(chains.into_iter().flatten())
-            .collect(),
+        joints: joints.into_iter().chain(chains).collect(),
         gravity: None,
     })
 }

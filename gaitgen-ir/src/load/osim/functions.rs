@@ -24,7 +24,7 @@ pub enum Function {
 
 /// Reads the function element `e` (a child of a `TransformAxis`, or of a `MultiplierFunction`).
 pub fn function(e: &Element) -> Result<Function> {
-    let what = || e.describe();
+    let what = || *e;
     Ok(match e.tag() {
         "Constant" => Function::Constant(numbers(e, "value", Some(1))?[0]),
         "LinearFunction" => {

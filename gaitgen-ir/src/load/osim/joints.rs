@@ -155,7 +155,7 @@ impl<'b> Chains<'b> {
             ensure!(
                 self.bodies.iter().any(|b| b == name),
                 "{}: <{tag}> `{path}` is neither a body nor one of the joint's frames",
-                j.describe()
+                j
             );
             return Ok((name.to_string(), Pose::IDENTITY));
         };
@@ -164,7 +164,7 @@ impl<'b> Chains<'b> {
             self.bodies.iter().any(|b| b == body),
             "{}: frame `{name}` is attached to `{body}`, which is not a body (frames on frames \
              are not supported)",
-            j.describe()
+            j
         );
         let pose = body_fixed_xyz(vec3(&offset, "orientation")?, vec3(&offset, "translation")?);
         Ok((body.to_string(), pose))
@@ -197,7 +197,7 @@ fn coordinates(j: &Element) -> Result<Vec<Coordinate>> {
             ensure!(
                 c.tag() == "Coordinate" && !c.name().is_empty(),
                 "{}: <coordinates> holds named <Coordinate> elements",
-                c.describe()
+                c
             );
             let range = match c.child("range") {
                 Some(_) => {
@@ -300,7 +300,7 @@ fn spatial_transform(j: &Element, coordinates: &[Coordinate]) -> Result<Vec<Step
         axes.iter()
             .find(|a| a.name() == label)
             .copied()
-            .ok_or_else(|| Error::new(format!("{}: no TransformAxis `{label}`", st.describe())))
+            .ok_or_else(|| Error::new(format!("{}: no TransformAxis `{label}`", st)))
     };
     let labels = [
         "translation1",

@@ -66,7 +66,7 @@ fn model(doc: &xml::Document) -> Result<RawModel> {
         ensure!(
             body.tag() == "Body",
             "{}: a <BodySet> holds <Body> elements",
-            body.describe()
+            body
         );
         links.push(RawLink {
             name: body.name().to_string(),
@@ -108,7 +108,7 @@ fn units(model: &Element) -> Result<()> {
             ensure!(
                 allowed.contains(&u.text()),
                 "{}: <{tag}> is `{}`; only {} are supported",
-                model.describe(),
+                model,
                 u.text(),
                 allowed[0]
             );
@@ -151,7 +151,7 @@ fn constraints(model: &Element) -> Result<()> {
             "constraints close kinematic loops, and gaitgen compiles trees: disable it \
              (<isEnforced>false</isEnforced>) to compile the tree without it"
         };
-        return Err(Error::new(format!("{}: {why}", c.describe())));
+        return Err(Error::new(format!("{}: {why}", c)));
     }
     Ok(())
 }

@@ -227,12 +227,6 @@ impl<'a, 'i> Element<'a, 'i> {
         position(self.doc.text, self.node().offset).0
     }
 
-    /// "`Tag` `name` (line N)", for messages (the [`Display`](std::fmt::Display) form: format
-    /// the element itself to find its line only when a message is written).
-    pub fn describe(&self) -> String {
-        self.to_string()
-    }
-
     /// The child elements, in order.
     pub fn elements(&self) -> impl Iterator<Item = Element<'a, 'i>> + use<'a, 'i> {
         let doc = self.doc;
@@ -250,7 +244,7 @@ impl<'a, 'i> Element<'a, 'i> {
     /// The first child element with tag `tag`, or an error naming this element.
     pub fn required(&self, tag: &str) -> Result<Element<'a, 'i>> {
         self.child(tag)
-            .ok_or_else(|| Error::new(format!("{}: no <{tag}>", self.describe())))
+            .ok_or_else(|| Error::new(format!("{}: no <{tag}>", self)))
     }
 
     /// The text inside, trimmed ("" when empty).
@@ -259,6 +253,8 @@ impl<'a, 'i> Element<'a, 'i> {
     }
 }
 
+/// "`Tag` `name` (line N)", for messages: formatting the element finds its line, so that only a
+/// message written pays for it.
 impl std::fmt::Display for Element<'_, '_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self.name() {
@@ -287,10 +283,7 @@ pub fn numbers(e: &Element, tag: &str, count: Option<usize>) -> Result<Vec<f64>>
         .split_whitespace()
         .map(|t| {
             t.parse::<f64>().map_err(|_| {
-                Error::new(format!(
-                    "{}: <{tag}> holds `{t}`, which is not a number",
-                    e.describe()
-                ))
+                Error::new(format!("{}: <{tag}> holds `{t}`, which is not a number", e))
             })
         })
         .collect::<Result<_>>()?;
@@ -298,7 +291,7 @@ pub fn numbers(e: &Element, tag: &str, count: Option<usize>) -> Result<Vec<f64>>
         if values.len() != n {
             return Err(Error::new(format!(
                 "{}: <{tag}> must hold {n} numbers, not {}",
-                e.describe(),
+                e,
                 values.len()
             )));
         }
@@ -306,7 +299,7 @@ pub fn numbers(e: &Element, tag: &str, count: Option<usize>) -> Result<Vec<f64>>
     if let Some(bad) = values.iter().find(|v| !v.is_finite()) {
         return Err(Error::new(format!(
             "{}: <{tag}> holds {bad}, which is not finite",
-            e.describe()
+            e
         )));
     }
     Ok(values)
