@@ -378,10 +378,20 @@ fn write(path: &Path, text: &str) -> Result<(), CliError> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(CliError::io("create", dir))?;
     }
-    // A file written again is replaced, not truncated: truncating a file that has data makes
-    // ext4 write the old blocks out first (a millisecond a file).
-    let _ = std::fs::remove_file(path);
-    std::fs::write(path, text).map_err(CliError::io("write", path))
+    // A file written again is overwritten in place and then cut to its new length, not
+    // truncated to nothing first: emptying a file that has data makes ext4 write the old blocks
+    // out on close (a millisecond a file), and removing it first costs the inode's eviction.
+    let write = || -> std::io::Result<()> {
+        use std::io::Write;
+        let mut file = std::fs::OpenOptions::new()
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(path)?;
+        file.write_all(text.as_bytes())?;
+        file.set_len(text.len() as u64)
+    };
+    write().map_err(CliError::io("write", path))
 }
 
 /// The figures and the CSV trajectory.
@@ -444,4 +454,24 @@ fn write_outputs<M: GaitModel<N>, const N: usize>(
             &format!("{name}: actuator torques"),
         ),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_file_written_again_holds_only_the_new_text() {
+        let dir = std::env::temp_dir().join(format!("gaitgen-write-{}", std::process::id()));
+        let path = dir.join("out").join("table.csv");
+        write(&path, "a long first text\n").unwrap();
+        write(&path, "short\n").unwrap();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "short\n");
+        write(&path, "a longer third text than both\n").unwrap();
+        assert_eq!(
+            std::fs::read_to_string(&path).unwrap(),
+            "a longer third text than both\n"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

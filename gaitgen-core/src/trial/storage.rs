@@ -40,7 +40,7 @@ impl Storage {
         };
         let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l));
         let in_degrees = header(&mut lines).map_err(|(n, m)| err(n, m))?;
-        let (labels, time, columns) = table(path, lines, '\t', str::split_ascii_whitespace)?;
+        let (labels, time, columns) = table(path, lines, '\t', Fields::Blanks)?;
         Ok(Storage {
             path: path.to_path_buf(),
             labels,
@@ -59,7 +59,7 @@ impl Storage {
             .enumerate()
             .map(|(i, l)| (i + 1, l))
             .filter(|(_, l)| !l.trim_start().starts_with('#'));
-        let (labels, time, columns) = table(path, lines, ',', comma_separated)?;
+        let (labels, time, columns) = table(path, lines, ',', Fields::Commas)?;
         Ok(Storage {
             path: path.to_path_buf(),
             labels,
@@ -86,14 +86,14 @@ impl Storage {
 }
 
 /// The table after a header: the first line that is not blank holds the labels (separated by
-/// `sep`, `time` first), the rest the rows (fields split by `split`). The labels after `time`,
+/// `sep`, `time` first), the rest the rows (numbers separated as `fields` says). The labels after `time`,
 /// the times and the columns.
 #[allow(clippy::type_complexity)]
-fn table<'a, F: Iterator<Item = &'a str>>(
+fn table<'a>(
     path: &Path,
     mut lines: impl Iterator<Item = (usize, &'a str)>,
     sep: char,
-    split: impl Fn(&'a str) -> F,
+    fields: Fields,
 ) -> Result<(Vec<String>, Vec<f64>, Vec<Vec<f64>>), TrialError> {
     let err = |line: usize, message: String| TrialError {
         path: path.to_path_buf(),
@@ -111,7 +111,7 @@ fn table<'a, F: Iterator<Item = &'a str>>(
             format!("the first column is `{}`, not `time`", labels[0]),
         ));
     }
-    let (time, columns) = rows(lines, &labels, split).map_err(|(n, m)| err(n, m))?;
+    let (time, columns) = rows(lines, &labels, fields).map_err(|(n, m)| err(n, m))?;
     if time.is_empty() {
         return Err(err(n, "no rows after the column labels".into()));
     }
@@ -144,44 +144,101 @@ fn header<'a>(lines: &mut impl Iterator<Item = (usize, &'a str)>) -> Result<bool
     Err((1, "no `endheader` line: not an OpenSim Storage file".into()))
 }
 
-fn comma_separated(line: &str) -> impl Iterator<Item = &str> {
-    line.split(',').map(str::trim)
+/// How a row's numbers are separated.
+#[derive(Clone, Copy, PartialEq)]
+enum Fields {
+    /// By runs of spaces and tabs (a Storage file).
+    Blanks,
+    /// By one comma, with blanks around it (a CSV joint log).
+    Commas,
 }
 
 /// Reads the rows after the labels: the times and each column's values.
 #[allow(clippy::type_complexity)]
-fn rows<'a, F: Iterator<Item = &'a str>>(
+fn rows<'a>(
     lines: impl Iterator<Item = (usize, &'a str)>,
     labels: &[String],
-    split: impl Fn(&'a str) -> F,
+    fields: Fields,
 ) -> Result<(Vec<f64>, Vec<Vec<f64>>), LineError> {
     let mut time: Vec<f64> = Vec::new();
     let mut columns = vec![Vec::new(); labels.len() - 1];
+    let mut row = Vec::with_capacity(labels.len());
     for (n, line) in lines.filter(|(_, l)| !l.trim().is_empty()) {
-        let mut count = 0;
-        for (k, field) in split(line).enumerate() {
-            count = k + 1;
-            let Some(label) = labels.get(k) else { continue };
-            let v: f64 = field
-                .parse()
-                .map_err(|_| (n, format!("column `{label}`: `{field}` is not a number")))?;
-            if !v.is_finite() {
-                return Err((n, format!("column `{label}`: {v} is not finite")));
-            }
-            if k > 0 {
-                columns[k - 1].push(v);
-            } else if time.last().is_some_and(|&t| v <= t) {
-                return Err((n, format!("time {v} s does not increase")));
-            } else {
-                time.push(v);
-            }
-        }
-        if count != labels.len() {
-            let why = format!("{count} values where the labels name {}", labels.len());
+        numbers(line, fields, &mut row).map_err(|(k, field)| match labels.get(k) {
+            Some(label) => (n, format!("column `{label}`: `{field}` is not a number")),
+            None => (n, format!("more values than the {} labels", labels.len())),
+        })?;
+        if row.len() != labels.len() {
+            let why = format!(
+                "{} values where the labels name {}",
+                row.len(),
+                labels.len()
+            );
             return Err((n, why));
+        }
+        if let Some(k) = row.iter().position(|v| !v.is_finite()) {
+            return Err((
+                n,
+                format!("column `{}`: {} is not finite", labels[k], row[k]),
+            ));
+        }
+        if time.last().is_some_and(|&t| row[0] <= t) {
+            return Err((n, format!("time {} s does not increase", row[0])));
+        }
+        time.push(row[0]);
+        for (column, &v) in columns.iter_mut().zip(&row[1..]) {
+            column.push(v);
         }
     }
     Ok((time, columns))
+}
+
+/// Reads a row's numbers into `row`, each parsed where it starts (a trial's rows are most of its
+/// bytes, so they are read once, not split and then parsed). A field that is not a number is
+/// `Err` with its index and text.
+fn numbers<'a>(line: &'a str, fields: Fields, row: &mut Vec<f64>) -> Result<(), (usize, &'a str)> {
+    let bytes = line.as_bytes();
+    let blank = |b: u8| b == b' ' || b == b'\t' || b == b'\r';
+    let skip_blanks = |mut at: usize| {
+        while at < bytes.len() && blank(bytes[at]) {
+            at += 1;
+        }
+        at
+    };
+    // The text of the field that starts at `at`, to name it in a message.
+    let field = |at: usize| {
+        let end = bytes[at..]
+            .iter()
+            .position(|&b| {
+                if fields == Fields::Commas {
+                    b == b','
+                } else {
+                    blank(b)
+                }
+            })
+            .map_or(bytes.len(), |k| at + k);
+        line[at..end].trim()
+    };
+    row.clear();
+    let mut at = skip_blanks(0);
+    while at < bytes.len() || (fields == Fields::Commas && !row.is_empty()) {
+        let Ok((v, used)) = fast_float2::parse_partial::<f64, _>(&bytes[at..]) else {
+            return Err((row.len(), field(at)));
+        };
+        let end = skip_blanks(at + used);
+        let next = match (fields, bytes.get(end)) {
+            (_, None) => end,
+            (Fields::Commas, Some(b',')) => skip_blanks(end + 1),
+            (Fields::Blanks, Some(_)) if end > at + used => end,
+            _ => return Err((row.len(), field(at))),
+        };
+        row.push(v);
+        if next == bytes.len() && bytes.get(end) != Some(&b',') {
+            break;
+        }
+        at = next;
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -227,6 +284,61 @@ mod tests {
         assert_eq!(
             bad(&degrees),
             "walk.mot:5: inDegrees is `maybe`, not yes or no"
+        );
+    }
+
+    #[test]
+    fn a_row_reads_as_the_standard_parser_reads_each_field() {
+        // Written shortest (ryu), with exponents, signs, leading and trailing points, subnormal
+        // and huge: the value must be the correctly rounded one, bit for bit.
+        let mut fields: Vec<String> = [
+            "0",
+            "-0",
+            "+3",
+            ".5",
+            "5.",
+            "1e-300",
+            "4.9e-324",
+            "1.7976931348623157e308",
+        ]
+        .map(String::from)
+        .to_vec();
+        let mut x = 0.123_456_789_f64;
+        for _ in 0..2000 {
+            x = (x * 7919.0 + 0.5).fract();
+            let v = (x - 0.5) * 10f64.powi((x * 40.0) as i32 - 20);
+            fields.push(ryu::Buffer::new().format(v).to_string());
+            fields.push(format!("{v:.9}"));
+            fields.push(format!("{v:e}"));
+        }
+        let mut row = Vec::new();
+        for (fields_of, sep) in [(Fields::Blanks, " \t "), (Fields::Commas, " , ")] {
+            numbers(&fields.join(sep), fields_of, &mut row).unwrap();
+            let want: Vec<f64> = fields.iter().map(|f| f.parse().unwrap()).collect();
+            assert_eq!(row.len(), want.len());
+            for (got, want) in row.iter().zip(&want) {
+                assert_eq!(got.to_bits(), want.to_bits());
+            }
+        }
+    }
+
+    #[test]
+    fn a_field_that_is_not_a_number_is_named_whole() {
+        let mut row = Vec::new();
+        let mut bad = |line: &'static str, fields| numbers(line, fields, &mut row).unwrap_err();
+        assert_eq!(bad("1\t12.5x\t3", Fields::Blanks), (1, "12.5x"));
+        assert_eq!(bad("1\t-\t3", Fields::Blanks), (1, "-"));
+        assert_eq!(bad("1, 1.5 x ,2", Fields::Commas), (1, "1.5 x"));
+        assert_eq!(bad("1,,2", Fields::Commas), (1, ""));
+        assert_eq!(bad("1,2,", Fields::Commas), (2, ""));
+        assert_eq!(bad("1 2", Fields::Commas), (0, "1 2"));
+        numbers(" 1\t 2 \r", Fields::Blanks, &mut row).unwrap();
+        assert_eq!(row, [1.0, 2.0]);
+        let text = GOOD.replace("\t-4\n", "\t-4\t7\n");
+        let err = Storage::parse(Path::new("walk.mot"), &text).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "walk.mot:9: 4 values where the labels name 3"
         );
     }
 }
