@@ -157,10 +157,18 @@ fn shards_merge_into_the_whole_atlas_on_any_thread_count() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    assert_eq!(contents(&merged), contents(&whole));
     for f in ["cost.svg", "pgm.svg", "dgm_human.svg"] {
         assert!(merged.join(f).exists(), "{f} drawn after the merge");
     }
+    // A shard does not repair branch boundaries (its neighbours are in other shards): the whole
+    // command run on the merged folder resumes every cell and repairs them as the whole run did.
+    let out = atlas(&merged, &[]);
+    assert!(
+        String::from_utf8_lossy(&out.stdout).contains("24 resumed"),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    assert_eq!(contents(&merged), contents(&whole));
 
     // Missing a shard: an error naming how many cells are missing.
     let out = gaitgen(&[
@@ -180,6 +188,43 @@ fn shards_merge_into_the_whole_atlas_on_any_thread_count() {
     for d in shards.iter().chain([&whole, &two, &merged]) {
         let _ = std::fs::remove_dir_all(d);
     }
+}
+
+/// Each cell's cost on `grid` at `--step-height-tol 0.05`, with `extra` flags.
+fn costs(name: &str, grid: &[&str], extra: &[&str]) -> Vec<f64> {
+    let dir = scratch(name);
+    atlas_of(
+        &dir,
+        &[grid, &["--step-height-tol", "0.05"], extra].concat(),
+    );
+    let (rows, _) = contents(&dir);
+    let col = rows[0].iter().position(|h| h == "cost").unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    rows[1..].iter().map(|r| r[col].parse().unwrap()).collect()
+}
+
+#[test]
+fn the_repaired_atlas_holds_the_multi_starts_optimum_or_a_lower_one() {
+    // Where two branches of optima cross (here at step lengths near 0.34 m), continuation
+    // stays on the costlier one along its line; the repair carries the cheaper one across.
+    let grid = ["--speed", "1.0:1.2:0.1", "--step-length", "0.28:0.40:0.02"];
+    let repaired = costs("repaired", &grid, &[]);
+    let continued = costs("continued", &grid, &["--no-repair"]);
+    let cold = costs("cold", &grid, &["--cold"]);
+    let above = |atlas: &[f64]| -> Vec<usize> {
+        (0..cold.len())
+            .filter(|&k| atlas[k] > cold[k] * (1.0 + 1e-6))
+            .collect()
+    };
+    assert!(
+        !above(&continued).is_empty(),
+        "continuation alone found every optimum: the test no longer tests the repair"
+    );
+    assert_eq!(
+        above(&repaired),
+        Vec::<usize>::new(),
+        "{repaired:?} vs {cold:?}"
+    );
 }
 
 #[test]

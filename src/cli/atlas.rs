@@ -89,6 +89,9 @@ pub struct AtlasArgs {
     /// Solve every cell cold, without continuation (the baseline of warm starts).
     #[arg(long)]
     pub cold: bool,
+    /// Keep continuation's gaits: no repair of the branch boundaries after the sweep.
+    #[arg(long)]
+    pub no_repair: bool,
     /// Threads [default: every core].
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
     pub threads: Option<u16>,
@@ -237,6 +240,7 @@ fn manifest<const N: usize>(
         "seed": a.seed,
         "max_iterations": a.max_iterations,
         "continuation": !a.cold,
+        "repair": !a.cold && !a.no_repair,
     });
     Manifest {
         family,
@@ -280,6 +284,7 @@ fn execute<F: GaitFamily<N>, const N: usize>(
             ..sqp
         },
         cold_only: a.cold,
+        repair: !a.no_repair,
         shard: a.shard,
     };
     let threads = a.threads.map_or(0, usize::from);
@@ -348,6 +353,14 @@ fn report(s: &Summary, seconds: f64, threads: usize, out: &Path, shard: Shard) {
             if cold == 1 { "cell" } else { "cells" },
             s.warm as f64 * (k - w),
             k / w
+        );
+    }
+    let (repaired, trials, qps) = s.repaired;
+    if trials > 0 {
+        println!(
+            "  repair of branch boundaries: {trials} warm starts from neighbours ({qps} QPs) \
+             lowered the cost of {repaired} {}",
+            if repaired == 1 { "cell" } else { "cells" }
         );
     }
 }

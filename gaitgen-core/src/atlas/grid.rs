@@ -145,6 +145,25 @@ impl Grid {
         }
         out
     }
+
+    /// The cells next to cell `index`: one step along each axis, either way, in cell order.
+    pub fn neighbours(&self, index: usize) -> Vec<usize> {
+        let mut out = Vec::new();
+        let mut stride = 1;
+        for axis in self.axes.iter().rev() {
+            let n = axis.range.values.len();
+            let k = (index / stride) % n;
+            if k > 0 {
+                out.push(index - stride);
+            }
+            if k + 1 < n {
+                out.push(index + stride);
+            }
+            stride *= n;
+        }
+        out.sort_unstable();
+        out
+    }
 }
 
 /// A deterministic share of an atlas's lines: line `l` belongs to shard `l mod count`. Written
@@ -211,6 +230,29 @@ mod tests {
         // An end that the steps do not land on is not passed.
         let r: Range = "0:1:0.3".parse().unwrap();
         assert_eq!(r.values, vec![0.0, 0.3, 0.6, 0.9]);
+    }
+
+    #[test]
+    fn a_cells_neighbours_are_a_step_along_each_axis() {
+        let axis = |name: &str, r: &str| Axis {
+            name: name.into(),
+            range: r.parse().unwrap(),
+        };
+        // 3 x 2 x 4 cells: strides 8, 4, 1.
+        let grid = Grid {
+            axes: vec![axis("a", "0:2:1"), axis("b", "0:1:1"), axis("c", "0:3:1")],
+        };
+        assert_eq!(grid.neighbours(0), [1, 4, 8]);
+        assert_eq!(grid.neighbours(13), [5, 9, 12, 14, 21]);
+        assert_eq!(grid.neighbours(23), [15, 19, 22]);
+        for cell in 0..grid.cells() {
+            for n in grid.neighbours(cell) {
+                let (u, v) = (grid.values(cell), grid.values(n));
+                let steps: f64 = u.iter().zip(&v).map(|(a, b)| (a - b).abs()).sum();
+                assert_eq!(steps, 1.0, "{cell} {n}");
+                assert!(grid.neighbours(n).contains(&cell));
+            }
+        }
     }
 
     #[test]

@@ -22,12 +22,14 @@
 mod error;
 mod family;
 mod grid;
+mod repair;
 mod store;
 mod sweep;
 
 pub use error::AtlasError;
 pub use family::{SpecFamily, SPEC_PARAMETERS};
 pub use grid::{Axis, Grid, Range, Shard};
+pub use repair::{distance, Repair, JUMP};
 pub use store::{merge, read_table, Manifest, Row, Table};
 pub use sweep::{rescale, sweep, Finished, SweepOptions};
 
@@ -113,6 +115,8 @@ pub struct CellResult<const N: usize> {
     pub reason: String,
     /// The family's measures (empty when infeasible).
     pub measures: Vec<f64>,
+    /// The returned gait's cost, the objective the SQP minimised (NaN without a gait).
+    pub cost: f64,
     /// SQP iterations of the returned start.
     pub iterations: usize,
     /// QPs solved for the cell: the warm start's and, where it failed, the cold multi-start's.
@@ -150,6 +154,9 @@ pub struct Summary {
     /// Newly solved cells with a gait from the cold multi-start, and their QPs (with the warm
     /// starts that failed before it): what a cell costs without continuation.
     pub cold: (usize, usize),
+    /// The repair of branch boundaries: cells it improved, warm starts it tried, their QPs
+    /// (also in `qp_solves`).
+    pub repaired: (usize, usize, usize),
 }
 
 /// Solves the atlas's cells of `opts.shard` into `dir` (created if needed): `atlas.json` (what
@@ -169,12 +176,36 @@ pub fn run<F: GaitFamily<N>, const N: usize>(
     let total = (0..grid.lines()).filter(|&l| opts.shard.owns(l)).count() * grid.line_len();
     let count = std::sync::atomic::AtomicUsize::new(done.len());
     progress(done.len(), total);
-    let new = sweep(family, grid, opts, &done, &|cell| {
+    let mut new = sweep(family, grid, opts, &done, &|cell| {
         store.append(cell)?;
         let n = count.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
         progress(n, total);
         Ok(())
     })?;
+    let sweep_qps: usize = new.iter().map(|c| c.qp_solves).sum();
+    let mut repaired = (0, 0, 0);
+    if opts.repair && !opts.cold_only && opts.shard == Shard::WHOLE {
+        let mut cells = done.clone();
+        cells.extend(new.iter().map(|c| (c.index, c.finished())));
+        let mut cells: std::collections::BTreeMap<_, _> = cells.into_iter().collect();
+        let r = repair::repair(family, grid, opts, &mut cells);
+        repaired = (r.cells.len(), r.trials, r.qp_solves);
+        for mut cell in r.cells {
+            // The cell's QPs: the sweep's (this run's or a resumed one's) and the winning trial's.
+            match new.binary_search_by_key(&cell.index, |c| c.index) {
+                Ok(k) => {
+                    cell.qp_solves += new[k].qp_solves;
+                    store.replace(&cell)?;
+                    new[k] = cell;
+                }
+                Err(k) => {
+                    cell.qp_solves += done[&cell.index].qp_solves;
+                    store.replace(&cell)?;
+                    new.insert(k, cell);
+                }
+            }
+        }
+    }
     store.finish()?;
     let mut statuses = [0; 3];
     for c in &new {
@@ -184,12 +215,13 @@ pub fn run<F: GaitFamily<N>, const N: usize>(
         cells: total,
         resumed: done.len(),
         statuses,
-        qp_solves: new.iter().map(|c| c.qp_solves).sum(),
+        qp_solves: sweep_qps + repaired.2,
         warm: new.iter().filter(|c| c.warm).count(),
         warm_qp_solves: new.iter().filter(|c| c.warm).map(|c| c.qp_solves).sum(),
         cold: new
             .iter()
             .filter(|c| !c.warm && c.gait.is_some())
             .fold((0, 0), |(n, q), c| (n + 1, q + c.qp_solves)),
+        repaired,
     })
 }

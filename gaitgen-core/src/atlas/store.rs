@@ -291,10 +291,17 @@ impl Store {
                             coefficients: std::array::from_fn(|i| g.coefficients[i].clone()),
                         }
                     });
+                    let fields = parse_line(&line).unwrap_or_default();
+                    let number = |k: usize| fields.get(k).and_then(|f| f.parse().ok());
+                    let measures = manifest.axes.len() + 3;
+                    let cost = manifest.measures.iter().position(|m| m == "cost");
+                    let qp_solves = measures + manifest.measures.len() + 1;
                     done.insert(
                         cell,
                         Finished {
                             converged: status == Status::Converged,
+                            cost: cost.and_then(|k| number(measures + k)).unwrap_or(f64::NAN),
+                            qp_solves: number(qp_solves).map_or(0, |q: f64| q as usize),
                             gait,
                         },
                     );
@@ -357,6 +364,25 @@ impl Store {
     }
 
     /// Rewrites both files in cell order.
+    /// Replaces a finished cell's row and gait with `cell`'s, in the files `finish` writes (not
+    /// streamed: until then the files hold what the cell was, so that a run stopped on the way
+    /// starts again from the same cells).
+    pub(super) fn replace<const N: usize>(&self, cell: &CellResult<N>) -> Result<(), AtlasError> {
+        let line = row(cell, self.measures)?;
+        let gait = cell
+            .gait
+            .as_ref()
+            .map(|g| gait_line(cell.index, g))
+            .transpose()?;
+        let mut inner = self.inner.lock().map_err(|_| AtlasError::Poisoned)?;
+        inner.rows.insert(cell.index, line);
+        match gait {
+            Some(text) => inner.gait_lines.insert(cell.index, text),
+            None => inner.gait_lines.remove(&cell.index),
+        };
+        Ok(())
+    }
+
     pub(super) fn finish(self) -> Result<(), AtlasError> {
         let inner = self.inner.into_inner().map_err(|_| AtlasError::Poisoned)?;
         write_files(&self.dir, &self.header, &inner.rows, &inner.gait_lines)

@@ -21,6 +21,9 @@ pub struct SweepOptions {
     pub warm: SqpOptions,
     /// Solve every cell cold (no continuation): the baseline warm starts are measured against.
     pub cold_only: bool,
+    /// After the sweep, repair the branch boundaries (module `repair`): on a run of the whole
+    /// grid that is not `cold_only`.
+    pub repair: bool,
     /// This run's share of the lines.
     pub shard: Shard,
 }
@@ -37,6 +40,7 @@ impl Default for SweepOptions {
                 ..SqpOptions::default()
             },
             cold_only: false,
+            repair: true,
             shard: Shard::WHOLE,
         }
     }
@@ -47,13 +51,17 @@ impl Default for SweepOptions {
 pub struct Finished<const N: usize> {
     /// Status `converged`.
     pub converged: bool,
+    /// The gait's cost (NaN without one).
+    pub cost: f64,
+    /// The QPs the cell took.
+    pub qp_solves: usize,
     /// The gait, when one was found.
     pub gait: Option<Trajectory<N>>,
 }
 
 impl<const N: usize> Finished<N> {
     /// The gait a neighbour may start from: a converged one.
-    fn seed(&self) -> Option<&Trajectory<N>> {
+    pub(super) fn seed(&self) -> Option<&Trajectory<N>> {
         self.gait.as_ref().filter(|_| self.converged)
     }
 }
@@ -271,15 +279,17 @@ fn solve_cell<F: GaitFamily<N>, const N: usize>(
 }
 
 impl<const N: usize> CellResult<N> {
-    fn finished(&self) -> Finished<N> {
+    pub(super) fn finished(&self) -> Finished<N> {
         Finished {
             converged: self.status == Status::Converged,
+            cost: self.cost,
+            qp_solves: self.qp_solves,
             gait: self.gait.clone(),
         }
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn solved<F: GaitFamily<N>>(
+    pub(super) fn solved<F: GaitFamily<N>>(
         family: &F,
         problem: &crate::problem::GaitProblem<N>,
         index: usize,
@@ -307,6 +317,7 @@ impl<const N: usize> CellResult<N> {
             status,
             reason,
             measures,
+            cost: s.cost,
             iterations: s.iterations,
             qp_solves,
             solve_ms: t0.elapsed().as_secs_f64() * 1e3,
@@ -338,6 +349,7 @@ impl<const N: usize> CellResult<N> {
             status,
             reason,
             measures: Vec::new(),
+            cost: f64::NAN,
             iterations: 0,
             qp_solves,
             solve_ms: t0.elapsed().as_secs_f64() * 1e3,

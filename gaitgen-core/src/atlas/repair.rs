@@ -1,0 +1,229 @@
+//! Repair: continuation follows a branch of local optima, so where two branches cross in cost it
+//! can stay on the costlier one for a stretch of its line, and a line never sees a branch that
+//! its neighbours found. After the sweep, each cell whose gait stands far from a neighbour's (a
+//! branch boundary: farther than [`JUMP`] times the atlas's median distance between neighbouring
+//! gaits) is warm-started from that neighbour's gait, and the lowest cost wins. The neighbours of
+//! a cell that changes are tried from its new gait, round after round until no cell improves (a
+//! trial depends only on the gait it starts from, so no other is repeated). Each round starts from the gaits the previous one left, in cell order, so the
+//! repaired atlas does not depend on the schedule.
+
+use super::grid::Grid;
+use super::sweep::{rescale, Finished, SweepOptions};
+use super::{CellResult, GaitFamily};
+use crate::sqp::{self, GaitSolution, SqpOptions};
+use crate::trajectory::Trajectory;
+use rayon::prelude::*;
+use std::collections::{BTreeMap, HashSet};
+use std::time::Instant;
+
+/// A neighbour's gait is tried where it stands this many times the median distance between
+/// neighbouring gaits from the cell's own. Along a branch neighbours differ by one grid step
+/// (0.012-0.014 rad on biped4's default grid); across a branch boundary by 0.1-0.3 rad.
+pub const JUMP: f64 = 5.0;
+
+/// A trial replaces a cell's gait when its cost is lower than the cell's by more than this,
+/// relative: closer, the two are one optimum reached twice.
+const BETTER: f64 = 1e-9;
+
+/// What the repair did.
+#[derive(Debug)]
+pub struct Repair<const N: usize> {
+    /// The cells whose gait it replaced, in cell order, with the QPs of their winning trial.
+    pub cells: Vec<CellResult<N>>,
+    /// Warm starts tried.
+    pub trials: usize,
+    /// Their QPs.
+    pub qp_solves: usize,
+}
+
+/// The largest angle (rad) between gait `a`, carried to `b`'s half period `T`, and `b` over the
+/// step `t` in `[-T, T]`, bounded by the sum over the powers of normalised time `t / T` of the
+/// coefficients' differences (reached at `t = T` when their signs agree).
+pub fn distance<const N: usize>(a: &Trajectory<N>, b: &Trajectory<N>) -> f64 {
+    let degree = b
+        .coefficients
+        .iter()
+        .map(Vec::len)
+        .max()
+        .unwrap_or(1)
+        .max(1)
+        - 1;
+    let a = rescale(a, b.half_period, degree);
+    (0..N)
+        .map(|i| {
+            let d = b.coefficients[i].iter().zip(&a[i]).enumerate();
+            d.map(|(k, (x, y))| (x - y).abs() * b.half_period.powi(k as i32))
+                .sum::<f64>()
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The median distance between the converged gaits of neighbouring cells.
+fn median_step<const N: usize>(grid: &Grid, cells: &BTreeMap<usize, Finished<N>>) -> f64 {
+    let mut d: Vec<f64> = Vec::new();
+    for (&cell, f) in cells {
+        let Some(a) = f.seed() else { continue };
+        for n in grid.neighbours(cell).into_iter().filter(|&n| n > cell) {
+            if let Some(b) = cells.get(&n).and_then(Finished::seed) {
+                d.push(distance(b, a));
+            }
+        }
+    }
+    d.sort_by(f64::total_cmp);
+    d.get(d.len() / 2).copied().unwrap_or(0.0)
+}
+
+/// Whether neighbour `n`'s branch may be the cheaper one at `cell`: its cost carried on to the
+/// cell along the grid line through `n` (linearly, from the cell beyond `n` when that one is on
+/// `n`'s branch), with one step's change as slack, is below the cell's.
+fn promising<const N: usize>(
+    grid: &Grid,
+    cells: &BTreeMap<usize, Finished<N>>,
+    cell: usize,
+    n: usize,
+    jump: f64,
+) -> bool {
+    let Some(current) = cells.get(&cell).filter(|f| f.converged) else {
+        return true;
+    };
+    let source = &cells[&n];
+    // The cell beyond `n`, on the line from `cell` through `n`.
+    let beyond = (2 * n)
+        .checked_sub(cell)
+        .filter(|b| grid.neighbours(n).contains(b));
+    let slope = beyond
+        .and_then(|b| cells.get(&b))
+        .filter(|b| {
+            let (Some(g), Some(h)) = (b.seed(), source.seed()) else {
+                return false;
+            };
+            distance(g, h) <= jump
+        })
+        .map_or(0.0, |b| source.cost - b.cost);
+    source.cost + slope - slope.abs() < current.cost
+}
+
+/// Whether `trial` is a better gait for a cell that holds `current`.
+fn improves<const N: usize>(trial: &GaitSolution<N>, current: &Finished<N>) -> bool {
+    trial.converged && (!current.converged || trial.cost < current.cost * (1.0 - BETTER))
+}
+
+/// Repairs `cells` (every finished cell of the grid) in place; returns the cells it changed.
+pub fn repair<F: GaitFamily<N>, const N: usize>(
+    family: &F,
+    grid: &Grid,
+    opts: &SweepOptions,
+    cells: &mut BTreeMap<usize, Finished<N>>,
+) -> Repair<N> {
+    let jump = JUMP * median_step(grid, cells);
+    let warm = SqpOptions {
+        starts: 1,
+        ..opts.warm.clone()
+    };
+    let mut out = Repair {
+        cells: Vec::new(),
+        trials: 0,
+        qp_solves: 0,
+    };
+    let mut changed: BTreeMap<usize, CellResult<N>> = BTreeMap::new();
+    // (cell, neighbour) pairs tried since the neighbour last changed.
+    let mut tried: HashSet<(usize, usize)> = HashSet::new();
+    // Each round lowers a cost or certifies a cell; the bound only guards against a cycle.
+    for _round in 0..grid.cells() {
+        let trials: Vec<(usize, usize)> = cells
+            .iter()
+            .flat_map(|(&cell, f)| {
+                let tried = &tried;
+                let cells = &*cells;
+                grid.neighbours(cell).into_iter().filter_map(move |n| {
+                    let source = cells.get(&n)?.seed()?;
+                    let far = f.seed().is_none_or(|g| distance(source, g) > jump);
+                    let promising = promising(grid, cells, cell, n, jump);
+                    (far && promising && !tried.contains(&(cell, n))).then_some((cell, n))
+                })
+            })
+            .collect();
+        if trials.is_empty() {
+            break;
+        }
+        let results: Vec<_> = trials
+            .par_iter()
+            .map(|&(cell, n)| {
+                let t0 = Instant::now();
+                let problem = family.problem(&grid.values(cell)).ok()?;
+                let mut start = problem.clone();
+                let source = cells[&n].seed().expect("a trial's source has a gait");
+                start.initial = rescale(source, problem.half_period, problem.degree);
+                let (r, qps) = sqp::solve_counting(family.model(), &start, &warm);
+                Some((problem, r.ok(), qps, t0.elapsed().as_secs_f64() * 1e3))
+            })
+            .collect();
+        tried.extend(trials.iter().copied());
+        // Per cell, the lowest-cost trial that improves it (the first neighbour on a tie).
+        let mut best: BTreeMap<
+            usize,
+            (crate::problem::GaitProblem<N>, GaitSolution<N>, usize, f64),
+        > = BTreeMap::new();
+        for (&(cell, _), result) in trials.iter().zip(results) {
+            let Some((problem, solution, qps, ms)) = result else {
+                continue;
+            };
+            out.trials += 1;
+            out.qp_solves += qps;
+            let Some(s) = solution.filter(|s| improves(s, &cells[&cell])) else {
+                continue;
+            };
+            if best.get(&cell).is_none_or(|b| s.cost < b.1.cost) {
+                best.insert(cell, (problem, s, qps, ms));
+            }
+        }
+        if best.is_empty() {
+            break;
+        }
+        for (cell, (problem, s, qps, ms)) in best {
+            let t0 = Instant::now();
+            let mut result =
+                CellResult::solved(family, &problem, cell, grid.values(cell), s, qps, t0, true);
+            result.solve_ms = ms;
+            cells.insert(cell, result.finished());
+            changed.insert(cell, result);
+            // A trial depends only on its source's gait: those from this cell are new.
+            tried.retain(|&(_, source)| source != cell);
+        }
+    }
+    out.cells = changed.into_values().collect();
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_gait_is_at_no_distance_from_itself_carried_to_another_period() {
+        let a = Trajectory::<2> {
+            half_period: 0.4,
+            coefficients: [vec![0.1, -0.5, 2.0], vec![-0.3, 1.0, 0.25]],
+        };
+        // The same shape in normalised time over a period 1.5 times as long.
+        let b = Trajectory::<2> {
+            half_period: 0.6,
+            coefficients: std::array::from_fn(|i| rescale(&a, 0.6, 2)[i].clone()),
+        };
+        assert!(distance(&a, &b) < 1e-15, "{}", distance(&a, &b));
+        // Shifting one joint by 0.2 rad and tilting it by 0.1 rad over the step: 0.3 at s = 1.
+        let mut c = b.clone();
+        c.coefficients[1][0] += 0.2;
+        c.coefficients[1][1] += 0.1 / 0.6;
+        assert!(
+            (distance(&a, &c) - 0.3).abs() < 1e-15,
+            "{}",
+            distance(&a, &c)
+        );
+        assert!(
+            (distance(&c, &a) - 0.3).abs() < 1e-15,
+            "{}",
+            distance(&c, &a)
+        );
+    }
+}
