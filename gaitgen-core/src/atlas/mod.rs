@@ -191,7 +191,7 @@ pub fn run<F: GaitFamily<N>, const N: usize>(
         let r = repair::repair(family, grid, opts, &mut cells);
         repaired = (r.cells.len(), r.trials, r.qp_solves);
         for mut cell in r.cells {
-            // The cell's QPs: the sweep's (this run's or a resumed one's) and the winning trial's.
+            // The cell's QPs: the sweep's (this run's or a resumed one's) and its trials'.
             match new.binary_search_by_key(&cell.index, |c| c.index) {
                 Ok(k) => {
                     cell.qp_solves += new[k].qp_solves;

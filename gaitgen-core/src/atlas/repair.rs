@@ -10,6 +10,7 @@
 use super::grid::Grid;
 use super::sweep::{rescale, Finished, SweepOptions};
 use super::{CellResult, GaitFamily};
+use crate::problem::GaitProblem;
 use crate::sqp::{self, GaitSolution, SqpOptions};
 use crate::trajectory::Trajectory;
 use rayon::prelude::*;
@@ -21,6 +22,11 @@ use std::time::Instant;
 /// (0.012-0.014 rad on biped4's default grid); across a branch boundary by 0.1-0.3 rad.
 pub const JUMP: f64 = 5.0;
 
+/// The SQP iterations a trial may take. On biped4's default grids the trials that lowered a
+/// cost took 4 iterations at the median and 73 at most; the rest of the trials that failed to
+/// converge ran to the sweep's limit of 200, a third of the repair's QPs.
+const TRIAL_ITERATIONS: usize = 80;
+
 /// A trial replaces a cell's gait when its cost is lower than the cell's by more than this,
 /// relative: closer, the two are one optimum reached twice.
 const BETTER: f64 = 1e-9;
@@ -28,7 +34,7 @@ const BETTER: f64 = 1e-9;
 /// What the repair did.
 #[derive(Debug)]
 pub struct Repair<const N: usize> {
-    /// The cells whose gait it replaced, in cell order, with the QPs of their winning trial.
+    /// The cells whose gait it replaced, in cell order, with the QPs of every trial at them.
     pub cells: Vec<CellResult<N>>,
     /// Warm starts tried.
     pub trials: usize,
@@ -118,6 +124,7 @@ pub fn repair<F: GaitFamily<N>, const N: usize>(
     let jump = JUMP * median_step(grid, cells);
     let warm = SqpOptions {
         starts: 1,
+        max_iterations: opts.warm.max_iterations.min(TRIAL_ITERATIONS),
         ..opts.warm.clone()
     };
     let mut out = Repair {
@@ -126,6 +133,8 @@ pub fn repair<F: GaitFamily<N>, const N: usize>(
         qp_solves: 0,
     };
     let mut changed: BTreeMap<usize, CellResult<N>> = BTreeMap::new();
+    // Per cell, the QPs of the trials at it.
+    let mut spent: BTreeMap<usize, usize> = BTreeMap::new();
     // (cell, neighbour) pairs tried since the neighbour last changed.
     let mut tried: HashSet<(usize, usize)> = HashSet::new();
     // Each round lowers a cost or certifies a cell; the bound only guards against a cycle.
@@ -160,28 +169,26 @@ pub fn repair<F: GaitFamily<N>, const N: usize>(
             .collect();
         tried.extend(trials.iter().copied());
         // Per cell, the lowest-cost trial that improves it (the first neighbour on a tie).
-        let mut best: BTreeMap<
-            usize,
-            (crate::problem::GaitProblem<N>, GaitSolution<N>, usize, f64),
-        > = BTreeMap::new();
+        let mut best: BTreeMap<usize, (GaitProblem<N>, GaitSolution<N>, f64)> = BTreeMap::new();
         for (&(cell, _), result) in trials.iter().zip(results) {
             let Some((problem, solution, qps, ms)) = result else {
                 continue;
             };
             out.trials += 1;
             out.qp_solves += qps;
+            *spent.entry(cell).or_default() += qps;
             let Some(s) = solution.filter(|s| improves(s, &cells[&cell])) else {
                 continue;
             };
             if best.get(&cell).is_none_or(|b| s.cost < b.1.cost) {
-                best.insert(cell, (problem, s, qps, ms));
+                best.insert(cell, (problem, s, ms));
             }
         }
         if best.is_empty() {
             break;
         }
-        for (cell, (problem, s, qps, ms)) in best {
-            let t0 = Instant::now();
+        for (cell, (problem, s, ms)) in best {
+            let (t0, qps) = (Instant::now(), spent[&cell]);
             let mut result =
                 CellResult::solved(family, &problem, cell, grid.values(cell), s, qps, t0, true);
             result.solve_ms = ms;

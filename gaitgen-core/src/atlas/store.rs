@@ -344,14 +344,18 @@ impl Store {
         Ok((store, done))
     }
 
+    /// A cell's row and, when it has one, its gait line.
+    fn lines<const N: usize>(
+        &self,
+        cell: &CellResult<N>,
+    ) -> Result<(String, Option<String>), AtlasError> {
+        let gait = cell.gait.as_ref().map(|g| gait_line(cell.index, g));
+        Ok((row(cell, self.measures)?, gait.transpose()?))
+    }
+
     /// Streams one cell: its gait, then its row, each in one write.
     pub(super) fn append<const N: usize>(&self, cell: &CellResult<N>) -> Result<(), AtlasError> {
-        let line = row(cell, self.measures)?;
-        let gait = cell
-            .gait
-            .as_ref()
-            .map(|g| gait_line(cell.index, g))
-            .transpose()?;
+        let (line, gait) = self.lines(cell)?;
         let mut inner = self.inner.lock().map_err(|_| AtlasError::Poisoned)?;
         let err = |e| AtlasError::io("write to", &self.dir)(e);
         if let Some(text) = gait {
@@ -363,17 +367,11 @@ impl Store {
         Ok(())
     }
 
-    /// Rewrites both files in cell order.
     /// Replaces a finished cell's row and gait with `cell`'s, in the files `finish` writes (not
     /// streamed: until then the files hold what the cell was, so that a run stopped on the way
     /// starts again from the same cells).
     pub(super) fn replace<const N: usize>(&self, cell: &CellResult<N>) -> Result<(), AtlasError> {
-        let line = row(cell, self.measures)?;
-        let gait = cell
-            .gait
-            .as_ref()
-            .map(|g| gait_line(cell.index, g))
-            .transpose()?;
+        let (line, gait) = self.lines(cell)?;
         let mut inner = self.inner.lock().map_err(|_| AtlasError::Poisoned)?;
         inner.rows.insert(cell.index, line);
         match gait {
@@ -383,6 +381,7 @@ impl Store {
         Ok(())
     }
 
+    /// Rewrites both files in cell order.
     pub(super) fn finish(self) -> Result<(), AtlasError> {
         let inner = self.inner.into_inner().map_err(|_| AtlasError::Poisoned)?;
         write_files(&self.dir, &self.header, &inner.rows, &inner.gait_lines)
