@@ -99,6 +99,10 @@ impl<M: GaitModel<N> + Sync, const N: usize> GaitFamily<N> for SpecFamily<M> {
         self.spec_with(values)?.problem(&self.model)
     }
 
+    fn problem_without_start(&self, values: &[f64]) -> Result<GaitProblem<N>, GaitError> {
+        self.spec_with(values)?.problem_without_start(&self.model)
+    }
+
     fn measure_names(&self) -> Vec<String> {
         let mut names = vec![
             "cost".to_string(),

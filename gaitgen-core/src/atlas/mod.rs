@@ -53,6 +53,12 @@ pub trait GaitFamily<const N: usize>: Sync {
     /// legs cannot reach) makes the cell infeasible, with the error's constraint as its reason.
     fn problem(&self, values: &[f64]) -> Result<GaitProblem<N>, GaitError>;
 
+    /// The problem of one cell for a warm start, which replaces its `initial`: a family whose
+    /// start is costly to build may leave it out. By default [`GaitFamily::problem`].
+    fn problem_without_start(&self, values: &[f64]) -> Result<GaitProblem<N>, GaitError> {
+        self.problem(values)
+    }
+
     /// Names of the measure columns, in the order of [`GaitFamily::measure`].
     fn measure_names(&self) -> Vec<String>;
 

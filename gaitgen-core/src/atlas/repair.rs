@@ -159,7 +159,7 @@ pub fn repair<F: GaitFamily<N>, const N: usize>(
             .par_iter()
             .map(|&(cell, n)| {
                 let t0 = Instant::now();
-                let problem = family.problem(&grid.values(cell)).ok()?;
+                let problem = family.problem_without_start(&grid.values(cell)).ok()?;
                 let mut start = problem.clone();
                 let source = cells[&n].seed().expect("a trial's source has a gait");
                 start.initial = rescale(source, problem.half_period, problem.degree);

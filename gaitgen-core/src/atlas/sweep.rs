@@ -233,14 +233,21 @@ fn solve_cell<F: GaitFamily<N>, const N: usize>(
 ) -> CellResult<N> {
     let t0 = Instant::now();
     let values = grid.values(index);
-    let problem = match family.problem(&values) {
+    // Without a warm start the cell needs the problem's own start; with one, not yet.
+    let cold_only = opts.cold_only || path.gaits.is_empty();
+    let problem = if cold_only {
+        family.problem(&values)
+    } else {
+        family.problem_without_start(&values)
+    };
+    let problem = match problem {
         Ok(p) => p,
         Err(e) => return CellResult::failed(index, values, &e, 0, t0),
     };
     let model = family.model();
     let mut qp_solves = 0;
     let mut warm_result: Option<GaitSolution<N>> = None;
-    let starts = if opts.cold_only {
+    let starts = if cold_only {
         Vec::new()
     } else {
         path.starts(&values, problem.half_period, problem.degree)
@@ -263,6 +270,14 @@ fn solve_cell<F: GaitFamily<N>, const N: usize>(
             }
         }
     }
+    let problem = if cold_only {
+        problem
+    } else {
+        match family.problem(&values) {
+            Ok(p) => p,
+            Err(e) => return CellResult::failed(index, values, &e, qp_solves, t0),
+        }
+    };
     let (cold, qps) = sqp::solve_counting(model, &problem, &opts.cold);
     qp_solves += qps;
     match (cold, warm_result) {

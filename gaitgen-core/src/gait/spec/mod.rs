@@ -382,10 +382,20 @@ impl GaitSpec {
         &self,
         model: &M,
     ) -> Result<GaitProblem<N>, GaitError> {
-        self.validate()?;
-        let mut problem = self.constraints(model)?;
+        let mut problem = self.problem_without_start(model)?;
         problem.initial = start::initial_guess(model, self, &problem)?;
         Ok(problem)
+    }
+
+    /// The gait problem without its start (`initial` zero), for a caller that brings its own
+    /// (a warm start): the inverse kinematics of [`start::initial_guess`] is most of the cost of
+    /// building a problem.
+    pub fn problem_without_start<M: GaitModel<N>, const N: usize>(
+        &self,
+        model: &M,
+    ) -> Result<GaitProblem<N>, GaitError> {
+        self.validate()?;
+        self.constraints(model)
     }
 
     /// The standing posture, every joint (0 where not named).
