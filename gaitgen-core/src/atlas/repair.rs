@@ -81,7 +81,9 @@ fn median_step<const N: usize>(grid: &Grid, cells: &BTreeMap<usize, Finished<N>>
 
 /// Whether neighbour `n`'s branch may be the cheaper one at `cell`: its cost carried on to the
 /// cell along the grid line through `n` (linearly, from the cell beyond `n` when that one is on
-/// `n`'s branch), with one step's change as slack, is below the cell's.
+/// `n`'s branch) is below the cell's. Where the branch's cost is convex along the line the
+/// extrapolation is below it, so a cheaper branch is not passed over; where it is concave, it can
+/// be (docs/atlas.md counts how often).
 fn promising<const N: usize>(
     grid: &Grid,
     cells: &BTreeMap<usize, Finished<N>>,
@@ -106,7 +108,7 @@ fn promising<const N: usize>(
             distance(g, h) <= jump
         })
         .map_or(0.0, |b| source.cost - b.cost);
-    source.cost + slope - slope.abs() < current.cost
+    source.cost + slope < current.cost
 }
 
 /// Whether `trial` is a better gait for a cell that holds `current`.
