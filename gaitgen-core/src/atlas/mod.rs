@@ -29,7 +29,6 @@ mod sweep;
 pub use error::AtlasError;
 pub use family::{SpecFamily, SPEC_PARAMETERS};
 pub use grid::{Axis, Grid, Range, Shard};
-pub use repair::{distance, Repair, JUMP};
 pub use store::{merge, read_table, Manifest, Row, Table};
 pub use sweep::{rescale, sweep, Finished, SweepOptions};
 
@@ -191,24 +190,20 @@ pub fn run<F: GaitFamily<N>, const N: usize>(
     let sweep_qps: usize = new.iter().map(|c| c.qp_solves).sum();
     let mut repaired = (0, 0, 0);
     if opts.repair && !opts.cold_only && opts.shard == Shard::WHOLE {
-        let mut cells = done.clone();
-        cells.extend(new.iter().map(|c| (c.index, c.finished())));
-        let mut cells: std::collections::BTreeMap<_, _> = cells.into_iter().collect();
+        let mut cells: std::collections::BTreeMap<_, _> = (done.iter())
+            .map(|(&k, f)| (k, f.clone()))
+            .chain(new.iter().map(|c| (c.index, c.finished())))
+            .collect();
         let r = repair::repair(family, grid, opts, &mut cells);
         repaired = (r.cells.len(), r.trials, r.qp_solves);
         for mut cell in r.cells {
             // The cell's QPs: the sweep's (this run's or a resumed one's) and its trials'.
-            match new.binary_search_by_key(&cell.index, |c| c.index) {
-                Ok(k) => {
-                    cell.qp_solves += new[k].qp_solves;
-                    store.replace(&cell)?;
-                    new[k] = cell;
-                }
-                Err(k) => {
-                    cell.qp_solves += done[&cell.index].qp_solves;
-                    store.replace(&cell)?;
-                    new.insert(k, cell);
-                }
+            let at = new.binary_search_by_key(&cell.index, |c| c.index);
+            cell.qp_solves += at.map_or_else(|_| done[&cell.index].qp_solves, |k| new[k].qp_solves);
+            store.replace(&cell)?;
+            match at {
+                Ok(k) => new[k] = cell,
+                Err(k) => new.insert(k, cell),
             }
         }
     }

@@ -20,7 +20,7 @@ use std::time::Instant;
 /// A neighbour's gait is tried where it stands this many times the median distance between
 /// neighbouring gaits from the cell's own. Along a branch neighbours differ by one grid step
 /// (0.012-0.014 rad on biped4's default grid); across a branch boundary by 0.1-0.3 rad.
-pub const JUMP: f64 = 5.0;
+pub(super) const JUMP: f64 = 5.0;
 
 /// The SQP iterations a trial may take. On biped4's default grids the trials that lowered a
 /// cost took 4 iterations at the median and 73 at most; the rest of the trials that failed to
@@ -33,19 +33,19 @@ const BETTER: f64 = 1e-9;
 
 /// What the repair did.
 #[derive(Debug)]
-pub struct Repair<const N: usize> {
+pub(super) struct Repair<const N: usize> {
     /// The cells whose gait it replaced, in cell order, with the QPs of every trial at them.
-    pub cells: Vec<CellResult<N>>,
+    pub(super) cells: Vec<CellResult<N>>,
     /// Warm starts tried.
-    pub trials: usize,
+    pub(super) trials: usize,
     /// Their QPs.
-    pub qp_solves: usize,
+    pub(super) qp_solves: usize,
 }
 
 /// The largest angle (rad) between gait `a`, carried to `b`'s half period `T`, and `b` over the
 /// step `t` in `[-T, T]`, bounded by the sum over the powers of normalised time `t / T` of the
 /// coefficients' differences (reached at `t = T` when their signs agree).
-pub fn distance<const N: usize>(a: &Trajectory<N>, b: &Trajectory<N>) -> f64 {
+pub(super) fn distance<const N: usize>(a: &Trajectory<N>, b: &Trajectory<N>) -> f64 {
     let degree = b
         .coefficients
         .iter()
@@ -117,7 +117,7 @@ fn improves<const N: usize>(trial: &GaitSolution<N>, current: &Finished<N>) -> b
 }
 
 /// Repairs `cells` (every finished cell of the grid) in place; returns the cells it changed.
-pub fn repair<F: GaitFamily<N>, const N: usize>(
+pub(super) fn repair<F: GaitFamily<N>, const N: usize>(
     family: &F,
     grid: &Grid,
     opts: &SweepOptions,

@@ -234,8 +234,8 @@ fn solve_cell<F: GaitFamily<N>, const N: usize>(
     let t0 = Instant::now();
     let values = grid.values(index);
     // Without a warm start the cell needs the problem's own start; with one, not yet.
-    let cold_only = opts.cold_only || path.gaits.is_empty();
-    let problem = if cold_only {
+    let cold_start = opts.cold_only || path.gaits.is_empty();
+    let problem = if cold_start {
         family.problem(&values)
     } else {
         family.problem_without_start(&values)
@@ -247,7 +247,7 @@ fn solve_cell<F: GaitFamily<N>, const N: usize>(
     let model = family.model();
     let mut qp_solves = 0;
     let mut warm_result: Option<GaitSolution<N>> = None;
-    let starts = if cold_only {
+    let starts = if cold_start {
         Vec::new()
     } else {
         path.starts(&values, problem.half_period, problem.degree)
@@ -270,7 +270,7 @@ fn solve_cell<F: GaitFamily<N>, const N: usize>(
             }
         }
     }
-    let problem = if cold_only {
+    let problem = if cold_start {
         problem
     } else {
         match family.problem(&values) {

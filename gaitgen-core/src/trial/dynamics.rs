@@ -245,14 +245,14 @@ impl Multibody for RuntimeModel {
     fn position_limits(&self) -> Vec<[f64; 2]> {
         self.position_limits.clone()
     }
-    /// By the joints from the body to the root ([`subtract_loads_on`]).
+    /// By the joints from the body to the root (`subtract_loads_on`).
     fn generalised_forces(&self, q: &[f64], w: &AppliedForce) -> Vec<f64> {
         let mut tau = vec![0.0; q.len()];
         self.subtract_loads(q, &mut tau, std::slice::from_ref(w));
         tau.iter_mut().for_each(|t| *t = -*t);
         tau
     }
-    /// By the joints from each body to the root ([`subtract_loads_on`]), on one pass of the
+    /// By the joints from each body to the root (`subtract_loads_on`), on one pass of the
     /// poses for all the loads.
     fn subtract_loads(&self, q: &[f64], tau: &mut [f64], loads: &[AppliedForce]) {
         if !loads.is_empty() {
