@@ -120,7 +120,7 @@ pub struct Preset {
 }
 
 impl Preset {
-    /// A specification file, measured on its soles ([`GaitSpec::soles`]) as
+    /// A specification file, measured on its soles ([`gaitgen_core::measures::ground::soles`]) as
     /// [`MeasureSetup::of`] says.
     pub fn read<M: GaitModel<N>, const N: usize>(path: &Path) -> Result<Preset, GaitError> {
         let spec = GaitSpec::read(path)?;
