@@ -207,7 +207,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
         let m = rows.len();
         let at = DMatrix::from_fn(ny, m, |r, c| rows[c].a[r]);
         let p = at.transpose() * &at * 2.0 + DMatrix::identity(m, m) * 1e-14;
-        let q = at.transpose() * &grad * 2.0;
+        let q = at.tr_mul(&grad) * 2.0;
         let signed: Vec<usize> = (0..m).filter(|&c| rows[c].inequality).collect();
         let mut cons = DMatrix::zeros(signed.len(), m);
         for (r, &c) in signed.iter().enumerate() {
@@ -239,7 +239,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
     /// The name of row `worst` (a nonlinear row, or the linear constraints past them).
     pub(super) fn worst_name(&self, worst: usize) -> String {
         if let Some(rw) = self.rows.get(worst) {
-            rw.name.clone()
+            rw.name.text(self.problem)
         } else {
             "linear constraints".into()
         }

@@ -208,7 +208,7 @@ impl<'a, M: GaitModel<N>, const N: usize> GaitNlp<'a, M, N> {
     /// If `c` does not hold [`GaitNlp::variables`] coefficients.
     pub fn cost(&self, c: &[f64]) -> (f64, Vec<f64>) {
         let e = self.0.eval_x(&self.to_internal(c));
-        let g = e.jx.transpose() * &e.r * 2.0;
+        let g = e.jx.tr_mul(&e.r) * 2.0;
         (
             e.r.norm_squared(),
             (0..self.variables())
@@ -239,7 +239,7 @@ impl<'a, M: GaitModel<N>, const N: usize> GaitNlp<'a, M, N> {
         let mut out = Vec::new();
         for (name, a, sense, t) in &self.0.lin_full {
             out.push(ConstraintRow {
-                name: name.clone(),
+                name: name.text(self.0.problem),
                 value: a.dot(&x),
                 bound: bound(*sense, *t),
                 gradient: scale(a.iter().copied().collect()),
@@ -248,7 +248,7 @@ impl<'a, M: GaitModel<N>, const N: usize> GaitNlp<'a, M, N> {
         for (k, rw) in self.0.rows.iter().enumerate() {
             let u = rw.unit;
             out.push(ConstraintRow {
-                name: rw.name.clone(),
+                name: rw.name.text(self.0.problem),
                 value: u * e.g[k],
                 bound: bound(rw.sense, u * rw.target),
                 gradient: scale(e.gx.row(k).iter().map(|g| u * g).collect()),

@@ -27,10 +27,30 @@ pub(super) enum Sense {
     Ge,
 }
 
+/// A row's name, written out only for a message or a report (building a problem's hundreds of
+/// names was a sixth of the cost of setting up its NLP): its constraint's, with the time when the
+/// constraint holds at several.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct RowName {
+    constraint: usize,
+    t: Option<f64>,
+}
+
+impl RowName {
+    /// The name, as messages and reports print it.
+    pub(super) fn text<const N: usize>(&self, problem: &GaitProblem<N>) -> String {
+        let name = &problem.constraints[self.constraint].name;
+        match self.t {
+            Some(t) => format!("{name} at t = {t:+.4} s"),
+            None => name.clone(),
+        }
+    }
+}
+
 /// One scalar constraint at one time.
 #[derive(Clone, Debug)]
 pub(super) struct Row {
-    pub(super) name: String,
+    pub(super) name: RowName,
     pub(super) quantity: Quantity,
     pub(super) t: f64,
     pub(super) sense: Sense,
@@ -62,11 +82,11 @@ pub(super) struct Nlp<'a, M, const N: usize> {
     pub(super) xp: DVector<f64>,
     pub(super) z: DMatrix<f64>,
     /// Linear inequalities `a y <= b` (reduced), with names.
-    pub(super) lin: Vec<(String, DVector<f64>, f64)>,
+    pub(super) lin: Vec<(RowName, DVector<f64>, f64)>,
     /// Nonlinear rows.
     pub(super) rows: Vec<Row>,
     /// Every linear row in full coefficient space: name, gradient, sense, target.
-    pub(super) lin_full: Vec<(String, DVector<f64>, Sense, f64)>,
+    pub(super) lin_full: Vec<(RowName, DVector<f64>, Sense, f64)>,
     /// Quadrature weights.
     pub(super) weights: Vec<f64>,
     /// The basis at each quadrature node, and at each instant of the nonlinear rows (the
@@ -153,7 +173,7 @@ impl Values {
 impl Eval {
     /// The cost's gradient `2 Jr' r`.
     pub(super) fn cost_gradient(&self) -> DVector<f64> {
-        self.jr.transpose() * &self.r * 2.0
+        self.jr.tr_mul(&self.r) * 2.0
     }
 
     /// The cost's Gauss-Newton Hessian `2 Jr' Jr`.
@@ -189,16 +209,15 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
         let nx = N * d1;
         let mut rows = Vec::new();
         let mut lin_full = Vec::new();
-        let mut lin_eq: Vec<(String, DVector<f64>, f64)> = Vec::new();
-        let mut lin_le: Vec<(String, DVector<f64>, f64)> = Vec::new();
-        for c in &problem.constraints {
+        let mut lin_eq: Vec<(RowName, DVector<f64>, f64)> = Vec::new();
+        let mut lin_le: Vec<(RowName, DVector<f64>, f64)> = Vec::new();
+        for (constraint, c) in problem.constraints.iter().enumerate() {
             let times = problem.times(c.when);
             let many = times.len() > 1;
             for &t in &times {
-                let name = if many {
-                    format!("{} at t = {:+.4} s", c.name, t)
-                } else {
-                    c.name.clone()
+                let name = RowName {
+                    constraint,
+                    t: many.then_some(t),
                 };
                 let senses: Vec<(Sense, f64)> = match c.bound {
                     Bound::Eq(v) => vec![(Sense::Eq, v)],
@@ -209,11 +228,11 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
                 for (sense, target) in senses {
                     if c.quantity.is_linear() {
                         let a = linear_row(&c.quantity, t, problem.half_period, d1, nx);
-                        lin_full.push((name.clone(), a.clone(), sense, target));
+                        lin_full.push((name, a.clone(), sense, target));
                         match sense {
-                            Sense::Eq => lin_eq.push((name.clone(), a, target)),
-                            Sense::Le => lin_le.push((name.clone(), a, target)),
-                            Sense::Ge => lin_le.push((name.clone(), -a, -target)),
+                            Sense::Eq => lin_eq.push((name, a, target)),
+                            Sense::Le => lin_le.push((name, a, target)),
+                            Sense::Ge => lin_le.push((name, -a, -target)),
                         }
                     } else {
                         let unit = match c.quantity {
@@ -223,7 +242,7 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
                             _ => 1.0,
                         };
                         rows.push(Row {
-                            name: name.clone(),
+                            name,
                             quantity: c.quantity.clone(),
                             t,
                             sense,
@@ -234,7 +253,7 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
                 }
             }
         }
-        let (xp, z) = null_space(&lin_eq, nx)?;
+        let (xp, z) = null_space(&lin_eq, nx, problem)?;
         let lin = lin_le
             .into_iter()
             .map(|(name, a, b)| {
@@ -530,7 +549,7 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
                 grad.iter_mut().zip(&row).for_each(|(g, r)| *g += c * r);
             }
         }
-        let reduced = self.z.transpose() * grad;
+        let reduced = self.z.tr_mul(&grad);
         reduced.iter().all(|v| v.is_finite()).then_some(reduced)
     }
 
@@ -601,7 +620,7 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
             .map(|r| (r, sol.x[ny + r]))
             .fold((0, 0.0), |acc, (r, v)| if v > acc.1 { (r, v) } else { acc });
         Err(GaitError::Infeasible {
-            constraint: self.lin[worst].0.clone(),
+            constraint: self.lin[worst].0.text(self.problem),
             violation: v,
         })
     }
@@ -613,7 +632,7 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
 /// satisfies every row (the projection QP's KKT conditions, so `x` is exactly its
 /// solution); `None` otherwise, and the QP decides.
 pub(super) fn project_on_violated(
-    lin: &[(String, DVector<f64>, f64)],
+    lin: &[(RowName, DVector<f64>, f64)],
     y: &DVector<f64>,
 ) -> Option<DVector<f64>> {
     let slack = 1e-12 * (1.0 + y.amax());
@@ -694,9 +713,10 @@ pub(super) fn linear_row(q: &Quantity, t: f64, half: f64, d1: usize, nx: usize) 
 }
 
 /// `x = xp + Z y` spans `{x : E x = e}`; redundant rows are dropped by the rank test.
-pub(super) fn null_space(
-    eq: &[(String, DVector<f64>, f64)],
+pub(super) fn null_space<const N: usize>(
+    eq: &[(RowName, DVector<f64>, f64)],
     nx: usize,
+    problem: &GaitProblem<N>,
 ) -> Result<(DVector<f64>, DMatrix<f64>), GaitError> {
     if eq.is_empty() {
         return Ok((DVector::zeros(nx), DMatrix::identity(nx, nx)));
@@ -724,7 +744,7 @@ pub(super) fn null_space(
     {
         if v > CONSISTENT {
             return Err(GaitError::Infeasible {
-                constraint: eq[r].0.clone(),
+                constraint: eq[r].0.text(problem),
                 violation: v,
             });
         }
@@ -751,8 +771,12 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
 mod tests {
     use super::*;
 
-    pub(super) fn row(a: &[f64], b: f64) -> (String, DVector<f64>, f64) {
-        ("row".into(), DVector::from_column_slice(a), b)
+    pub(super) fn row(a: &[f64], b: f64) -> (RowName, DVector<f64>, f64) {
+        let name = RowName {
+            constraint: 0,
+            t: None,
+        };
+        (name, DVector::from_column_slice(a), b)
     }
 
     #[test]

@@ -79,7 +79,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
         step: &DVector<f64>,
         duals: &[f64],
     ) -> DVector<f64> {
-        let gauss_newton_step = taken.jr.transpose() * (&taken.jr * step) * 2.0;
+        let gauss_newton_step = taken.jr.tr_mul(&(&taken.jr * step)) * 2.0;
         self.lagrangian_gradient(taken, duals)
             - self.lagrangian_gradient(e, duals)
             - gauss_newton_step
