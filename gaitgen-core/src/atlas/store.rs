@@ -96,7 +96,15 @@ fn csv_line(fields: &[String]) -> Result<String, AtlasError> {
     String::from_utf8(bytes).map_err(|e| bad(e.to_string()))
 }
 
+/// The fields of one CSV line. A line without quotes is its text between commas (how the csv
+/// crate reads it too, without setting up a reader for each row: that was most of the time of
+/// reading an atlas back).
 fn parse_line(line: &str) -> Option<Vec<String>> {
+    let text = line.strip_suffix('\n').unwrap_or(line);
+    let text = text.strip_suffix('\r').unwrap_or(text);
+    if !text.is_empty() && !text.contains('"') {
+        return Some(text.split(',').map(String::from).collect());
+    }
     let mut r = csv::ReaderBuilder::new()
         .has_headers(false)
         .from_reader(line.as_bytes());
@@ -525,6 +533,29 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<usize, AtlasError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_line_reads_as_the_csv_crate_reads_it() {
+        let fields = |f: &[&str]| f.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        let lines = [
+            fields(&["12", "0.3", "converged", "", "4.5e-7", "swing_ankle height >= 0"]),
+            fields(&["3", "infeasible", "ZMP_x(t_i) in [-a, b] (human foot) at t = +0.1 s", ""]),
+            fields(&["7", "a \"quoted\" name", "x"]),
+        ];
+        for f in lines {
+            let line = csv_line(&f).unwrap();
+            let csv = csv::ReaderBuilder::new()
+                .has_headers(false)
+                .from_reader(line.as_bytes())
+                .records()
+                .next()
+                .unwrap()
+                .unwrap();
+            let want: Vec<String> = csv.iter().map(String::from).collect();
+            assert_eq!(parse_line(&line), Some(want.clone()), "{line}");
+            assert_eq!(want, f);
+        }
+    }
 
     fn manifest() -> Manifest {
         Manifest {
