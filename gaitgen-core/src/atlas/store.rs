@@ -538,8 +538,20 @@ mod tests {
     fn a_line_reads_as_the_csv_crate_reads_it() {
         let fields = |f: &[&str]| f.iter().map(|s| s.to_string()).collect::<Vec<_>>();
         let lines = [
-            fields(&["12", "0.3", "converged", "", "4.5e-7", "swing_ankle height >= 0"]),
-            fields(&["3", "infeasible", "ZMP_x(t_i) in [-a, b] (human foot) at t = +0.1 s", ""]),
+            fields(&[
+                "12",
+                "0.3",
+                "converged",
+                "",
+                "4.5e-7",
+                "swing_ankle height >= 0",
+            ]),
+            fields(&[
+                "3",
+                "infeasible",
+                "ZMP_x(t_i) in [-a, b] (human foot) at t = +0.1 s",
+                "",
+            ]),
             fields(&["7", "a \"quoted\" name", "x"]),
         ];
         for f in lines {
