@@ -2,10 +2,11 @@
 //! can stay on the costlier one for a stretch of its line, and a line never sees a branch that
 //! its neighbours found. After the sweep, each cell whose gait stands far from a neighbour's (a
 //! branch boundary: farther than [`JUMP`] times the atlas's median distance between neighbouring
-//! gaits) is warm-started from that neighbour's gait, and the lowest cost wins. The neighbours of
-//! a cell that changes are tried from its new gait, round after round until no cell improves (a
-//! trial depends only on the gait it starts from, so no other is repeated). Each round starts from the gaits the previous one left, in cell order, so the
-//! repaired atlas does not depend on the schedule.
+//! gaits) is warm-started from that neighbour's gait when the neighbour's branch may be the
+//! cheaper one there, and the lowest cost wins. The neighbours of a cell that changes are tried
+//! from its new gait, round after round until no cell improves (a trial depends only on the gait
+//! it starts from, so no other is repeated). Each round starts from the gaits the previous one
+//! left, in cell order, so the repaired atlas does not depend on the schedule.
 
 use super::grid::Grid;
 use super::sweep::{rescale, Finished, SweepOptions};
@@ -19,12 +20,13 @@ use std::time::Instant;
 
 /// A neighbour's gait is tried where it stands this many times the median distance between
 /// neighbouring gaits from the cell's own. Along a branch neighbours differ by one grid step
-/// (0.012-0.014 rad on biped4's default grid); across a branch boundary by 0.1-0.3 rad.
+/// (0.012-0.014 rad at the median on biped4's default grid); across a branch boundary by
+/// 0.1-0.6 rad.
 pub(super) const JUMP: f64 = 5.0;
 
 /// The SQP iterations a trial may take. On biped4's default grids the trials that lowered a
-/// cost took 4 iterations at the median and 73 at most; the rest of the trials that failed to
-/// converge ran to the sweep's limit of 200, a third of the repair's QPs.
+/// cost took 4 iterations at the median and 73 at most; the few that never converged ran to the
+/// sweep's limit of 200 and took up to a third of the repair's QPs.
 const TRIAL_ITERATIONS: usize = 80;
 
 /// A trial replaces a cell's gait when its cost is lower than the cell's by more than this,
