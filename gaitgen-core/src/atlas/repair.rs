@@ -21,7 +21,7 @@ use std::time::Instant;
 /// A neighbour's gait is tried where it stands this many times the median distance between
 /// neighbouring gaits from the cell's own. Along a branch neighbours differ by one grid step
 /// (0.012-0.014 rad at the median on biped4's default grid); across a branch boundary by
-/// 0.1-0.6 rad.
+/// 0.1-0.3 rad.
 pub(super) const JUMP: f64 = 5.0;
 
 /// The SQP iterations a trial may take. On biped4's default grids the trials that lowered a
