@@ -221,24 +221,28 @@ fn numbers<'a>(line: &'a str, fields: Fields, row: &mut Vec<f64>) -> Result<(), 
     };
     row.clear();
     let mut at = skip_blanks(0);
-    while at < bytes.len() || (fields == Fields::Commas && !row.is_empty()) {
+    if at == bytes.len() {
+        return Ok(());
+    }
+    // Each field: a number, then the line's end or a separator (after a comma, a field must
+    // follow: a trailing comma is an empty field, which is not a number).
+    loop {
         let Ok((v, used)) = fast_float2::parse_partial::<f64, _>(&bytes[at..]) else {
             return Err((row.len(), field(at)));
         };
         let end = skip_blanks(at + used);
         let next = match (fields, bytes.get(end)) {
-            (_, None) => end,
-            (Fields::Commas, Some(b',')) => skip_blanks(end + 1),
-            (Fields::Blanks, Some(_)) if end > at + used => end,
+            (_, None) => None,
+            (Fields::Commas, Some(b',')) => Some(skip_blanks(end + 1)),
+            (Fields::Blanks, Some(_)) if end > at + used => Some(end),
             _ => return Err((row.len(), field(at))),
         };
         row.push(v);
-        if next == bytes.len() && bytes.get(end) != Some(&b',') {
-            break;
+        match next {
+            Some(n) => at = n,
+            None => return Ok(()),
         }
-        at = next;
     }
-    Ok(())
 }
 
 #[cfg(test)]
