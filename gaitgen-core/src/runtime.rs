@@ -62,8 +62,8 @@ pub fn cache_dir() -> Option<PathBuf> {
     var("HOME").map(|h| PathBuf::from(h).join(".cache").join("gaitgen"))
 }
 
-/// [`read`], an OpenSim model through the cache in [`cache_dir`]: its bodies, joints and
-/// constraints kept as the file gives them, read again at a tenth of the cost of the whole file
+/// [`read`] through the cache in [`cache_dir`]: the model as the loader made it from the file,
+/// kept until the file changes and read again without parsing the file
 /// (`gaitgen_ir::load::cache`); the same model either way.
 pub fn read_cached(path: &Path) -> Result<RuntimeModel, ModelError> {
     match cache_dir() {

@@ -24,7 +24,7 @@ pub fn tree(path: &Path) -> error::Result<ir::Tree> {
     ir::Tree::build(&raw, raw.gravity.unwrap_or(DEFAULT_GRAVITY), false, None)
 }
 
-/// [`tree`], an OpenSim model read through the cache folder `cache` ([`load::cache`]).
+/// [`tree`], the model read through the cache folder `cache` ([`load::cache`]).
 pub fn tree_cached(path: &Path, cache: &Path) -> error::Result<ir::Tree> {
     let raw = load::load_cached(path, cache)?;
     ir::Tree::build(&raw, raw.gravity.unwrap_or(DEFAULT_GRAVITY), false, None)

@@ -1,10 +1,12 @@
 //! A joint's position as a function of the coordinate that drives it, as the compiler holds it
 //! (the generated code's is `gaitgen::coupling::Coupling`).
 
+use serde::{Deserialize, Serialize};
+
 /// `f` in `x = f(q)`: a URDF joint's is `q`, a `<mimic>`'s `k q + c`; an OpenSim transform
 /// axis may be a polynomial or a cubic spline (a `MultiplierFunction` is folded into the
 /// coefficients of the function it scales, [`Coupling::scaled`]).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Coupling {
     /// `multiplier * q + offset`.
     Linear {
@@ -21,7 +23,7 @@ pub enum Coupling {
 
 /// A piecewise cubic: on `[x_i, x_(i+1)]`, `a + b h + c h^2 + d h^3` with `h = x - x_i`; beyond
 /// the ends, the end knot's line `a + b h` (see `gaitgen::coupling::Spline`).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Spline {
     /// Increasing abscissae, at least two.
     pub knots: Vec<f64>,

@@ -2,9 +2,10 @@
 
 use crate::error::{ensure, Result};
 use nalgebra::{Matrix3, Rotation3, Vector3};
+use serde::{Deserialize, Serialize};
 
 /// A rigid transform: `x_parent = rot * x_child + pos`.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Pose {
     /// Rotation, row-major.
     pub rot: [[f64; 3]; 3],
@@ -116,7 +117,7 @@ pub(super) fn clean(x: f64) -> f64 {
 }
 
 /// Mass, centre of mass and rotational inertia about the centre of mass.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Inertia {
     /// Mass (kg).
     pub mass: f64,

@@ -2,6 +2,7 @@
 
 use super::{Coupling, Inertia, Pose};
 use crate::error::{ensure, Error, Result};
+use serde::{Deserialize, Serialize};
 
 /// `` `a`, `b`, `c` ``, shortened after eight names.
 pub(super) fn names_list<'a>(names: impl Iterator<Item = &'a str>) -> String {
@@ -13,7 +14,7 @@ pub(super) fn names_list<'a>(names: impl Iterator<Item = &'a str>) -> String {
 }
 
 /// Joint types as written in the model file.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum RawJointKind {
     /// Rotation about the axis, limited or not.
     Revolute,
@@ -24,7 +25,7 @@ pub enum RawJointKind {
 }
 
 /// A link as written in the file.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct RawLink {
     /// Link name.
     pub name: String,
@@ -36,7 +37,7 @@ pub struct RawLink {
 }
 
 /// A joint as written in the file.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct RawJoint {
     /// Joint name.
     pub name: String,
@@ -62,7 +63,7 @@ pub struct RawJoint {
 
 /// A joint's limits as the file gives them, `None` where it gives none (a continuous joint's
 /// position is unbounded whatever it says).
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
 pub struct RawLimits {
     /// Lowest position, rad or m.
     pub lower: Option<f64>,
@@ -132,7 +133,7 @@ impl Limits {
 
 /// How a joint's position follows a coordinate: `function(q)`, with `q` its own coordinate or
 /// that of the joint it follows.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct RawCoupling {
     /// The joint whose coordinate drives this one (`None`: its own).
     pub follows: Option<String>,
@@ -144,7 +145,7 @@ pub struct RawCoupling {
 }
 
 /// A model as loaded, before validation.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct RawModel {
     /// Robot name.
     pub name: String,

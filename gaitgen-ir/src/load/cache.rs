@@ -1,14 +1,14 @@
-//! OpenSim models kept between runs without what the loader skips: a gait model's 600 kB are
-//! some 30 kB of bodies, joints and constraints, read again in a tenth of the time.
+//! Models kept between runs as the loader made them: a gait model's 600 kB of OpenSim XML (nine
+//! tenths of it muscles) are a few kB of links and joints, read back without parsing anything.
 //!
-//! An entry is the model's document without its forces, markers and geometry (the elements
-//! [`super::osim`] skips), after a first line that names the file, its length, its modification
-//! time and the loader's version; an entry whose first line is not the file's present one is
-//! ignored and replaced. Entries are written whole (to a temporary name, then renamed), so that
-//! runs side by side never read half of one. The text an entry holds is the file's own, so the
-//! model read from it is the one the file gives (tested).
+//! An entry is the raw model ([`RawModel`], every number's bits as they were) written by
+//! postcard, after a first line that names the file, its length, its modification time and
+//! the loader (a fingerprint of this crate's sources): an entry whose first line is not the
+//! file's present one, or that does not read, is ignored and replaced. Entries are written whole
+//! (to a temporary name, then renamed), so that runs side by side never read half of one. What
+//! an entry gives is what the loader gave (tested); validation ([`crate::ir::Tree::build`])
+//! runs on it each time.
 
-use super::osim;
 use crate::error::Result;
 use crate::ir::RawModel;
 use std::hash::{Hash, Hasher};
@@ -25,8 +25,9 @@ fn key(path: &Path) -> Option<String> {
         .ok()?;
     let path = std::fs::canonicalize(path).ok()?;
     Some(format!(
-        "gaitgen-ir {} model {} bytes {} modified {}.{:09}",
+        "gaitgen-ir {} sources {} model {} bytes {} modified {}.{:09}",
         env!("CARGO_PKG_VERSION"),
+        env!("GAITGEN_IR_SOURCES"),
         path.display(),
         meta.len(),
         modified.as_secs(),
@@ -37,37 +38,38 @@ fn key(path: &Path) -> Option<String> {
 fn entry(cache: &Path, key: &str) -> PathBuf {
     let mut h = std::collections::hash_map::DefaultHasher::new();
     key.hash(&mut h);
-    cache.join(format!("{:016x}.osim-cache", h.finish()))
+    cache.join(format!("{:016x}.model-cache", h.finish()))
 }
 
-/// Loads the OpenSim model at `path` through the cache folder `cache`: from its entry when the
-/// entry is the file's present one, else from the file, writing the entry (a cache that cannot
-/// be written is not an error).
-pub fn load_osim(path: &Path, cache: &Path) -> Result<RawModel> {
+/// The model an entry's bytes hold, if they are an entry for `key`.
+fn read_entry(bytes: &[u8], key: &str) -> Option<RawModel> {
+    let body = bytes.strip_prefix(key.as_bytes())?.strip_prefix(b"\n")?;
+    postcard::from_bytes(body).ok()
+}
+
+/// Loads the model at `path` ([`super::load`]) through the cache folder `cache`: from its
+/// entry when the entry is the file's present one, else from the file, writing the entry (a
+/// cache that cannot be written is not an error).
+pub fn load(path: &Path, cache: &Path) -> Result<RawModel> {
     let Some(key) = key(path) else {
         return super::load(path);
     };
     let at = entry(cache, &key);
-    if let Ok(text) = std::fs::read_to_string(&at) {
-        if let Some((first, body)) = text.split_once('\n') {
-            if first == key {
-                if let Ok(model) = osim::parse(body) {
-                    return Ok(model);
-                }
-            }
-        }
+    if let Some(model) = std::fs::read(&at).ok().and_then(|b| read_entry(&b, &key)) {
+        return Ok(model);
     }
-    let text = super::read(path)?;
-    let (model, stripped) = osim::parse_and_strip(&text)?;
-    let _ = write(&at, &format!("{key}\n{stripped}"));
+    let model = super::load(path)?;
+    if let Ok(body) = postcard::to_stdvec(&model) {
+        let _ = write(&at, &[key.as_bytes(), b"\n", &body].concat());
+    }
     Ok(model)
 }
 
-fn write(at: &Path, text: &str) -> std::io::Result<()> {
+fn write(at: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let dir = at.parent().unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir)?;
     let temporary = at.with_extension(format!("{}.partial", std::process::id()));
-    std::fs::write(&temporary, text)?;
+    std::fs::write(&temporary, bytes)?;
     std::fs::rename(&temporary, at)
 }
 
@@ -82,64 +84,76 @@ mod tests {
         dir
     }
 
-    /// The published Gait2392 model, copied where the test may touch it.
-    fn model(dir: &Path) -> PathBuf {
-        let source =
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/opensim/gait2392_subject01.osim");
-        let at = dir.join("subject.osim");
+    /// A bundled model (from `models/`), copied where the test may touch it.
+    fn model(dir: &Path, bundled: &str) -> PathBuf {
+        let source = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../models")
+            .join(bundled);
+        let at = dir.join(source.file_name().unwrap());
         std::fs::copy(source, &at).unwrap();
         at
     }
 
     #[test]
     fn a_cached_model_is_the_files_model() {
-        let dir = scratch("same");
-        let (path, cache) = (model(&dir), dir.join("cache"));
-        let direct = format!("{:?}", super::super::load(&path).unwrap());
-        let first = format!("{:?}", load_osim(&path, &cache).unwrap());
-        let entry = entry(&cache, &key(&path).unwrap());
-        let kept = std::fs::read_to_string(&entry).unwrap();
-        assert!(kept.len() < std::fs::metadata(&path).unwrap().len() as usize / 3);
-        let again = format!("{:?}", load_osim(&path, &cache).unwrap());
-        assert_eq!(first, direct);
-        assert_eq!(again, direct);
+        // The Debug text prints every number so that it reads back to the same bits.
+        for bundled in ["opensim/gait2392_subject01.osim", "biped4.urdf"] {
+            let dir = scratch("same");
+            let (path, cache) = (model(&dir, bundled), dir.join("cache"));
+            let direct = format!("{:?}", super::super::load(&path).unwrap());
+            let first = format!("{:?}", load(&path, &cache).unwrap());
+            let entry = entry(&cache, &key(&path).unwrap());
+            let kept = std::fs::read(&entry).unwrap();
+            assert!(
+                read_entry(&kept, &key(&path).unwrap()).is_some(),
+                "{bundled}"
+            );
+            let again = format!("{:?}", load(&path, &cache).unwrap());
+            assert_eq!(first, direct, "{bundled}");
+            assert_eq!(again, direct, "{bundled}");
+            if bundled.ends_with(".osim") {
+                let size = std::fs::metadata(&path).unwrap().len() as usize;
+                assert!(kept.len() < size / 20, "{} of {size} bytes", kept.len());
+            }
+        }
     }
 
     #[test]
     fn an_entry_is_read_only_while_it_is_the_files_present_one() {
         let dir = scratch("stale");
-        let (path, cache) = (model(&dir), dir.join("cache"));
-        let mass = |m: &RawModel| {
-            m.links
-                .iter()
-                .find(|l| l.name == "pelvis")
-                .unwrap()
-                .inertia
-                .mass
-        };
-        let true_mass = mass(&load_osim(&path, &cache).unwrap());
+        let (path, cache) = (
+            model(&dir, "opensim/gait2392_subject01.osim"),
+            dir.join("cache"),
+        );
+        fn pelvis(m: &mut RawModel) -> &mut f64 {
+            let link = m.links.iter_mut().find(|l| l.name == "pelvis").unwrap();
+            &mut link.inertia.mass
+        }
+        let mass = |mut m: RawModel| *pelvis(&mut m);
+        let mut model = load(&path, &cache).unwrap();
+        let true_mass = mass(model.clone());
         // An entry with the file's key is what is read: one that says otherwise shows it.
-        let at = entry(&cache, &key(&path).unwrap());
-        let kept = std::fs::read_to_string(&at).unwrap();
-        let pelvis = kept.find("<Body name=\"pelvis\">").unwrap();
-        let m = pelvis + kept[pelvis..].find("<mass>").unwrap() + "<mass>".len();
-        let end = m + kept[m..].find('<').unwrap();
-        let forged = format!("{}{}{}", &kept[..m], true_mass + 1.0, &kept[end..]);
+        let key_line = key(&path).unwrap();
+        let at = entry(&cache, &key_line);
+        *pelvis(&mut model) = true_mass + 1.0;
+        let forged = [
+            key_line.as_bytes(),
+            b"\n",
+            &postcard::to_stdvec(&model).unwrap(),
+        ]
+        .concat();
         std::fs::write(&at, forged).unwrap();
-        assert_eq!(mass(&load_osim(&path, &cache).unwrap()), true_mass + 1.0);
+        assert_eq!(mass(load(&path, &cache).unwrap()), true_mass + 1.0);
         // The file changed: its old entry is not read.
         let text = std::fs::read_to_string(&path).unwrap() + "\n<!-- edited -->\n";
         std::fs::write(&path, text).unwrap();
-        assert_eq!(mass(&load_osim(&path, &cache).unwrap()), true_mass);
-        // A broken entry is read past.
-        let at = entry(&cache, &key(&path).unwrap());
-        let key_line = std::fs::read_to_string(&at)
-            .unwrap()
-            .lines()
-            .next()
-            .unwrap()
-            .to_string();
-        std::fs::write(&at, format!("{key_line}\n<OpenSimDocument")).unwrap();
-        assert_eq!(mass(&load_osim(&path, &cache).unwrap()), true_mass);
+        assert_eq!(mass(load(&path, &cache).unwrap()), true_mass);
+        // A broken entry (cut short) is read past, and replaced.
+        let key_line = key(&path).unwrap();
+        let at = entry(&cache, &key_line);
+        let whole = std::fs::read(&at).unwrap();
+        std::fs::write(&at, &whole[..whole.len() / 2]).unwrap();
+        assert_eq!(mass(load(&path, &cache).unwrap()), true_mass);
+        assert_eq!(std::fs::read(&at).unwrap(), whole);
     }
 }

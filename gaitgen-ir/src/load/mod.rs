@@ -36,12 +36,8 @@ fn read(path: &Path) -> Result<String> {
         .map_err(|e| Error::new(format!("cannot read the model file: {e}")))
 }
 
-/// Reads and parses a model file as [`load`] does, an OpenSim model through the cache folder
-/// `cache` ([`cache`]).
+/// Reads and parses a model file as [`load`] does, through the cache folder `cache`
+/// ([`cache`]).
 pub fn load_cached(path: &Path, cache: &Path) -> Result<RawModel> {
-    if path.extension().is_some_and(|e| e == "osim") {
-        cache::load_osim(path, cache)
-    } else {
-        load(path)
-    }
+    cache::load(path, cache)
 }

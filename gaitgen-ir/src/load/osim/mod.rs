@@ -29,13 +29,6 @@ pub fn parse(text: &str) -> Result<RawModel> {
     model(&xml::Document::parse(text)?)
 }
 
-/// Parses an OpenSim model document, and gives with it the document without what the loader
-/// skips (its forces, markers, geometry: [`xml::SKIPPED`]), which parses to the same model.
-pub fn parse_and_strip(text: &str) -> Result<(RawModel, String)> {
-    let doc = xml::Document::parse(text)?;
-    Ok((model(&doc)?, doc.without_skipped()))
-}
-
 /// The model of the document `doc`.
 fn model(doc: &xml::Document) -> Result<RawModel> {
     let root = Element::root(doc);

@@ -37,8 +37,6 @@ struct Node<'i> {
 pub struct Document<'i> {
     text: &'i str,
     nodes: Vec<Node<'i>>,
-    /// The byte ranges of the elements skipped ([`SKIPPED`]), in order.
-    skipped: Vec<std::ops::Range<usize>>,
 }
 
 /// The 1-based line and column of byte `offset` of `text`.
@@ -76,7 +74,6 @@ impl<'i> Document<'i> {
         let mut doc = Document {
             text,
             nodes: Vec::new(),
-            skipped: Vec::new(),
         };
         let mut open: Vec<usize> = Vec::new();
         loop {
@@ -91,8 +88,6 @@ impl<'i> Document<'i> {
                         reader
                             .read_to_end(e.name())
                             .map_err(|e| malformed(text, reader.error_position(), e))?;
-                        let end = reader.buffer_position() as usize;
-                        doc.skipped.push(offset as usize..end);
                     } else {
                         open.push(doc.open(e, tag, offset, open.last().copied())?);
                     }
@@ -139,19 +134,6 @@ impl<'i> Document<'i> {
             return Err(malformed(text, 0, "no root element"));
         }
         Ok(doc)
-    }
-
-    /// The text without the skipped elements: a document with every element the loader reads,
-    /// as it is in the file.
-    pub fn without_skipped(&self) -> String {
-        let mut out = String::with_capacity(self.text.len() / 8);
-        let mut from = 0;
-        for r in &self.skipped {
-            out.push_str(&self.text[from..r.start]);
-            from = r.end;
-        }
-        out.push_str(&self.text[from..]);
-        out
     }
 
     /// A new element under `parent` (the root if none), its index.
