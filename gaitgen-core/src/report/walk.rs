@@ -107,11 +107,11 @@ impl WalkReport {
 }
 
 /// A comma, then a number as the CSVs write it: the shortest decimal that reads back as the same
-/// `f64` (ryu: a frames table is some ten thousand of them), nothing when absent or not finite.
+/// `f64` (zmij: a frames table is some ten thousand of them), nothing when absent or not finite.
 fn cell(s: &mut String, v: Option<f64>) {
     s.push(',');
     if let Some(x) = v.filter(|x| x.is_finite()) {
-        s.push_str(ryu::Buffer::new().format_finite(x));
+        s.push_str(zmij::Buffer::new().format_finite(x));
     }
 }
 

@@ -40,7 +40,7 @@ impl Storage {
         };
         let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l));
         let in_degrees = header(&mut lines).map_err(|(n, m)| err(n, m))?;
-        let (labels, time, columns) = table(path, lines, '\t', Fields::Blanks)?;
+        let (labels, time, columns) = table(path, lines, text.len(), '\t', Fields::Blanks)?;
         Ok(Storage {
             path: path.to_path_buf(),
             labels,
@@ -59,7 +59,7 @@ impl Storage {
             .enumerate()
             .map(|(i, l)| (i + 1, l))
             .filter(|(_, l)| !l.trim_start().starts_with('#'));
-        let (labels, time, columns) = table(path, lines, ',', Fields::Commas)?;
+        let (labels, time, columns) = table(path, lines, text.len(), ',', Fields::Commas)?;
         Ok(Storage {
             path: path.to_path_buf(),
             labels,
@@ -86,12 +86,13 @@ impl Storage {
 }
 
 /// The table after a header: the first line that is not blank holds the labels (separated by
-/// `sep`, `time` first), the rest the rows (numbers separated as `fields` says). The labels after `time`,
-/// the times and the columns.
+/// `sep`, `time` first), the rest the rows (numbers separated as `fields` says); `text_len` is
+/// the file's length, to size the columns. The labels after `time`, the times and the columns.
 #[allow(clippy::type_complexity)]
 fn table<'a>(
     path: &Path,
     mut lines: impl Iterator<Item = (usize, &'a str)>,
+    text_len: usize,
     sep: char,
     fields: Fields,
 ) -> Result<(Vec<String>, Vec<f64>, Vec<Vec<f64>>), TrialError> {
@@ -111,7 +112,7 @@ fn table<'a>(
             format!("the first column is `{}`, not `time`", labels[0]),
         ));
     }
-    let (time, columns) = rows(lines, &labels, fields).map_err(|(n, m)| err(n, m))?;
+    let (time, columns) = rows(lines, text_len, &labels, fields).map_err(|(n, m)| err(n, m))?;
     if time.is_empty() {
         return Err(err(n, "no rows after the column labels".into()));
     }
@@ -153,10 +154,12 @@ enum Fields {
     Commas,
 }
 
-/// Reads the rows after the labels: the times and each column's values.
+/// Reads the rows after the labels: the times and each column's values (sized for a file of
+/// `text_len` bytes).
 #[allow(clippy::type_complexity)]
 fn rows<'a>(
     lines: impl Iterator<Item = (usize, &'a str)>,
+    text_len: usize,
     labels: &[String],
     fields: Fields,
 ) -> Result<(Vec<f64>, Vec<Vec<f64>>), LineError> {
@@ -184,6 +187,12 @@ fn rows<'a>(
         }
         if time.last().is_some_and(|&t| row[0] <= t) {
             return Err((n, format!("time {} s does not increase", row[0])));
+        }
+        if time.is_empty() {
+            // Room for as many rows as the text holds lines like the first.
+            let rows = text_len / (line.len() + 1) + 1;
+            time.reserve(rows);
+            columns.iter_mut().for_each(|c| c.reserve(rows));
         }
         time.push(row[0]);
         for (column, &v) in columns.iter_mut().zip(&row[1..]) {
@@ -293,7 +302,7 @@ mod tests {
 
     #[test]
     fn a_row_reads_as_the_standard_parser_reads_each_field() {
-        // Written shortest (ryu), with exponents, signs, leading and trailing points, subnormal
+        // Written shortest (zmij), with exponents, signs, leading and trailing points, subnormal
         // and huge: the value must be the correctly rounded one, bit for bit.
         let mut fields: Vec<String> = [
             "0",
@@ -311,7 +320,7 @@ mod tests {
         for _ in 0..2000 {
             x = (x * 7919.0 + 0.5).fract();
             let v = (x - 0.5) * 10f64.powi((x * 40.0) as i32 - 20);
-            fields.push(ryu::Buffer::new().format(v).to_string());
+            fields.push(zmij::Buffer::new().format(v).to_string());
             fields.push(format!("{v:.9}"));
             fields.push(format!("{v:e}"));
         }
