@@ -177,6 +177,9 @@ pub fn frames_csv(analysis: &Analysis, q: &[Vec<f64>], rotational: &[bool]) -> S
         let _ = write!(s, ",{load}_vertical,{load}_stance");
     }
     s.push_str(",window,mos_ap,mos_ml\n");
+    // Room for the rows: some 20 bytes a number.
+    let cells = 2 * analysis.coordinates.len() + 18 + 2 * analysis.loads.len() + 3;
+    s.reserve(f.time.len() * (20 * cells + 1));
     let mut window = vec![None; f.time.len()];
     for w in &analysis.windows {
         for (i, k) in (w.frames[0]..w.frames[1]).enumerate() {
