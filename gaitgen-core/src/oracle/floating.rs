@@ -84,7 +84,7 @@ impl Held<'_> {
             a: vec![root.a; n],
         };
         for (i, body) in self.tree.bodies.iter().enumerate().skip(1) {
-            let (Some(joint), Some(par)) = (body.joint, body.parent) else {
+            let (Some(joint), Some(par)) = (&body.joint, body.parent) else {
                 continue;
             };
             let (e, r, u) = (&p.rel_rot[i], p.rel_pos[i], joint.axis);
@@ -192,7 +192,7 @@ impl Held<'_> {
         }
         let mut tau = vec![0.0; tree.dof()];
         for (i, b) in tree.bodies.iter().enumerate().skip(1) {
-            let Some(j) = b.joint else { continue };
+            let Some(j) = &b.joint else { continue };
             let axial = match j.kind {
                 JointKind::Prismatic => dot(j.axis, fs[i]),
                 JointKind::Revolute => dot(j.axis, ns[i]),

@@ -41,7 +41,7 @@ pub fn poses<S: Scalar>(tree: &TreeModel, q: &[S]) -> Poses<S> {
         pos: vec![zero; n],
     };
     for (i, body) in tree.bodies.iter().enumerate().skip(1) {
-        let (Some(joint), Some(parent)) = (body.joint, body.parent) else {
+        let (Some(joint), Some(parent)) = (&body.joint, body.parent) else {
             continue;
         };
         let origin_rot = m_const::<S>(joint.origin.rot);
@@ -112,7 +112,7 @@ pub fn com_state_on(
     let (mut w, mut v) = (vec![[0.0; 3]; n], vec![[0.0; 3]; n]);
     let (mut c, mut cd) = ([0.0; 3], [0.0; 3]);
     for (i, body) in tree.bodies.iter().enumerate().skip(1) {
-        let (Some(joint), Some(parent)) = (body.joint, body.parent) else {
+        let (Some(joint), Some(parent)) = (&body.joint, body.parent) else {
             continue;
         };
         let axis = mat_vec(&p.rot[i], joint.axis);

@@ -38,7 +38,7 @@ pub fn rnea_on<S: Scalar>(
     let mut f = vec![zero; n];
     let mut m = vec![zero; n];
     for (i, body) in tree.bodies.iter().enumerate().skip(1) {
-        let (Some(joint), Some(par)) = (body.joint, body.parent) else {
+        let (Some(joint), Some(par)) = (&body.joint, body.parent) else {
             continue;
         };
         let e = &p.rel_rot[i];
@@ -98,7 +98,7 @@ pub fn rnea_on<S: Scalar>(
     // rate of the coordinate that drives it (`f'(q)`), goes to that coordinate.
     let mut tau = vec![S::from_f64(0.0); tree.dof()];
     for (i, b) in tree.bodies.iter().enumerate().skip(1) {
-        let Some(j) = b.joint else { continue };
+        let Some(j) = &b.joint else { continue };
         let axial = match j.kind {
             JointKind::Prismatic => dot(v_const(j.axis), f[i]),
             JointKind::Revolute => dot(v_const(j.axis), m[i]),

@@ -298,7 +298,7 @@ fn subtract_loads_on(
 ) {
     for w in loads {
         let mut b = tree.frames[w.frame].body;
-        while let (Some(parent), Some(j)) = (tree.bodies[b].parent, tree.bodies[b].joint) {
+        while let (Some(parent), Some(j)) = (tree.bodies[b].parent, &tree.bodies[b].joint) {
             let axis = mat_vec(&poses.rot[b], j.axis);
             let along = match j.kind {
                 JointKind::Prismatic => w.force,

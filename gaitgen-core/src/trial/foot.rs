@@ -86,7 +86,7 @@ impl StanceFoot {
         let foot_mass = subtree_mass(tree, body);
         let mut ankle = Vec::new();
         let mut b = body;
-        while let (Some(parent), Some(j)) = (tree.bodies[b].parent, tree.bodies[b].joint) {
+        while let (Some(parent), Some(j)) = (tree.bodies[b].parent, &tree.bodies[b].joint) {
             if !j.mimic && !ankle.contains(&j.coordinate) {
                 ankle.push(j.coordinate);
             }
