@@ -31,21 +31,21 @@ impl Section {
         (b1 + 2.0 * b2) / (b0 + b1 + b2) - (a1 + 2.0 * a2) / (1.0 + a1 + a2)
     }
 
-    /// Runs the section, started in the steady state of the line through the first two samples
-    /// (so that a line passes through it delayed, without a start-up transient).
-    fn run(&self, x: &[f64]) -> Vec<f64> {
+    /// Runs the section over `x` in place, started in the steady state of the line through the
+    /// first two samples (so that a line passes through it delayed, without a start-up
+    /// transient).
+    fn run(&self, x: &mut [f64]) {
         let slope = if x.len() > 1 { x[1] - x[0] } else { 0.0 };
         let tau = self.delay();
         let (mut x1, mut x2) = (x[0] - slope, x[0] - 2.0 * slope);
         let (mut y1, mut y2) = (x[0] - slope * (1.0 + tau), x[0] - slope * (2.0 + tau));
-        let mut y = Vec::with_capacity(x.len());
-        for &xi in x {
+        for v in x.iter_mut() {
+            let xi = *v;
             let yi =
                 self.b[0] * xi + self.b[1] * x1 + self.b[2] * x2 - self.a[0] * y1 - self.a[1] * y2;
             (x2, x1, y2, y1) = (x1, xi, y1, yi);
-            y.push(yi);
+            *v = yi;
         }
-        y
     }
 }
 
@@ -90,11 +90,13 @@ pub fn low_pass(x: &[f64], dt: f64, cutoff: f64) -> Vec<f64> {
     let mut y = padded;
     for _pass in ["forward", "backward"] {
         for s in &sections {
-            y = s.run(&y);
+            s.run(&mut y);
         }
         y.reverse();
     }
-    y[pad..pad + n].to_vec()
+    y.truncate(pad + n);
+    y.drain(..pad);
+    y
 }
 
 #[cfg(test)]
