@@ -21,13 +21,14 @@ pub enum Wrt {
 /// `d outputs / d wrt`, as `[output][joint]`.
 pub fn jacobian(g: &mut Graph, outputs: &[Id], dof: usize, wrt: Wrt) -> Vec<Vec<Id>> {
     let mut jac = vec![vec![crate::sym::ZERO; dof]; outputs.len()];
+    let order = g.reachable(outputs);
     for j in 0..dof {
         let v = match wrt {
             Wrt::Q => Var::Q(j as u16),
             Wrt::Qd => Var::Qd(j as u16),
             Wrt::Qdd => Var::Qdd(j as u16),
         };
-        for (row, d) in jac.iter_mut().zip(g.derivative(outputs, v)) {
+        for (row, d) in jac.iter_mut().zip(g.derivative_over(&order, outputs, v)) {
             row[j] = d;
         }
     }
@@ -45,6 +46,7 @@ pub fn lane_jacobian(
 ) -> Vec<Vec<LId>> {
     let chunks = dof.div_ceil(4);
     let mut jac = vec![Vec::with_capacity(chunks); outputs.len()];
+    let order = g.reachable(outputs);
     for k in 0..chunks {
         let lane_of = |v: Var| {
             let j = match (wrt, v) {
@@ -53,7 +55,10 @@ pub fn lane_jacobian(
             };
             (j / 4 == k).then_some(j % 4)
         };
-        for (row, d) in jac.iter_mut().zip(g.tangents(lg, outputs, lane_of)) {
+        for (row, d) in jac
+            .iter_mut()
+            .zip(g.tangents_over(lg, &order, outputs, lane_of))
+        {
             row.push(d);
         }
     }

@@ -10,11 +10,19 @@ use super::lanes::{LId, LaneGraph, LZERO};
 
 impl Graph {
     /// The derivatives of `outputs` with respect to `var`, one id per output.
+    #[cfg(test)]
     pub fn derivative(&mut self, outputs: &[Id], var: Var) -> Vec<Id> {
         let order = self.reachable(outputs);
+        self.derivative_over(&order, outputs, var)
+    }
+
+    /// The derivatives of `outputs` with respect to `var`, one id per output, over `order`, the
+    /// nodes `outputs` reach ([`Graph::reachable`]): a Jacobian's columns share it
+    /// (differentiating adds nodes, but none that `outputs` reach).
+    pub fn derivative_over(&mut self, order: &[Id], outputs: &[Id], var: Var) -> Vec<Id> {
         // Dense map from node id to derivative id; ids not visited stay ZERO.
         let mut d = vec![ZERO; self.len()];
-        for &n in &order {
+        for &n in order {
             let dn = match self.node(n) {
                 Node::Const(_) => ZERO,
                 Node::Var(v) => {
@@ -97,7 +105,8 @@ impl Graph {
 impl Graph {
     /// The derivatives of `outputs` along up to four inputs at once, as lane nodes of `lg`:
     /// `lane_of(v)` is the lane that carries `d / d v` (`None`: `v` is held constant).
-    /// Lane `k` of the result equals [`Graph::derivative`] with respect to the input of lane `k`.
+    /// Lane `k` of the result equals the derivative with respect to the input of lane `k`.
+    #[cfg(test)]
     pub fn tangents(
         &mut self,
         lg: &mut LaneGraph,
@@ -105,8 +114,22 @@ impl Graph {
         lane_of: impl Fn(Var) -> Option<usize>,
     ) -> Vec<LId> {
         let order = self.reachable(outputs);
+        self.tangents_over(lg, &order, outputs, lane_of)
+    }
+
+    /// The derivatives of `outputs` along up to four inputs at once, as lane nodes of `lg`
+    /// (`lane_of(v)`: the lane that carries `d / d v`, `None`: `v` held constant), over `order`,
+    /// the nodes `outputs` reach (as for [`Graph::derivative_over`]). Lane `k` of the result
+    /// equals the derivative with respect to the input of lane `k`.
+    pub fn tangents_over(
+        &mut self,
+        lg: &mut LaneGraph,
+        order: &[Id],
+        outputs: &[Id],
+        lane_of: impl Fn(Var) -> Option<usize>,
+    ) -> Vec<LId> {
         let mut d = vec![LZERO; self.len()];
-        for &n in &order {
+        for &n in order {
             let dn = match self.node(n) {
                 Node::Const(_) => LZERO,
                 Node::Var(v) => match lane_of(v) {
