@@ -2,7 +2,7 @@
 
 use crate::sym::{Graph, Id, LId, LNode, LaneGraph, Node};
 use proc_macro2::TokenStream;
-use std::collections::{HashMap, HashSet};
+use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
 
 /// What every function of one model shares: the facade's path, and the products that are
 /// written fused into the sum that uses them.
@@ -28,7 +28,7 @@ impl Context {
     ) -> Context {
         let (lane_order, outputs, order) = super::lower::reach(g, lg, outputs, lane_outputs);
         let outputs = &outputs;
-        let mut uses: HashMap<Id, u32> = HashMap::new();
+        let mut uses: HashMap<Id, u32> = HashMap::default();
         let mut count = |id: Id| *uses.entry(id).or_default() += 1;
         for &n in &order {
             g.operands(n).ids().for_each(&mut count);
@@ -37,7 +37,7 @@ impl Context {
             count(o);
         }
         let single_product = |id: Id| matches!(g.node(id), Node::Mul(..)) && uses[&id] == 1;
-        let mut fused = HashSet::new();
+        let mut fused = HashSet::default();
         for &n in &order {
             if let Node::Add(a, b) | Node::Sub(a, b) = g.node(n) {
                 if single_product(a) {
@@ -47,7 +47,7 @@ impl Context {
                 }
             }
         }
-        let mut lane_uses: HashMap<LId, u32> = HashMap::new();
+        let mut lane_uses: HashMap<LId, u32> = HashMap::default();
         for &n in &lane_order {
             for a in lg.operands(n).0.ids() {
                 *lane_uses.entry(a).or_default() += 1;
@@ -57,7 +57,7 @@ impl Context {
             *lane_uses.entry(o).or_default() += 1;
         }
         let single_scale = |id: LId| matches!(lg.node(id), LNode::Scale(..)) && lane_uses[&id] == 1;
-        let mut lane_fused = HashSet::new();
+        let mut lane_fused = HashSet::default();
         for &n in &lane_order {
             if let LNode::Add(a, b) | LNode::Sub(a, b) = lg.node(n) {
                 if single_scale(a) {

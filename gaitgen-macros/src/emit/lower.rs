@@ -11,7 +11,7 @@ use super::names::literal;
 use crate::sym::{Graph, Id, LId, LNode, LaneGraph, Node, Var};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
-use std::collections::{HashMap, HashSet};
+use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
 
 /// A value a statement binds: a scalar node or a lane node.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -171,11 +171,11 @@ pub fn lower(
     let mut b = Builder {
         l: Lowered {
             instrs: Vec::new(),
-            exprs: HashMap::new(),
-            lane_exprs: HashMap::new(),
+            exprs: HashMap::default(),
+            lane_exprs: HashMap::default(),
             counts: Counts::default(),
             uses: [false; 3],
-            bound: HashSet::new(),
+            bound: HashSet::default(),
         },
         g,
     };
@@ -227,7 +227,7 @@ pub fn lower(
 fn lower_angles(b: &mut Builder, order: &[Id], reached: &HashSet<Id>) {
     let g = b.g;
     let mut angles: Vec<(String, TokenStream, Option<Id>, Option<Id>)> = Vec::new();
-    let mut seen_angles = HashSet::new();
+    let mut seen_angles = HashSet::default();
     for &n in order {
         if let Node::Sin(a) | Node::Cos(a) = g.node(n) {
             if let Some(arg) = angle_expr(g, a) {

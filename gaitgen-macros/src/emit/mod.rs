@@ -31,7 +31,7 @@ use fusion::Context;
 use parts::{Arith, Body, Emitted, Outs, PartSpec};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 fn array(o: &Outs, ids: &[Id]) -> TokenStream {
     let items = ids.iter().map(|&id| o.s(id));
@@ -283,7 +283,7 @@ fn frame_match(
 /// The model's joint and frame index constants; two names mapping to one constant are an
 /// error.
 fn constants(joint_names: &[&str], frame_names: &[&str]) -> syn::Result<Vec<TokenStream>> {
-    let mut seen = HashMap::new();
+    let mut seen = HashMap::default();
     let mut consts = Vec::new();
     for (kind, names) in [("JOINT", joint_names), ("FRAME", frame_names)] {
         for (i, nm) in names.iter().enumerate() {

@@ -25,7 +25,7 @@ use super::lower::{Instr, Lowered, Val};
 use crate::sym::{Id, LId};
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 /// The most statements in one block: bodies above it are cut into parts of at most this many.
 pub const PART: usize = 1500;
@@ -191,7 +191,7 @@ pub fn cuts(live: &[usize], n: usize) -> Vec<usize> {
 /// part's forward-pass values just before the backward pass consumes them), not in creation
 /// order, which computes a whole pass before the next one starts.
 fn depth_first(l: &Lowered, scalars: &[Id], lanes: &[LId]) -> Vec<usize> {
-    let mut def: HashMap<Val, usize> = HashMap::new();
+    let mut def: HashMap<Val, usize> = HashMap::default();
     for (i, instr) in l.instrs.iter().enumerate() {
         for &d in &instr.defs {
             def.insert(d, i);
@@ -234,7 +234,7 @@ fn depth_first(l: &Lowered, scalars: &[Id], lanes: &[LId]) -> Vec<usize> {
 /// Where each value is bound and last read (statement indices); values never read keep their
 /// binding index.
 fn intervals(l: &Lowered) -> HashMap<Val, (usize, usize)> {
-    let mut span: HashMap<Val, (usize, usize)> = HashMap::new();
+    let mut span: HashMap<Val, (usize, usize)> = HashMap::default();
     for (i, instr) in l.instrs.iter().enumerate() {
         for &d in &instr.defs {
             span.insert(d, (i, i));
@@ -274,7 +274,7 @@ fn slots(
     span: &HashMap<Val, (usize, usize)>,
     part_of: &[usize],
 ) -> (HashMap<Val, usize>, usize, usize) {
-    let mut slot = HashMap::new();
+    let mut slot = HashMap::default();
     // (next free slots, slots in use by [last part, slot]) per kind: 0 scalar, 1 lanes.
     let mut free: [Vec<usize>; 2] = [Vec::new(), Vec::new()];
     let mut busy: [Vec<(usize, usize)>; 2] = [Vec::new(), Vec::new()];
@@ -368,12 +368,12 @@ impl<'a> Layout<'a> {
         }
         let (slot, n_slots, n_lane_slots) = slots(l, &span, &part_of);
         // Output slots: each distinct bound output once.
-        let mut out_slot: HashMap<Val, usize> = HashMap::new();
+        let mut out_slot: HashMap<Val, usize> = HashMap::default();
         for &s in scalars.iter().filter(|&&s| l.is_bound(s)) {
             let k = out_slot.len();
             out_slot.entry(Val::S(s)).or_insert(k);
         }
-        let mut lane_out: HashMap<Val, usize> = HashMap::new();
+        let mut lane_out: HashMap<Val, usize> = HashMap::default();
         for &v in lanes {
             let k = lane_out.len();
             lane_out.entry(Val::L(v)).or_insert(k);
@@ -462,7 +462,7 @@ impl<'a> Layout<'a> {
     fn statements(&self, p: usize) -> Vec<TokenStream> {
         let lit = Literal::usize_unsuffixed;
         let mut stmts = Vec::new();
-        let mut loaded = std::collections::HashSet::new();
+        let mut loaded = rustc_hash::FxHashSet::default();
         for instr in &self.l.instrs[self.bounds[p]..self.bounds[p + 1]] {
             for &u in &instr.uses {
                 if self.part_of[self.span[&u].0] < p && loaded.insert(u) {
@@ -618,7 +618,7 @@ mod tests {
 
     #[test]
     fn liveness_counts_values_across_each_boundary() {
-        let mut span = HashMap::new();
+        let mut span = HashMap::default();
         span.insert(Val::S(10), (0, 3)); // live across boundaries 1, 2, 3
         span.insert(Val::S(11), (1, 2)); // across 2
         span.insert(Val::L(0), (2, 2)); // read nowhere after its binding

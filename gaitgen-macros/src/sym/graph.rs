@@ -7,7 +7,7 @@
 //! after its operands, so increasing id order is a topological order.
 
 use crate::ir::Spline;
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 /// Index of a node in a [`Graph`].
 pub type Id = u32;
@@ -70,7 +70,7 @@ impl<N: Copy + Eq + std::hash::Hash> Dag<N> {
     pub fn new() -> Self {
         Dag {
             nodes: Vec::new(),
-            index: HashMap::new(),
+            index: HashMap::default(),
         }
     }
 
@@ -389,7 +389,7 @@ impl Graph {
     #[cfg(test)]
     pub fn eval(&self, id: Id, value_of: &dyn Fn(Var) -> f64) -> f64 {
         let order = self.reachable(&[id]);
-        let mut val: HashMap<Id, f64> = HashMap::new();
+        let mut val: HashMap<Id, f64> = HashMap::default();
         for &n in &order {
             let get = |x: Id| val[&x];
             let v = match self.node(n) {
