@@ -6,7 +6,7 @@
 //! joints merge their child link into the parent body (inertias combined) and keep its frame as a
 //! named frame. Bodies are numbered depth-first from the root link (the file's, or the one the
 //! macro's `root` option names: then the joints towards the file's root are reversed, see
-//! [`lowering`]), each link's joints in file order; body `i` (for `i >= 1`) is moved by joint
+//! `lowering`), each link's joints in file order; body `i` (for `i >= 1`) is moved by joint
 //! `i - 1`, which is generalised coordinate `q[i - 1]` (mimic joints aside).
 
 mod coupling;

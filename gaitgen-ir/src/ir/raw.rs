@@ -49,7 +49,7 @@ pub struct RawJoint {
     pub child: String,
     /// Pose of the joint frame (the child link frame at zero motion) in the parent link frame.
     pub origin: Pose,
-    /// Motion axis in the joint frame (normalised by [`Tree::build`]).
+    /// Motion axis in the joint frame (normalised by [`crate::ir::Tree::build`]).
     pub axis: [f64; 3],
     /// How the joint follows a coordinate (a URDF `<mimic>`, an OpenSim transform axis), if
     /// the file says; `None`: it owns its coordinate and its position is that coordinate.

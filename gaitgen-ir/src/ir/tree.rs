@@ -101,7 +101,7 @@ impl Tree {
     /// Validates a raw model and lowers it to bodies and frames. With `honour_mimic`, joints
     /// with `<mimic>` follow their master instead of owning a coordinate. `root` is the index of
     /// the link the tree is rooted at (the support; `None`: the file's root link); the joints between it
-    /// and the file's root are reversed (see [`lowering`]), and `gravity` is in its frame.
+    /// and the file's root are reversed (see `ir::lowering`), and `gravity` is in its frame.
     pub fn build(
         raw: &RawModel,
         gravity: [f64; 3],

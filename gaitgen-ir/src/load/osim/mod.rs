@@ -3,9 +3,9 @@
 //!
 //! - **Bodies**: `<mass>`, `<mass_center>` and `<inertia>` (`Ixx Iyy Izz Ixy Ixz Iyz` about the
 //!   mass centre, body axes). Each body is a named frame (`FRAME_NAMES`), as is `ground`.
-//! - **Joints** ([`joints`]): each becomes a chain of one-coordinate steps between its parent
+//! - **Joints** (`joints`): each becomes a chain of one-coordinate steps between its parent
 //!   frame and its child frame, every step a rotation about or a translation along a constant
-//!   axis by a function of one coordinate (the function of its `TransformAxis`, [`functions`]).
+//!   axis by a function of one coordinate (the function of its `TransformAxis`, `functions`).
 //! - **Coordinates** are the generalised coordinates, by their OpenSim names (`JOINT_NAMES`), in
 //!   depth-first order from the ground, a `CustomJoint`'s translations before its rotations;
 //!   their `<range>` is `POSITION_LIMITS`, their `<default_value>` `DEFAULT_POSITIONS`. A locked or clamped coordinate is still a coordinate
