@@ -5,18 +5,19 @@
 //! postcard, after a first line that names the file, its length, its modification time and
 //! the loader (a fingerprint of this crate's sources): an entry whose first line is not the
 //! file's present one, or that does not read, is ignored and replaced. Entries are written whole
-//! (to a temporary name, then renamed), so that runs side by side never read half of one. What
-//! an entry gives is what the loader gave (tested); validation ([`crate::ir::Tree::build`])
-//! runs on it each time.
+//! (to a temporary name, then renamed), so that runs side by side never read half of one; a
+//! file has one entry, named by its path, which a new one replaces. What an entry gives is what
+//! the loader gave (tested); validation ([`crate::ir::Tree::build`]) runs on it each time.
 
 use crate::error::Result;
 use crate::ir::RawModel;
 use std::hash::{Hash, Hasher};
 use std::path::{Path, PathBuf};
 
-/// What an entry's first line must say for the file at `path`: `None` when it cannot be known
-/// (the file's metadata unreadable).
-fn key(path: &Path) -> Option<String> {
+/// Where the entry of the file at `path` is (named by the file's canonical path, so that a new
+/// entry for it replaces the old one) and what its first line must say: `None` when it cannot
+/// be known (the file's metadata unreadable).
+fn entry(cache: &Path, path: &Path) -> Option<(PathBuf, String)> {
     let meta = std::fs::metadata(path).ok()?;
     let modified = meta
         .modified()
@@ -24,7 +25,9 @@ fn key(path: &Path) -> Option<String> {
         .duration_since(std::time::UNIX_EPOCH)
         .ok()?;
     let path = std::fs::canonicalize(path).ok()?;
-    Some(format!(
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    path.hash(&mut h);
+    let key = format!(
         "gaitgen-ir {} sources {} model {} bytes {} modified {}.{:09}",
         env!("CARGO_PKG_VERSION"),
         env!("GAITGEN_IR_SOURCES"),
@@ -32,13 +35,8 @@ fn key(path: &Path) -> Option<String> {
         meta.len(),
         modified.as_secs(),
         modified.subsec_nanos()
-    ))
-}
-
-fn entry(cache: &Path, key: &str) -> PathBuf {
-    let mut h = std::collections::hash_map::DefaultHasher::new();
-    key.hash(&mut h);
-    cache.join(format!("{:016x}.model-cache", h.finish()))
+    );
+    Some((cache.join(format!("{:016x}.model-cache", h.finish())), key))
 }
 
 /// The model an entry's bytes hold, if they are an entry for `key`.
@@ -51,10 +49,9 @@ fn read_entry(bytes: &[u8], key: &str) -> Option<RawModel> {
 /// entry when the entry is the file's present one, else from the file, writing the entry (a
 /// cache that cannot be written is not an error).
 pub fn load(path: &Path, cache: &Path) -> Result<RawModel> {
-    let Some(key) = key(path) else {
+    let Some((at, key)) = entry(cache, path) else {
         return super::load(path);
     };
-    let at = entry(cache, &key);
     if let Some(model) = std::fs::read(&at).ok().and_then(|b| read_entry(&b, &key)) {
         return Ok(model);
     }
@@ -102,12 +99,9 @@ mod tests {
             let (path, cache) = (model(&dir, bundled), dir.join("cache"));
             let direct = format!("{:?}", super::super::load(&path).unwrap());
             let first = format!("{:?}", load(&path, &cache).unwrap());
-            let entry = entry(&cache, &key(&path).unwrap());
-            let kept = std::fs::read(&entry).unwrap();
-            assert!(
-                read_entry(&kept, &key(&path).unwrap()).is_some(),
-                "{bundled}"
-            );
+            let (at, key) = entry(&cache, &path).unwrap();
+            let kept = std::fs::read(&at).unwrap();
+            assert!(read_entry(&kept, &key).is_some(), "{bundled}");
             let again = format!("{:?}", load(&path, &cache).unwrap());
             assert_eq!(first, direct, "{bundled}");
             assert_eq!(again, direct, "{bundled}");
@@ -133,8 +127,7 @@ mod tests {
         let mut model = load(&path, &cache).unwrap();
         let true_mass = mass(model.clone());
         // An entry with the file's key is what is read: one that says otherwise shows it.
-        let key_line = key(&path).unwrap();
-        let at = entry(&cache, &key_line);
+        let (at, key_line) = entry(&cache, &path).unwrap();
         *pelvis(&mut model) = true_mass + 1.0;
         let forged = [
             key_line.as_bytes(),
@@ -148,9 +141,13 @@ mod tests {
         let text = std::fs::read_to_string(&path).unwrap() + "\n<!-- edited -->\n";
         std::fs::write(&path, text).unwrap();
         assert_eq!(mass(load(&path, &cache).unwrap()), true_mass);
+        // ... and the new entry took the old one's place.
+        let entries = std::fs::read_dir(&cache).unwrap().count();
+        assert_eq!(entries, 1, "a model's entries pile up");
+        let (new_at, new_key) = entry(&cache, &path).unwrap();
+        assert_eq!(new_at, at);
+        assert_ne!(new_key, key_line);
         // A broken entry (cut short) is read past, and replaced.
-        let key_line = key(&path).unwrap();
-        let at = entry(&cache, &key_line);
         let whole = std::fs::read(&at).unwrap();
         std::fs::write(&at, &whole[..whole.len() / 2]).unwrap();
         assert_eq!(mass(load(&path, &cache).unwrap()), true_mass);
