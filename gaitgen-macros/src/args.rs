@@ -1,12 +1,15 @@
 //! Stage 1a: the macro's arguments.
 //!
 //! `gait_model!("path/to/model.urdf", name = Ident, root = "left_sole_link",
-//! gravity = [gx, gy, gz], mimic = true, fused = false, crate = ::my_crate::gaitgen)`
+//! gravity = [gx, gy, gz], mimic = true, fused = false, derivatives = "analytical",
+//! crate = ::my_crate::gaitgen)`
 
 use proc_macro2::Span;
 use syn::ext::IdentExt;
 use syn::parse::{Parse, ParseStream};
 use syn::{Ident, LitStr, Token};
+
+pub use crate::algo::Derivatives;
 
 /// Parsed macro arguments.
 pub struct Args {
@@ -24,6 +27,9 @@ pub struct Args {
     /// `fused = false` only the portable arithmetic is emitted: half the code to compile, no
     /// `unsafe` or target-feature code in the expansion, the same results on every machine.
     pub fused: bool,
+    /// How the Jacobians along q and qd are built, with the option's value (default: the way
+    /// with fewer operations, per function).
+    pub derivatives: Option<(Derivatives, LitStr)>,
     /// The path generated code names the runtime by (default `::gaitgen`): for crates that
     /// re-export gaitgen, `crate = ::my_robots::gaitgen`.
     pub krate: Option<syn::Path>,
@@ -52,6 +58,7 @@ impl Parse for Args {
             gravity: None,
             mimic: false,
             fused: true,
+            derivatives: None,
             krate: None,
         };
         while !input.is_empty() {
@@ -100,6 +107,27 @@ impl Parse for Args {
                 "fused" => {
                     args.fused = input.parse::<syn::LitBool>()?.value;
                 }
+                "derivatives" => {
+                    if args.derivatives.is_some() {
+                        return Err(syn::Error::new(key.span(), "`derivatives` given twice"));
+                    }
+                    let value: LitStr = input.parse()?;
+                    let d = match value.value().as_str() {
+                        "auto" => Derivatives::Auto,
+                        "analytical" => Derivatives::Analytical,
+                        "sweeps" => Derivatives::Sweeps,
+                        other => {
+                            return Err(syn::Error::new(
+                                value.span(),
+                                format!(
+                                    "unknown derivatives `{other}` (expected \"auto\", \
+                                     \"analytical\" or \"sweeps\")"
+                                ),
+                            ))
+                        }
+                    };
+                    args.derivatives = Some((d, value));
+                }
                 "crate" => {
                     if args.krate.is_some() {
                         return Err(syn::Error::new(key.span(), "`crate` given twice"));
@@ -111,7 +139,7 @@ impl Parse for Args {
                         key.span(),
                         format!(
                         "unknown option `{other}` (expected `name`, `root`, `gravity`, `mimic`, \
-                         `fused` or `crate`)"
+                         `fused`, `derivatives` or `crate`)"
                     ),
                     ))
                 }

@@ -83,7 +83,23 @@ fn compile(path: &Path, args: &args::Args, krate: &TokenStream) -> syn::Result<T
         Some(name) => name.clone(),
         None => syn::Ident::new(&emit::type_name(&tree.name), proc_macro2::Span::call_site()),
     };
-    let program = algo::Program::build(tree, args.fused).map_err(err)?;
+    let how = match &args.derivatives {
+        Some((d, value)) => {
+            // Where the analytical derivatives do not apply, the error points at the option.
+            if *d == algo::Derivatives::Analytical {
+                if let Some(joint) = algo::rnea_derivatives::curved(&mut sym::Graph::new(), &tree) {
+                    let e = algo::analytical_not_covered(&joint);
+                    return Err(syn::Error::new(
+                        value.span(),
+                        format!("gait_model!: {file}: {e}"),
+                    ));
+                }
+            }
+            *d
+        }
+        None => algo::Derivatives::Auto,
+    };
+    let program = algo::Program::build(tree, args.fused, how).map_err(err)?;
     emit::model(&program, &ty, krate, args.fused)
         .map_err(|e| syn::Error::new(span, format!("gait_model!: {file}: {e}")))
 }
@@ -208,7 +224,7 @@ mod expansion_time {
             "mass_matrix_p1_portable",
             "mass_matrix_p1_fused",
             "zmp_derivatives_p1_portable",
-            "zmp_derivatives_lanes_p1_fused",
+            "zmp_derivatives_p1_fused",
         ] {
             assert!(text.contains(&format!("fn {part} (")), "no part `{part}`");
         }

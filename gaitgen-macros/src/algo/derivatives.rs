@@ -1,8 +1,11 @@
-//! Exact derivatives of the recursions, by symbolic differentiation of the graph.
+//! Exact derivatives of the recursions, by symbolic differentiation of the graph: forward-mode
+//! sweeps.
 //!
 //! The graph of the RNEA is differentiated once per input variable; structural zeros (a torque
 //! that does not depend on a joint, a Coriolis term without `qdd`) vanish by construction. Since
-//! the torques are linear in `qdd`, `d tau / d qdd` is the joint-space mass matrix `M(q)`.
+//! the torques are linear in `qdd`, `d tau / d qdd` is the joint-space mass matrix `M(q)`. Each
+//! sweep carries its variable's tangents through the whole subtree it moves; on large trees the
+//! analytical derivatives ([`super::rnea_derivatives`]) take fewer operations.
 
 use super::{Jacobians, LaneJacobians};
 use crate::sym::{Graph, Id, LId, LaneGraph, Var};
@@ -86,5 +89,6 @@ pub fn jacobians(g: &mut Graph, outputs: &[Id], dof: usize) -> Jacobians {
         dq: jacobian(g, outputs, dof, Wrt::Q),
         dqd: jacobian(g, outputs, dof, Wrt::Qd),
         dqdd: jacobian(g, outputs, dof, Wrt::Qdd),
+        analytical: None,
     }
 }

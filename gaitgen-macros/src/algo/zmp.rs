@@ -26,23 +26,22 @@ pub fn zmp(g: &mut Graph, tree: &Tree, dynamics: &Rnea) -> V3 {
     num.map(|x| g.div(x, den))
 }
 
-/// `d zmp / d qdd`, `[axis][coordinate]`, from the derivatives of the root wrench `(n, f)`
-/// (linear in `qdd`, from the CRBA): differentiating `p = (e x n) / (e . f)`,
-/// `dp = (e x dn - p (e . df)) / (e . f)`, with one division for all of them.
-pub fn zmp_dqdd(
+/// A Jacobian of the ZMP, `[axis][coordinate]`, from the root wrench's `(n, f)` along the same
+/// inputs (along `qdd` from the CRBA, along `q` and `qd` from the analytical derivatives):
+/// differentiating `p = (e x n) / (e . f)`, `dp = (e x dn - p (e . df)) / (e . f)`, with one
+/// division for all of them.
+pub fn zmp_jacobian(
     g: &mut Graph,
     tree: &Tree,
     dynamics: &Rnea,
     zmp: V3,
-    wrench_dqdd: &[(V3, V3)],
+    wrench: &[(V3, V3)],
 ) -> Vec<Vec<Id>> {
     let e = g.v_const(up(tree));
     let den = g.dot(e, dynamics.root_force);
     let inv = g.div(crate::sym::graph::ONE, den);
-    let mut jac: Vec<Vec<Id>> = (0..3)
-        .map(|_| Vec::with_capacity(wrench_dqdd.len()))
-        .collect();
-    for &(dn, df) in wrench_dqdd {
+    let mut jac: Vec<Vec<Id>> = (0..3).map(|_| Vec::with_capacity(wrench.len())).collect();
+    for &(dn, df) in wrench {
         let num = g.cross(e, dn);
         let edf = g.dot(e, df);
         for (k, row) in jac.iter_mut().enumerate() {
@@ -54,11 +53,11 @@ pub fn zmp_dqdd(
     jac
 }
 
-/// `d f / d qdd`, `[axis][coordinate]`, of the support force `f`: the force parts of the root
-/// wrench's `qdd` derivatives.
-pub fn force_dqdd(wrench_dqdd: &[(V3, V3)]) -> Vec<Vec<Id>> {
+/// A Jacobian of the support force `f`, `[axis][coordinate]`: the force parts of the root
+/// wrench's along the same inputs.
+pub fn force_jacobian(wrench: &[(V3, V3)]) -> Vec<Vec<Id>> {
     (0..3)
-        .map(|k| wrench_dqdd.iter().map(|(_, df)| df[k]).collect())
+        .map(|k| wrench.iter().map(|(_, df)| df[k]).collect())
         .collect()
 }
 

@@ -47,10 +47,6 @@ pub struct Def {
     pub ret: fn(&TokenStream, &Literal) -> TokenStream,
     /// What it computes (for a frame method, the arm of frame `k`).
     pub value: for<'p> fn(&'p Program, usize) -> Value<'p>,
-    /// Whether its nodes are among those the fusion decisions are taken over (the support
-    /// force's are not: they are emitted with the decisions of the others, which keeps the
-    /// other methods' rounding what it was before the support force was added).
-    pub fused_over: bool,
 }
 
 impl Def {
@@ -72,7 +68,6 @@ pub const METHODS: [Def; 13] = [
         takes: Takes::State,
         ret: |_, n| quote!([f64; #n]),
         value: |p, _| Value::Array(p.tau.clone()),
-        fused_over: true,
     },
     Def {
         name: "rnea_derivatives",
@@ -86,7 +81,6 @@ pub const METHODS: [Def; 13] = [
             jac: &p.tau_jac,
             lanes: p.tau_lanes.as_ref(),
         },
-        fused_over: true,
     },
     Def {
         name: "mass_matrix",
@@ -94,7 +88,6 @@ pub const METHODS: [Def; 13] = [
         takes: Takes::Q,
         ret: |_, n| quote!([[f64; #n]; #n]),
         value: |p, _| Value::Matrix(p.tau_jac.dqdd.clone()),
-        fused_over: true,
     },
     Def {
         name: "frame_position",
@@ -102,7 +95,6 @@ pub const METHODS: [Def; 13] = [
         takes: Takes::FrameQ,
         ret: |_, _| quote!([f64; 3]),
         value: |p, k| v3(&p.frame_pos[k]),
-        fused_over: true,
     },
     Def {
         name: "frame_jacobian",
@@ -110,7 +102,6 @@ pub const METHODS: [Def; 13] = [
         takes: Takes::FrameQ,
         ret: |_, n| quote!([[f64; #n]; 3]),
         value: |p, k| Value::Matrix(p.frame_jac[k].clone()),
-        fused_over: true,
     },
     Def {
         name: "frame_rotation",
@@ -118,7 +109,6 @@ pub const METHODS: [Def; 13] = [
         takes: Takes::FrameQ,
         ret: |_, _| quote!([[f64; 3]; 3]),
         value: |p, k| Value::Matrix(p.frame_rot[k].iter().map(|r| r.to_vec()).collect()),
-        fused_over: true,
     },
     Def {
         name: "frame_angular_jacobian",
@@ -127,7 +117,6 @@ pub const METHODS: [Def; 13] = [
         takes: Takes::FrameQ,
         ret: |_, n| quote!([[f64; #n]; 3]),
         value: |p, k| Value::Matrix(p.frame_ang_jac[k].clone()),
-        fused_over: true,
     },
     Def {
         name: "com",
@@ -135,7 +124,6 @@ pub const METHODS: [Def; 13] = [
         takes: Takes::Q,
         ret: |_, _| quote!([f64; 3]),
         value: |p, _| v3(&p.com),
-        fused_over: true,
     },
     Def {
         name: "gcom",
@@ -143,7 +131,6 @@ pub const METHODS: [Def; 13] = [
         takes: Takes::Q,
         ret: |_, _| quote!([f64; 3]),
         value: |p, _| v3(&p.gcom),
-        fused_over: true,
     },
     Def {
         name: "zmp",
@@ -151,7 +138,6 @@ pub const METHODS: [Def; 13] = [
         takes: Takes::State,
         ret: |_, _| quote!([f64; 3]),
         value: |p, _| v3(&p.zmp),
-        fused_over: true,
     },
     Def {
         name: "zmp_derivatives",
@@ -165,7 +151,6 @@ pub const METHODS: [Def; 13] = [
             jac: &p.zmp_jac,
             lanes: p.zmp_lanes.as_ref(),
         },
-        fused_over: true,
     },
     Def {
         name: "support_force",
@@ -173,7 +158,6 @@ pub const METHODS: [Def; 13] = [
         takes: Takes::State,
         ret: |_, _| quote!([f64; 3]),
         value: |p, _| v3(&p.support_force),
-        fused_over: false,
     },
     Def {
         name: "support_force_derivatives",
@@ -187,6 +171,5 @@ pub const METHODS: [Def; 13] = [
             jac: &p.support_force_jac,
             lanes: None,
         },
-        fused_over: false,
     },
 ];

@@ -105,9 +105,9 @@ impl<'p> Planned<'p> {
 
 /// The outputs the fusion decisions are taken over, scalar and lane: the whole-model methods'
 /// scalar bodies, then the lane bodies, then the frame methods' arms, each in the table's order
-/// (the methods not [`Def::fused_over`] left out).
+/// (every method: a product is fused only where no function reads it otherwise).
 fn fusion_outputs(plan: &[Planned]) -> (Vec<crate::sym::Id>, Vec<crate::sym::LId>) {
-    let over = || plan.iter().filter(|m| m.def.fused_over);
+    let over = || plan.iter();
     let whole = over()
         .filter(|m| !m.def.per_frame())
         .flat_map(|m| &m.arms[0].1.scalars);
@@ -128,6 +128,8 @@ struct Bodies {
     def: &'static Def,
     scalar: Body,
     lanes: Option<Body>,
+    /// How its Jacobians along q and qd were chosen (a sentence of its doc comment).
+    choice: Option<String>,
 }
 
 /// The return value of `value` from the body's outputs `o` (and its lanes, for a lane body).
@@ -184,16 +186,22 @@ fn bodies(e: &Emitter, p: &Program, m: Planned, krate: &TokenStream) -> Bodies {
             def,
             scalar,
             lanes: None,
+            choice: None,
         };
     }
     let (value, outs) = &m.arms[0];
-    let lane_jac = match value {
-        Value::Derivatives { lanes, .. } => *lanes,
-        _ => None,
+    let (lane_jac, choice) = match value {
+        Value::Derivatives { lanes, jac, .. } => (*lanes, jac.analytical.map(|c| c.doc())),
+        _ => (None, None),
     };
     let ret = |o: &Outs, lanes: Option<&LaneJacobians>| returned(value, o, lanes, dof, krate);
     let (scalar, lanes) = e.scalar_and_lanes(def.name, outs, m.lanes, lane_jac, &ret);
-    Bodies { def, scalar, lanes }
+    Bodies {
+        def,
+        scalar,
+        lanes,
+        choice,
+    }
 }
 
 /// The trait's methods (with their doc comments and counts) and the inherent items they call.
@@ -217,6 +225,9 @@ fn trait_methods(
                 Takes::FrameQ => quote!(frame: usize, #q: &[f64; #n]),
             };
             let mut doc = format!("{}\n\n{}", b.def.summary, b.scalar.counts.doc());
+            if let Some(choice) = &b.choice {
+                doc += &format!("\n\n{choice}");
+            }
             // The counts of the fused code, where it has its own body in lanes.
             if let Some(lanes) = &b.lanes {
                 doc += &format!("\n\n{}", lanes.counts.lanes_doc());

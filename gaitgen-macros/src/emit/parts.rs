@@ -167,15 +167,37 @@ fn block(l: &Lowered, ret: &dyn Fn(&Outs) -> TokenStream) -> Emitted {
     Emitted::Block(quote!({ #(#stmts)* #value }))
 }
 
-/// Cut points: `[0, c1, c2, ..., n]`, each part at most [`PART`] statements, each cut at the
-/// boundary of the window `[start + MIN_PART, start + PART]` with the fewest live values
-/// (the later one on ties).
-pub fn cuts(live: &[usize], n: usize) -> Vec<usize> {
+/// Cut points: `[0, c1, c2, ..., n]`, each part at most [`PART`] statements with the loads of
+/// the values it reads from earlier parts (`reads[i]`: where the values statement `i` reads are
+/// bound), each cut at the boundary of the window `[start + MIN_PART, the last allowed]` with
+/// the fewest live values (the later one on ties). The loads count because each is a `let`
+/// too: a part of analytical derivatives can read as many values as it computes.
+pub fn cuts(live: &[usize], reads: &[Vec<usize>], n: usize) -> Vec<usize> {
     let mut cuts = vec![0];
     let mut start = 0;
-    while n - start > PART {
-        let lo = start + MIN_PART;
-        let hi = (start + PART).min(n - 1);
+    loop {
+        // The longest part from `start` that stays within PART statements and loads.
+        let mut loaded: rustc_hash::FxHashSet<usize> = rustc_hash::FxHashSet::default();
+        let mut end = start;
+        while end < n {
+            let new = reads.get(end).map_or(0, |r| {
+                r.iter()
+                    .filter(|&&d| d < start && !loaded.contains(&d))
+                    .count()
+            });
+            if end + 1 - start + loaded.len() + new > PART {
+                break;
+            }
+            if let Some(r) = reads.get(end) {
+                loaded.extend(r.iter().filter(|&&d| d < start));
+            }
+            end += 1;
+        }
+        if end == n {
+            break;
+        }
+        let hi = end.clamp(start + 1, n - 1);
+        let lo = (start + MIN_PART).min(hi);
         let best = (lo..=hi)
             .min_by_key(|&b| (live[b], std::cmp::Reverse(b)))
             .expect("a non-empty window");
@@ -246,6 +268,14 @@ fn intervals(l: &Lowered) -> HashMap<Val, (usize, usize)> {
         }
     }
     span
+}
+
+/// Where the values each statement reads are bound.
+fn reads(l: &Lowered, span: &HashMap<Val, (usize, usize)>) -> Vec<Vec<usize>> {
+    l.instrs
+        .iter()
+        .map(|instr| instr.uses.iter().map(|u| span[u].0).collect())
+        .collect()
 }
 
 /// `live[b]`: the number of values bound before statement `b` and read at or after it.
@@ -361,7 +391,7 @@ impl<'a> Layout<'a> {
     fn new(l: &'a Lowered, scalars: &[Id], lanes: &[LId], spec: &'a PartSpec<'a>) -> Self {
         let n = l.instrs.len();
         let span = intervals(l);
-        let bounds = cuts(&liveness(&span, n), n);
+        let bounds = cuts(&liveness(&span, n), &reads(l, &span), n);
         let mut part_of = vec![0usize; n];
         for (p, w) in bounds.windows(2).enumerate() {
             part_of[w[0]..w[1]].iter_mut().for_each(|x| *x = p);
@@ -604,16 +634,36 @@ mod tests {
         let live: Vec<usize> = (0..=n)
             .map(|b| if b == 1200 || b == 2600 { 1 } else { 50 })
             .collect();
-        let c = cuts(&live, n);
+        let c = cuts(&live, &[], n);
         assert_eq!(c, vec![0, 1200, 2600, n]);
         for w in c.windows(2) {
             assert!(w[1] - w[0] <= PART);
         }
         // Without quiet points, the longest parts allowed.
         let flat = vec![7; n + 1];
-        assert_eq!(cuts(&flat, n), vec![0, 1500, 3000, n]);
+        assert_eq!(cuts(&flat, &[], n), vec![0, 1500, 3000, n]);
         // A body that fits is one part.
-        assert_eq!(cuts(&flat[..PART + 1], PART), vec![0, PART]);
+        assert_eq!(cuts(&flat[..PART + 1], &[], PART), vec![0, PART]);
+    }
+
+    #[test]
+    fn loads_count_towards_a_part() {
+        // 4000 statements, each from 1000 on reading a value bound before 1000: the second
+        // part loads one value per statement, so it holds 750 statements (and 750 loads).
+        let n = 4000;
+        let flat = vec![7; n + 1];
+        let reads: Vec<Vec<usize>> = (0..n)
+            .map(|i| if i >= 1000 { vec![i - 1000] } else { vec![] })
+            .collect();
+        let c = cuts(&flat, &reads, n);
+        assert_eq!(c[1], 1500);
+        assert_eq!(c[2], 2250);
+        for w in c.windows(2) {
+            let loads = (w[0]..w[1])
+                .filter(|&i| reads[i].iter().any(|&d| d < w[0]))
+                .count();
+            assert!(w[1] - w[0] + loads <= PART, "{w:?}: {loads} loads");
+        }
     }
 
     #[test]

@@ -385,10 +385,16 @@ impl Graph {
         self.dag.reachable(roots, |id| self.operands(id))
     }
 
-    /// Evaluates nodes numerically (used by the compiler's own unit tests).
+    /// Evaluates a node numerically (used by the compiler's own unit tests).
     #[cfg(test)]
     pub fn eval(&self, id: Id, value_of: &dyn Fn(Var) -> f64) -> f64 {
-        let order = self.reachable(&[id]);
+        self.eval_many(&[id], value_of)[0]
+    }
+
+    /// Evaluates nodes numerically, their shared subexpressions once.
+    #[cfg(test)]
+    pub fn eval_many(&self, ids: &[Id], value_of: &dyn Fn(Var) -> f64) -> Vec<f64> {
+        let order = self.reachable(ids);
         let mut val: HashMap<Id, f64> = HashMap::default();
         for &n in &order {
             let get = |x: Id| val[&x];
@@ -408,7 +414,7 @@ impl Graph {
             };
             val.insert(n, v);
         }
-        val[&id]
+        ids.iter().map(|id| val[id]).collect()
     }
 }
 
