@@ -252,8 +252,15 @@ fn every_infeasible_cell_names_its_constraint() {
         .collect();
     assert_eq!(infeasible.len(), 3, "{rows:?}");
     for row in &infeasible {
-        // The swing ankle's position at -T (eq 24) cannot be reached.
-        assert!(row[reason].contains("swing_ankle x(-T) = -sl"), "{row:?}");
+        // The swing ankle's position at -T (eq 24) cannot be reached: its x (-sl) or its height,
+        // whichever the last iterate violates most (which one depends on the solver's path,
+        // down to the rounding of the generated code).
+        let r = &row[reason];
+        assert!(
+            r.starts_with("swing_ankle ")
+                && (r.contains("x(-T) = -sl") || r.contains("height(-T)")),
+            "{row:?}"
+        );
         // Measures are empty, not zero, where there is no gait.
         assert!(
             row[measures.clone()].iter().all(String::is_empty),

@@ -6,7 +6,7 @@
 //! - [`parts`]: a statement list as one block, or cut by liveness into functions;
 //! - [`methods`]: the table of generated methods, each declared once;
 //! - [`method`]: a method of the trait and its portable and fused instantiations;
-//! - [`model`]: each method's bodies planned from the table and emitted, and the model's items;
+//! - [`model`](mod@model): each method's bodies planned from the table and emitted, and the model's items;
 //! - [`tree`] (the static `TREE`), [`names`], [`counts`].
 //!
 //! Nothing else is emitted: no loops, no branches on model data, no allocation.
