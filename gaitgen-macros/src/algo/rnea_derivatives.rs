@@ -94,51 +94,9 @@ pub fn build(g: &mut Graph, tree: &Tree, kin: &Kinematics) -> Option<Analytical>
         return None;
     }
     let fw = forward(g, tree, kin);
+    let v = variations(g, tree, &fw);
     let n = tree.bodies.len();
-    // Backward: the subtree sums (children have larger indices than their parents).
-    let mut y = fw.inertia.clone();
-    let mut yd = fw.rate.clone();
-    let mut h = fw.momentum.clone();
-    let mut f = fw.wrench.clone();
-    for i in (2..n).rev() {
-        let p = tree.bodies[i]
-            .parent
-            .expect("non-root bodies have a parent");
-        if p == 0 {
-            continue;
-        }
-        y[p] = g.inertia_add(&y[p], &y[i]);
-        yd[p] = g.inertia_add(&yd[p], &yd[i]);
-        h[p] = g.f_add(h[p], h[i]);
-        f[p] = g.f_add(f[p], f[i]);
-    }
     let two = g.constant(2.0);
-    let mut df = vec![Force::ZERO; n];
-    let mut dfd = vec![Force::ZERO; n];
-    let mut ys = vec![Force::ZERO; n];
-    let mut bs = vec![Force::ZERO; n];
-    for i in 1..n {
-        let (s, w) = (fw.s[i], fw.w[i]);
-        // B_i x = Y'_i x + x x* H_i.
-        let b = |g: &mut Graph, x: Motion| {
-            let r = g.inertia_mul(&yd[i], x);
-            let c = g.f_cross(x, h[i]);
-            g.f_add(r, c)
-        };
-        let turn = g.f_cross(s, f[i]);
-        let ya = g.inertia_mul(&y[i], fw.da[i]);
-        let bw = b(g, w);
-        let sum = g.f_add(turn, ya);
-        df[i] = g.f_add(sum, bw);
-        let w2 = g.m_scale(two, w);
-        let yw = g.inertia_mul(&y[i], w2);
-        let bsj = b(g, s);
-        dfd[i] = g.f_add(yw, bsj);
-        ys[i] = g.inertia_mul(&y[i], s);
-        let yds = g.inertia_mul(&yd[i], s);
-        let sh = g.f_cross(s, h[i]);
-        bs[i] = g.f_sub(yds, sh);
-    }
     let dof = tree.dof();
     let mut tau_dq = vec![vec![ZERO; dof]; dof];
     let mut tau_dqd = vec![vec![ZERO; dof]; dof];
@@ -159,19 +117,19 @@ pub fn build(g: &mut Graph, tree: &Tree, kin: &Kinematics) -> Option<Analytical>
             let kj = coupling(g, joint(j), 1);
             let k = g.mul(ki, kj);
             // Row i, column j (j an ancestor of i or i itself).
-            let a = g.pair(fw.da[j], ys[i]);
-            let b = g.pair(fw.w[j], bs[i]);
+            let a = g.pair(fw.da[j], v.ys[i]);
+            let b = g.pair(fw.w[j], v.bs[i]);
             let dq = g.add(a, b);
-            let a = g.pair(fw.w[j], ys[i]);
+            let a = g.pair(fw.w[j], v.ys[i]);
             let a = g.mul(two, a);
-            let b = g.pair(fw.s[j], bs[i]);
+            let b = g.pair(fw.s[j], v.bs[i]);
             let dqd = g.add(a, b);
             accumulate(g, &mut tau_dq[ci][cj], k, dq);
             accumulate(g, &mut tau_dqd[ci][cj], k, dqd);
             if j != i {
                 // Row j, column i.
-                let dq = g.pair(fw.s[j], df[i]);
-                let dqd = g.pair(fw.s[j], dfd[i]);
+                let dq = g.pair(fw.s[j], v.df[i]);
+                let dqd = g.pair(fw.s[j], v.dfd[i]);
                 accumulate(g, &mut tau_dq[cj][ci], k, dq);
                 accumulate(g, &mut tau_dqd[cj][ci], k, dqd);
             }
@@ -179,7 +137,10 @@ pub fn build(g: &mut Graph, tree: &Tree, kin: &Kinematics) -> Option<Analytical>
                 .parent
                 .expect("non-root bodies have a parent");
         }
-        for (out, d) in [(&mut wrench_dq[ci], df[i]), (&mut wrench_dqd[ci], dfd[i])] {
+        for (out, d) in [
+            (&mut wrench_dq[ci], v.df[i]),
+            (&mut wrench_dqd[ci], v.dfd[i]),
+        ] {
             let d = g.f_scale(ki, d);
             out.0 = g.v_add(out.0, d.n);
             out.1 = g.v_add(out.1, d.f);
@@ -191,6 +152,67 @@ pub fn build(g: &mut Graph, tree: &Tree, kin: &Kinematics) -> Option<Analytical>
         wrench_dq,
         wrench_dqd,
     })
+}
+
+/// Per body, what the pairings read: the variations of its subtree's wrench `dF_i` and
+/// `dF'_i`, and `Y_i S_i` and `B_i^T S_i`.
+struct Variations {
+    df: Vec<Force>,
+    dfd: Vec<Force>,
+    ys: Vec<Force>,
+    bs: Vec<Force>,
+}
+
+/// The backward pass (subtree sums: children have larger indices than their parents), then
+/// each body's [`Variations`].
+fn variations(g: &mut Graph, tree: &Tree, fw: &Forward) -> Variations {
+    let n = tree.bodies.len();
+    let mut y = fw.inertia.clone();
+    let mut yd = fw.rate.clone();
+    let mut h = fw.momentum.clone();
+    let mut f = fw.wrench.clone();
+    for i in (2..n).rev() {
+        let p = tree.bodies[i]
+            .parent
+            .expect("non-root bodies have a parent");
+        if p == 0 {
+            continue;
+        }
+        y[p] = g.inertia_add(&y[p], &y[i]);
+        yd[p] = g.inertia_add(&yd[p], &yd[i]);
+        h[p] = g.f_add(h[p], h[i]);
+        f[p] = g.f_add(f[p], f[i]);
+    }
+    let two = g.constant(2.0);
+    let mut v = Variations {
+        df: vec![Force::ZERO; n],
+        dfd: vec![Force::ZERO; n],
+        ys: vec![Force::ZERO; n],
+        bs: vec![Force::ZERO; n],
+    };
+    for i in 1..n {
+        let (s, w) = (fw.s[i], fw.w[i]);
+        // B_i x = Y'_i x + x x* H_i.
+        let b = |g: &mut Graph, x: Motion| {
+            let r = g.inertia_mul(&yd[i], x);
+            let c = g.f_cross(x, h[i]);
+            g.f_add(r, c)
+        };
+        let turn = g.f_cross(s, f[i]);
+        let ya = g.inertia_mul(&y[i], fw.da[i]);
+        let bw = b(g, w);
+        let sum = g.f_add(turn, ya);
+        v.df[i] = g.f_add(sum, bw);
+        let w2 = g.m_scale(two, w);
+        let yw = g.inertia_mul(&y[i], w2);
+        let bsj = b(g, s);
+        v.dfd[i] = g.f_add(yw, bsj);
+        v.ys[i] = g.inertia_mul(&y[i], s);
+        let yds = g.inertia_mul(&yd[i], s);
+        let sh = g.f_cross(s, h[i]);
+        v.bs[i] = g.f_sub(yds, sh);
+    }
+    v
 }
 
 /// `*acc += k x`.
