@@ -4,7 +4,7 @@
 //! of mass, GCOM), [`rnea`] (inverse dynamics, eqs 5-7), [`crba`] (the mass matrix), [`zmp`]
 //! (eq 10 generalised) and their exact Jacobians: [`derivatives`] (forward-mode sweeps, by
 //! symbolic differentiation of the graph) and [`rnea_derivatives`] (the analytical derivatives
-//! of Carpentier and Mansard), whichever needs fewer operations.
+//! of Carpentier and Mansard), whichever needs fewer operations ([`choice`]).
 
 pub mod choice;
 pub mod crba;
