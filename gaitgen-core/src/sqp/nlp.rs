@@ -532,14 +532,20 @@ impl<'a, M: GaitModel<N>, const N: usize> Nlp<'a, M, N> {
         for (m, &w) in self.weights.iter().enumerate() {
             let (q, qd, qdd) = self.state(&x, &self.node_basis[m]);
             let d = self.model.rnea_derivatives(&q, &qd, &qdd);
+            // `d sum_i (s_i tau_i)^2 = sum_i 2 s_i^2 tau_i d tau_i`, the joints' rows combined
+            // before the one chain through the basis (it is linear): N times less work than
+            // chaining each (the chains were most of the curvature's differences).
+            let mut combined = [[0.0; N]; 3];
             for i in 0..N {
-                // `d (s tau)^2 = 2 s^2 tau d tau`.
-                let s2 = w * self.problem.weights[i];
+                let c = 2.0 * w * self.problem.weights[i] * d.tau[i];
                 let di = [&d.dtau_dq[i], &d.dtau_dqd[i], &d.dtau_dqdd[i]];
-                self.chain(At::Node(m), di, &mut row);
-                let c = 2.0 * s2 * d.tau[i];
-                grad.iter_mut().zip(&row).for_each(|(g, r)| *g += c * r);
+                for (sum, di) in combined.iter_mut().zip(di) {
+                    sum.iter_mut().zip(di).for_each(|(s, v)| *s += c * v);
+                }
             }
+            let [dq, dqd, dqdd] = &combined;
+            self.chain(At::Node(m), [dq, dqd, dqdd], &mut row);
+            grad.iter_mut().zip(&row).for_each(|(g, r)| *g += r);
         }
         let mut shared = Shared::new(self.instant_states(&x));
         for (k, &l) in duals.iter().enumerate().take(self.rows.len()) {

@@ -157,7 +157,8 @@ impl ElasticQp<'_> {
 
     /// The minimiser on the rows `active` hold at their bounds, with the ball's multiplier
     /// (from `mu0`, made exact); the rows of the system and their multipliers. `slack` (per
-    /// row, at the guess's point) orders dependent rows.
+    /// row, at the guess's point) orders dependent rows. By the null-space method, or where
+    /// it declines, by the LU of the whole KKT system.
     #[allow(clippy::type_complexity)]
     fn solve_active(
         &self,
@@ -169,7 +170,23 @@ impl ElasticQp<'_> {
         // With `t >= 0` held, `t = 0` and leaves the system.
         let n = if active[self.rows - 1] { ny } else { ny + 1 };
         let held = self.held(active, slack, n);
-        let (kkt, rhs) = self.system(&held, n);
+        let (xp, lambda, mu) = self
+            .solve_null_space(&held, n, ny, mu0)
+            .or_else(|| self.solve_kkt(&held, n, ny, mu0))?;
+        Some((xp, held, lambda, mu))
+    }
+
+    /// The minimiser on the `held` rows (on the first `n` columns) by the LU of the whole KKT
+    /// system, with the ball's multiplier (from `mu0`, made exact), and the held rows'
+    /// multipliers: what decides where the null-space method declines.
+    fn solve_kkt(
+        &self,
+        held: &[Held],
+        n: usize,
+        ny: usize,
+        mu0: f64,
+    ) -> Option<(DVector<f64>, DVector<f64>, f64)> {
+        let (kkt, rhs) = self.system(held, n);
         let m = held.len();
         // One solve when the ball does not bind; when it does (or the minimiser leaves it),
         // Newton on its multiplier until `|p| = radius`.
@@ -186,7 +203,7 @@ impl ElasticQp<'_> {
             if inside || (mu > 0.0 && (length - self.radius).abs() <= TOLERANCE * self.radius) {
                 let mut xp = DVector::zeros(ny + 1);
                 xp.rows_mut(0, n).copy_from(&sol.rows(0, n));
-                return Some((xp, held, sol.rows(n, m).into_owned(), mu));
+                return Some((xp, sol.rows(n, m).into_owned(), mu));
             }
             // Newton on `1/radius - 1/|p(mu)|` (Moré and Sorensen's secular equation), with
             // `d p / d mu` from the same factorisation: `K (dp, dlambda) = (-p, 0)`.
@@ -194,6 +211,93 @@ impl ElasticQp<'_> {
             dr.rows_mut(0, ny).copy_from(&(-p));
             let dp = lu.solve(&dr)?;
             let slope = p.dot(&dp.rows(0, ny)) / length.powi(3);
+            if slope >= 0.0 || !slope.is_finite() {
+                return None;
+            }
+            mu = (mu - (1.0 / self.radius - 1.0 / length) / slope).max(0.0);
+        }
+        None
+    }
+
+    /// The minimiser on the `held` rows by the null-space method, with the ball's multiplier
+    /// (from `mu0`, made exact), and the held rows' multipliers; `None` where the reduced
+    /// Hessian is not positive definite or the result does not solve the KKT system to
+    /// round-off (the LU of the whole system then decides).
+    ///
+    /// With `A' = [Y Z] [R; 0]` (QR), `x = Y R'^-1 b + Z w` meets the held rows `A x = b`,
+    /// and `w` minimises the model on their null space: `(Z'PZ + mu Z'EZ) w = -Z'(P x0 + q +
+    /// mu E x0)`, `E` keeping the step's coordinates (not `t`). The QR and `Z'PZ` are computed
+    /// once; each Newton step on the ball's multiplier factors only the reduced Hessian (a few
+    /// dozen unknowns on the human step, where the LU of the whole system took most of the
+    /// polish). The multipliers are `R^-1 Y'` of the Lagrangian's remaining gradient.
+    fn solve_null_space(
+        &self,
+        held: &[Held],
+        n: usize,
+        ny: usize,
+        mu0: f64,
+    ) -> Option<(DVector<f64>, DVector<f64>, f64)> {
+        let m = held.len();
+        if m >= n {
+            return None;
+        }
+        // `[A' 0]` (n x n): its QR's Q holds `Y` (m columns) and `Z` (the rest).
+        let mut at = DMatrix::zeros(n, n);
+        for (i, h) in held.iter().enumerate() {
+            for c in 0..n {
+                at[(c, i)] = self.a[(h.row(), c)];
+            }
+        }
+        let a_t = at.columns(0, m).into_owned();
+        let qr = at.qr();
+        let (q, r) = (qr.q(), qr.r());
+        let r1 = r.view((0, 0), (m, m)).into_owned();
+        let (y, z) = (q.columns(0, m), q.columns(m, n - m));
+        let b = DVector::from_fn(m, |i, _| self.b[held[i].row()]);
+        let u = r1.tr_solve_upper_triangular(&b)?;
+        let x0 = y * u;
+        let p = self.p.view((0, 0), (n, n));
+        let q_n = self.q.rows(0, n);
+        let hr = z.tr_mul(&(p * z));
+        let gr = z.tr_mul(&(p * &x0 + q_n));
+        // `E x` keeps the step's `ny` coordinates.
+        let e = |v: &DVector<f64>| {
+            let mut v = v.clone();
+            v.rows_mut(ny, n - ny).fill(0.0);
+            v
+        };
+        let zez = z.tr_mul(&z.rows(0, ny).into_owned().insert_rows(ny, n - ny, 0.0));
+        let zex0 = z.tr_mul(&e(&x0));
+        let largest = p.amax().max(1.0);
+        let mut mu = mu0;
+        for _ in 0..BALL_NEWTON {
+            let g = &hr + &zez * mu;
+            let chol = g.cholesky()?;
+            let w = chol.solve(&-(&gr + &zex0 * mu));
+            let x = &x0 + z * w;
+            let step = x.rows(0, ny);
+            let length = step.norm();
+            let inside = mu == 0.0 && length <= self.radius;
+            if inside || (mu > 0.0 && (length - self.radius).abs() <= TOLERANCE * self.radius) {
+                // `A' lambda = -(P x + q + mu E x)`, checked with the rows, to round-off.
+                let gradient = p * &x + q_n + e(&x) * mu;
+                let lambda = r1.solve_upper_triangular(&(-y.tr_mul(&gradient)))?;
+                let residual = &gradient + &a_t * &lambda;
+                let feasible = (a_t.tr_mul(&x) - &b).amax();
+                let size = largest * x.amax() + q_n.amax() + b.amax();
+                let exact = residual.amax() <= 1e-9 * (size + largest * lambda.amax())
+                    && feasible <= 1e-9 * (size + 1.0);
+                if !(exact && lambda.iter().chain(x.iter()).all(|v| v.is_finite())) {
+                    return None;
+                }
+                let mut xp = DVector::zeros(ny + 1);
+                xp.rows_mut(0, n).copy_from(&x);
+                return Some((xp, lambda, mu));
+            }
+            // Newton on `1/radius - 1/|p(mu)|`, with `d w / d mu = -G^-1 Z'E x`.
+            let dw = chol.solve(&-z.tr_mul(&e(&x)));
+            let dp = (z * dw).rows(0, ny).into_owned();
+            let slope = step.dot(&dp) / length.powi(3);
             if slope >= 0.0 || !slope.is_finite() {
                 return None;
             }
@@ -362,7 +466,7 @@ fn solve_refined(
 
 #[cfg(test)]
 mod tests {
-    use super::ElasticQp;
+    use super::{ElasticQp, Held};
     use nalgebra::{dmatrix, dvector, DMatrix, DVector};
 
     /// `min |p|^2/2 - p_0 - p_1 + rho t` on the rows of `a`, `b` (the last `-t <= 0`), with the
@@ -388,6 +492,85 @@ mod tests {
             radius,
         };
         qp.polish(&x, &z)
+    }
+
+    /// A QP of five step coordinates and `t`, with a dense positive definite `P`, three rows
+    /// (the last two with `t`'s coefficient) and `t >= 0`, the ball of radius `radius`.
+    fn five(radius: f64) -> (DMatrix<f64>, DVector<f64>, DMatrix<f64>, DVector<f64>, f64) {
+        let l = DMatrix::from_fn(5, 5, |i, j| {
+            if j <= i {
+                1.0 + ((3 * i + 7 * j) % 5) as f64 / 4.0
+            } else {
+                0.0
+            }
+        });
+        let mut p = DMatrix::zeros(6, 6);
+        p.view_mut((0, 0), (5, 5)).copy_from(&(&l * l.transpose()));
+        let q = dvector![-3.0, 1.0, -2.0, 0.5, 4.0, 10.0];
+        let a = dmatrix![
+            1.0, 2.0, 0.0, -1.0, 0.5, 0.0;
+            0.0, 1.0, 1.0, 3.0, -2.0, -1.0;
+            1.0, 0.0, 0.0, 0.0, 1.0, -1.0;
+            0.0, 0.0, 0.0, 0.0, 0.0, -1.0
+        ];
+        (p, q, a, dvector![0.3, -0.2, 0.1, 0.0], radius)
+    }
+
+    /// The null-space method's minimiser and multipliers equal those of the LU of the whole
+    /// KKT system (the one it stands in for) to round-off: with the ball binding (Newton on
+    /// its multiplier from zero and from a guess) and not, with `t` held at zero and with `t`
+    /// in the system (fixed by a row with the step, so the ball's term leaves it out).
+    #[test]
+    fn the_null_space_method_agrees_with_the_whole_kkt_system() {
+        let cases = [(0.2, 0.0), (0.2, 3.0), (1e3, 0.0)];
+        let systems = [(vec![0, 1], 5), (vec![0, 1, 2], 6)];
+        for ((radius, mu0), (rows, n)) in cases
+            .iter()
+            .flat_map(|c| systems.iter().map(move |s| (c, s)))
+        {
+            let (p, q, a, b, radius) = five(*radius);
+            let partner = [None; 4];
+            let qp = ElasticQp {
+                p: &p,
+                q: &q,
+                a: &a,
+                b: &b,
+                rows: 4,
+                partner: &partner,
+                radius,
+            };
+            let held: Vec<Held> = rows.iter().map(|&r| Held::Inequality(r)).collect();
+            let (xn, ln, mun) = qp.solve_null_space(&held, *n, 5, *mu0).expect("null space");
+            let (xk, lk, muk) = qp.solve_kkt(&held, *n, 5, *mu0).expect("whole system");
+            assert!((&xn - &xk).amax() <= 1e-12 * xk.amax(), "{xn} {xk}");
+            assert!((&ln - &lk).amax() <= 1e-12 * lk.amax(), "{ln} {lk}");
+            assert!((mun - muk).abs() <= 1e-10 * muk.max(1.0), "{mun} {muk}");
+            if radius < 1.0 {
+                assert!(mun > 0.0 && (xn.rows(0, 5).norm() - radius).abs() <= 1e-9 * radius);
+            } else {
+                assert_eq!(mun, 0.0);
+            }
+        }
+    }
+
+    /// Where `t` is free and no held row fixes it, the reduced Hessian is singular along it:
+    /// the null-space method declines and leaves the QP to the whole system.
+    #[test]
+    fn a_singular_reduced_hessian_is_declined() {
+        let (p, q, a, b, radius) = five(10.0);
+        let partner = [None; 4];
+        let qp = ElasticQp {
+            p: &p,
+            q: &q,
+            a: &a,
+            b: &b,
+            rows: 4,
+            partner: &partner,
+            radius,
+        };
+        assert!(qp
+            .solve_null_space(&[Held::Inequality(0)], 6, 5, 0.0)
+            .is_none());
     }
 
     /// `p_0 <= 0.5` binds: the solution is `p = (0.5, 1)`, `t = 0`, with multiplier 0.5 on the
