@@ -494,9 +494,9 @@ mod tests {
         qp.polish(&x, &z)
     }
 
-    /// A QP of five step coordinates and `t`, with a dense positive definite `P`, three rows
-    /// (the last two with `t`'s coefficient) and `t >= 0`, the ball of radius `radius`.
-    fn five(radius: f64) -> (DMatrix<f64>, DVector<f64>, DMatrix<f64>, DVector<f64>, f64) {
+    /// `f` of a QP of five step coordinates and `t`, with a dense positive definite `P`, three
+    /// rows (the last two with `t`'s coefficient) and `t >= 0`, the ball of radius `radius`.
+    fn on_five<R>(radius: f64, f: impl FnOnce(&ElasticQp<'_>) -> R) -> R {
         let l = DMatrix::from_fn(5, 5, |i, j| {
             if j <= i {
                 1.0 + ((3 * i + 7 * j) % 5) as f64 / 4.0
@@ -513,7 +513,16 @@ mod tests {
             1.0, 0.0, 0.0, 0.0, 1.0, -1.0;
             0.0, 0.0, 0.0, 0.0, 0.0, -1.0
         ];
-        (p, q, a, dvector![0.3, -0.2, 0.1, 0.0], radius)
+        let b = dvector![0.3, -0.2, 0.1, 0.0];
+        f(&ElasticQp {
+            p: &p,
+            q: &q,
+            a: &a,
+            b: &b,
+            rows: 4,
+            partner: &[None; 4],
+            radius,
+        })
     }
 
     /// The null-space method's minimiser and multipliers equal those of the LU of the whole
@@ -528,24 +537,17 @@ mod tests {
             .iter()
             .flat_map(|c| systems.iter().map(move |s| (c, s)))
         {
-            let (p, q, a, b, radius) = five(*radius);
-            let partner = [None; 4];
-            let qp = ElasticQp {
-                p: &p,
-                q: &q,
-                a: &a,
-                b: &b,
-                rows: 4,
-                partner: &partner,
-                radius,
-            };
             let held: Vec<Held> = rows.iter().map(|&r| Held::Inequality(r)).collect();
-            let (xn, ln, mun) = qp.solve_null_space(&held, *n, 5, *mu0).expect("null space");
-            let (xk, lk, muk) = qp.solve_kkt(&held, *n, 5, *mu0).expect("whole system");
+            let ((xn, ln, mun), (xk, lk, muk)) = on_five(*radius, |qp| {
+                (
+                    qp.solve_null_space(&held, *n, 5, *mu0).expect("null space"),
+                    qp.solve_kkt(&held, *n, 5, *mu0).expect("whole system"),
+                )
+            });
             assert!((&xn - &xk).amax() <= 1e-12 * xk.amax(), "{xn} {xk}");
             assert!((&ln - &lk).amax() <= 1e-12 * lk.amax(), "{ln} {lk}");
             assert!((mun - muk).abs() <= 1e-10 * muk.max(1.0), "{mun} {muk}");
-            if radius < 1.0 {
+            if *radius < 1.0 {
                 assert!(mun > 0.0 && (xn.rows(0, 5).norm() - radius).abs() <= 1e-9 * radius);
             } else {
                 assert_eq!(mun, 0.0);
@@ -557,20 +559,11 @@ mod tests {
     /// the null-space method declines and leaves the QP to the whole system.
     #[test]
     fn a_singular_reduced_hessian_is_declined() {
-        let (p, q, a, b, radius) = five(10.0);
-        let partner = [None; 4];
-        let qp = ElasticQp {
-            p: &p,
-            q: &q,
-            a: &a,
-            b: &b,
-            rows: 4,
-            partner: &partner,
-            radius,
-        };
-        assert!(qp
-            .solve_null_space(&[Held::Inequality(0)], 6, 5, 0.0)
-            .is_none());
+        let declined = on_five(10.0, |qp| {
+            qp.solve_null_space(&[Held::Inequality(0)], 6, 5, 0.0)
+                .is_none()
+        });
+        assert!(declined);
     }
 
     /// `p_0 <= 0.5` binds: the solution is `p = (0.5, 1)`, `t = 0`, with multiplier 0.5 on the
