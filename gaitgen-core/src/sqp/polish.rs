@@ -227,9 +227,10 @@ impl ElasticQp<'_> {
     /// With `A' = [Y Z] [R; 0]` (QR), `x = Y R'^-1 b + Z w` meets the held rows `A x = b`,
     /// and `w` minimises the model on their null space: `(Z'PZ + mu Z'EZ) w = -Z'(P x0 + q +
     /// mu E x0)`, `E` keeping the step's coordinates (not `t`). The QR and `Z'PZ` are computed
-    /// once; each Newton step on the ball's multiplier factors only the reduced Hessian (a few
-    /// dozen unknowns on the human step, where the LU of the whole system took most of the
-    /// polish). The multipliers are `R^-1 Y'` of the Lagrangian's remaining gradient.
+    /// once; each Newton step on the ball's multiplier factors only the reduced Hessian (14-19
+    /// unknowns on the human step, against the whole system's 42-46, whose LU at every Newton
+    /// step took most of the polish). The multipliers are `R^-1 Y'` of the Lagrangian's
+    /// remaining gradient.
     fn solve_null_space(
         &self,
         held: &[Held],
