@@ -198,23 +198,16 @@ impl ElasticQp<'_> {
             }
             let (sol, lu) = solve_refined(&k, &rhs)?;
             let p = sol.rows(0, ny);
-            let length = p.norm();
-            let inside = mu == 0.0 && length <= self.radius;
-            if inside || (mu > 0.0 && (length - self.radius).abs() <= TOLERANCE * self.radius) {
+            if self.on_ball(mu, p.norm()) {
                 let mut xp = DVector::zeros(ny + 1);
                 xp.rows_mut(0, n).copy_from(&sol.rows(0, n));
                 return Some((xp, sol.rows(n, m).into_owned(), mu));
             }
-            // Newton on `1/radius - 1/|p(mu)|` (Moré and Sorensen's secular equation), with
             // `d p / d mu` from the same factorisation: `K (dp, dlambda) = (-p, 0)`.
             let mut dr = DVector::zeros(n + m);
             dr.rows_mut(0, ny).copy_from(&(-p));
             let dp = lu.solve(&dr)?;
-            let slope = p.dot(&dp.rows(0, ny)) / length.powi(3);
-            if slope >= 0.0 || !slope.is_finite() {
-                return None;
-            }
-            mu = (mu - (1.0 / self.radius - 1.0 / length) / slope).max(0.0);
+            mu = self.ball_newton(mu, &p.into_owned(), &dp.rows(0, ny).into_owned())?;
         }
         None
     }
@@ -276,10 +269,8 @@ impl ElasticQp<'_> {
             let chol = g.cholesky()?;
             let w = chol.solve(&-(&gr + &zex0 * mu));
             let x = &x0 + z * w;
-            let step = x.rows(0, ny);
-            let length = step.norm();
-            let inside = mu == 0.0 && length <= self.radius;
-            if inside || (mu > 0.0 && (length - self.radius).abs() <= TOLERANCE * self.radius) {
+            let step = x.rows(0, ny).into_owned();
+            if self.on_ball(mu, step.norm()) {
                 // `A' lambda = -(P x + q + mu E x)`, checked with the rows, to round-off.
                 let gradient = p * &x + q_n + e(&x) * mu;
                 let lambda = r1.solve_upper_triangular(&(-y.tr_mul(&gradient)))?;
@@ -295,16 +286,30 @@ impl ElasticQp<'_> {
                 xp.rows_mut(0, n).copy_from(&x);
                 return Some((xp, lambda, mu));
             }
-            // Newton on `1/radius - 1/|p(mu)|`, with `d w / d mu = -G^-1 Z'E x`.
+            // `d w / d mu = -G^-1 Z'E x`.
             let dw = chol.solve(&-z.tr_mul(&e(&x)));
-            let dp = (z * dw).rows(0, ny).into_owned();
-            let slope = step.dot(&dp) / length.powi(3);
-            if slope >= 0.0 || !slope.is_finite() {
-                return None;
-            }
-            mu = (mu - (1.0 / self.radius - 1.0 / length) / slope).max(0.0);
+            mu = self.ball_newton(mu, &step, &(z * dw).rows(0, ny).into_owned())?;
         }
         None
+    }
+
+    /// Whether a minimiser whose step has length `length` at the ball's multiplier `mu` is
+    /// the QP's: inside the ball with `mu = 0`, or on it.
+    fn on_ball(&self, mu: f64, length: f64) -> bool {
+        (mu == 0.0 && length <= self.radius)
+            || (mu > 0.0 && (length - self.radius).abs() <= TOLERANCE * self.radius)
+    }
+
+    /// The ball's next multiplier from `mu`, its step `p` and `dp = d p / d mu`: Newton on
+    /// `1/radius - 1/|p(mu)|` (Moré and Sorensen's secular equation); `None` where its slope
+    /// is not negative.
+    fn ball_newton(&self, mu: f64, p: &DVector<f64>, dp: &DVector<f64>) -> Option<f64> {
+        let length = p.norm();
+        let slope = p.dot(dp) / length.powi(3);
+        if slope >= 0.0 || !slope.is_finite() {
+            return None;
+        }
+        Some((mu - (1.0 / self.radius - 1.0 / length) / slope).max(0.0))
     }
 
     /// The rows `active` holds at their bounds that enter the system on the first `n` columns:
