@@ -490,3 +490,46 @@ fn the_worst_violation_between_grid_points_is_found() {
     problem.constraints[0].when = When::Start;
     assert!(problem.worst_between_grid(&Biped4, &traj, 10).is_none());
 }
+
+/// `solve_counting_until` ends a start where its test holds of the iterate, and otherwise is
+/// `solve_counting` to the bit.
+#[test]
+fn a_start_ends_where_the_callers_test_holds() {
+    let problem =
+        paper::biped4_problem::<Biped4>(&paper::ROBOTIC, &PaperOptions::default()).unwrap();
+    let one = SqpOptions {
+        starts: 1,
+        ..SqpOptions::default()
+    };
+    let (full, full_qps) = sqp::solve_counting(&Biped4, &problem, &one);
+    let full = full.unwrap();
+    assert!(full.converged);
+    let never = |_: &gaitgen::Trajectory<4>| false;
+    let (same, same_qps) = sqp::solve_counting_until(&Biped4, &problem, &one, &never);
+    assert_eq!((same.unwrap(), same_qps), (full.clone(), full_qps));
+    // The largest angle between a gait and the optimum over the step (both of one half period).
+    let half = full.trajectory.half_period;
+    let apart = |g: &gaitgen::Trajectory<4>| {
+        (0..4)
+            .map(|i| {
+                let d = g.coefficients[i]
+                    .iter()
+                    .zip(&full.trajectory.coefficients[i]);
+                d.enumerate()
+                    .map(|(k, (a, b))| (a - b).abs() * half.powi(k as i32))
+                    .sum::<f64>()
+            })
+            .fold(0.0, f64::max)
+    };
+    let near = |g: &gaitgen::Trajectory<4>| apart(g) <= 0.01;
+    let (stopped, stopped_qps) = sqp::solve_counting_until(&Biped4, &problem, &one, &near);
+    let stopped = stopped.unwrap();
+    assert!(!stopped.converged);
+    assert!(apart(&stopped.trajectory) <= 0.01);
+    assert!(
+        stopped.iterations < full.iterations && stopped_qps < full_qps,
+        "{} iterations and {stopped_qps} QPs against {} and {full_qps}",
+        stopped.iterations,
+        full.iterations
+    );
+}

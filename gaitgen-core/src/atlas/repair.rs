@@ -5,8 +5,10 @@
 //! gaits) is warm-started from that neighbour's gait when the neighbour's branch may be the
 //! cheaper one there, and the lowest cost wins. The neighbours of a cell that changes are tried
 //! from its new gait, round after round until no cell improves (a trial depends only on the gait
-//! it starts from, so no other is repeated). Each round starts from the gaits the previous one
-//! left, in cell order, so the repaired atlas does not depend on the schedule.
+//! it starts from, so no other is repeated). A trial stops as soon as its iterate comes within
+//! the median distance of the cell's own gait: it has entered the cell's own basin, and would end
+//! at the optimum the cell already holds. Each round starts from the gaits the previous one left,
+//! in cell order, so the repaired atlas does not depend on the schedule.
 
 use super::grid::Grid;
 use super::sweep::{rescale, Finished, SweepOptions};
@@ -125,7 +127,8 @@ pub(super) fn repair<F: GaitFamily<N>, const N: usize>(
     opts: &SweepOptions,
     cells: &mut BTreeMap<usize, Finished<N>>,
 ) -> Repair<N> {
-    let jump = JUMP * median_step(grid, cells);
+    let median = median_step(grid, cells);
+    let jump = JUMP * median;
     let warm = SqpOptions {
         starts: 1,
         max_iterations: opts.warm.max_iterations.min(TRIAL_ITERATIONS),
@@ -167,7 +170,13 @@ pub(super) fn repair<F: GaitFamily<N>, const N: usize>(
                 let mut start = problem.clone();
                 let source = cells[&n].seed().expect("a trial's source has a gait");
                 start.initial = rescale(source, problem.half_period, problem.degree);
-                let (r, qps) = sqp::solve_counting(family.model(), &start, &warm);
+                // Within a grid step of the cell's gait the trial is on the cell's branch and
+                // bound for its optimum. Run to the end, 91 trials on biped4's default grid (at
+                // `--step-height-tol 0.05`) ended within 1e-7 of the cell's cost, and took 1212
+                // of the repair's 2523 QPs.
+                let own = cells[&cell].seed();
+                let home = |g: &Trajectory<N>| own.is_some_and(|own| distance(g, own) <= median);
+                let (r, qps) = sqp::solve_counting_until(family.model(), &start, &warm, &home);
                 Some((problem, r.ok(), qps, t0.elapsed().as_secs_f64() * 1e3))
             })
             .collect();

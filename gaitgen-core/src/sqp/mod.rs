@@ -277,6 +277,32 @@ pub fn solve_counting<M: GaitModel<N> + Sync, const N: usize>(
     problem: &GaitProblem<N>,
     opts: &SqpOptions,
 ) -> (Result<GaitSolution<N>, GaitError>, usize) {
+    solve_runs(model, problem, opts, None)
+}
+
+/// Whether a run may end where it stands, asked of its iterate's gait after every iteration.
+pub type Stop<'a, const N: usize> = dyn Fn(&Trajectory<N>) -> bool + Sync + 'a;
+
+/// [`solve_counting`], each start ending as soon as `stop` holds of its iterate. A start that
+/// ends so is reported as it stands, not converged and not certified. A caller that knows where a
+/// start is bound (a continuation that has solved the same problem from elsewhere) saves the
+/// rest of its iterations.
+pub fn solve_counting_until<M: GaitModel<N> + Sync, const N: usize>(
+    model: &M,
+    problem: &GaitProblem<N>,
+    opts: &SqpOptions,
+    stop: &Stop<'_, N>,
+) -> (Result<GaitSolution<N>, GaitError>, usize) {
+    solve_runs(model, problem, opts, Some(stop))
+}
+
+/// The starts, each run to convergence, to its limit or until `stop` holds; the best of them.
+fn solve_runs<M: GaitModel<N> + Sync, const N: usize>(
+    model: &M,
+    problem: &GaitProblem<N>,
+    opts: &SqpOptions,
+    stop: Option<&Stop<'_, N>>,
+) -> (Result<GaitSolution<N>, GaitError>, usize) {
     use rayon::prelude::*;
     let nlp = match Nlp::new(model, problem) {
         Ok(n) => n,
@@ -295,7 +321,7 @@ pub fn solve_counting<M: GaitModel<N> + Sync, const N: usize>(
         .collect();
     let runs: Vec<Result<Run, GaitError>> = starts_y
         .into_par_iter()
-        .map(|y0| nlp.run(y0, opts))
+        .map(|y0| nlp.run(y0, opts, stop))
         .collect();
     let mut best: Option<Run> = None;
     let mut least_infeasible: Option<Run> = None;

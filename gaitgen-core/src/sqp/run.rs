@@ -8,6 +8,7 @@ use super::nlp::{Eval, Nlp, Values};
 use super::penalty::Penalty;
 use super::qp::tracing;
 use super::trust_region::TrustRegion;
+use super::Stop;
 use super::{GaitError, SqpOptions, StartReport, ELASTIC_ZERO};
 use crate::model::GaitModel;
 use nalgebra::{DMatrix, DVector};
@@ -161,7 +162,12 @@ impl Trace {
 
 impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
     /// One SQP run from `y0`.
-    pub(super) fn run(&self, y0: DVector<f64>, opts: &SqpOptions) -> Result<Run, GaitError> {
+    pub(super) fn run(
+        &self,
+        y0: DVector<f64>,
+        opts: &SqpOptions,
+        stop: Option<&Stop<'_, N>>,
+    ) -> Result<Run, GaitError> {
         let trace = Trace {
             on: tracing(),
             started: std::time::Instant::now(),
@@ -192,6 +198,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
             e,
         };
         let mut converged = false;
+        let mut stopped = false;
         while s.iterations < opts.max_iterations {
             s.iterations += 1;
             match self.iteration(&mut s, opts, &trace)? {
@@ -202,8 +209,13 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
                     break;
                 }
             }
+            if stop.is_some_and(|stop| stop(&self.trajectory(&s.y))) {
+                trace.say(|| "    stopped where the caller asked".into());
+                stopped = true;
+                break;
+            }
         }
-        if !converged && s.e.max_viol <= opts.feasibility_tolerance {
+        if !converged && !stopped && s.e.max_viol <= opts.feasibility_tolerance {
             s.kkt = self.kkt_residual(&s.e, &s.y, opts.feasibility_tolerance.sqrt())?;
             converged = s.kkt <= opts.kkt_tolerance;
         }
