@@ -47,23 +47,21 @@ pub(super) struct Repair<const N: usize> {
 }
 
 /// The largest angle (rad) between gait `a`, carried to `b`'s half period `T`, and `b` over the
-/// step `t` in `[-T, T]`, bounded by the sum over the powers of normalised time `t / T` of the
-/// coefficients' differences (reached at `t = T` when their signs agree).
+/// step `t` in `[-T, T]`, bounded by the sum over the powers of normalised time `s = t / T` of
+/// the coefficients' differences (reached at `s = 1` when their signs agree). In normalised time
+/// a gait's coefficient of `s^k` is `c_k T^k`, so `a` needs no carrying: only its powers beyond
+/// `b`'s are dropped, as a warm start drops them.
 pub(super) fn distance<const N: usize>(a: &Trajectory<N>, b: &Trajectory<N>) -> f64 {
-    let degree = b
-        .coefficients
-        .iter()
-        .map(Vec::len)
-        .max()
-        .unwrap_or(1)
-        .max(1)
-        - 1;
-    let a = rescale(a, b.half_period, degree);
     (0..N)
         .map(|i| {
-            let d = b.coefficients[i].iter().zip(&a[i]).enumerate();
-            d.map(|(k, (x, y))| (x - y).abs() * b.half_period.powi(k as i32))
-                .sum::<f64>()
+            let (mut ta, mut tb, mut sum) = (1.0, 1.0, 0.0);
+            for (k, &y) in b.coefficients[i].iter().enumerate() {
+                let x = a.coefficients[i].get(k).copied().unwrap_or(0.0);
+                sum += (y * tb - x * ta).abs();
+                ta *= a.half_period;
+                tb *= b.half_period;
+            }
+            sum
         })
         .fold(0.0, f64::max)
 }
@@ -153,9 +151,9 @@ pub(super) fn repair<F: GaitFamily<N>, const N: usize>(
                 let cells = &*cells;
                 grid.neighbours(cell).into_iter().filter_map(move |n| {
                     let source = cells.get(&n)?.seed()?;
-                    let far = f.seed().is_none_or(|g| distance(source, g) > jump);
-                    let promising = promising(grid, cells, cell, n, jump);
-                    (far && promising && !tried.contains(&(cell, n))).then_some((cell, n))
+                    let far = || f.seed().is_none_or(|g| distance(source, g) > jump);
+                    let new = !tried.contains(&(cell, n));
+                    (new && far() && promising(grid, cells, cell, n, jump)).then_some((cell, n))
                 })
             })
             .collect();
