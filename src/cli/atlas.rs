@@ -269,19 +269,17 @@ fn execute<F: GaitFamily<N>, const N: usize>(
             return Err(e.into());
         }
     }
-    let sqp = SqpOptions {
-        max_iterations: a.max_iterations,
-        seed: a.seed,
-        ..SqpOptions::default()
-    };
     let opts = SweepOptions {
         cold: SqpOptions {
             starts: a.starts.max(1),
-            ..sqp.clone()
+            max_iterations: a.max_iterations,
+            seed: a.seed,
+            ..SqpOptions::default()
         },
         warm: SqpOptions {
-            initial_penalty: SweepOptions::default().warm.initial_penalty,
-            ..sqp
+            max_iterations: a.max_iterations,
+            seed: a.seed,
+            ..SweepOptions::default().warm
         },
         cold_only: a.cold,
         repair: !a.no_repair,

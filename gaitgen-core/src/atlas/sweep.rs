@@ -17,7 +17,9 @@ pub struct SweepOptions {
     pub cold: SqpOptions,
     /// The SQP of a warm start (one start: `starts` is ignored). Its default starts with the
     /// penalty at 100 instead of 10: near a neighbour's solution the first QP at 10 is mostly
-    /// re-solved at 100 (8663 QPs instead of 9497 on the biped4 atlas of `gaitgen atlas`).
+    /// re-solved at 100 (8663 QPs instead of 9497 on the biped4 atlas of `gaitgen atlas`). It
+    /// guesses its first QP's active set from the rows at their bounds at the start
+    /// (`guess_active_set`).
     pub warm: SqpOptions,
     /// Solve every cell cold (no continuation): the baseline warm starts are measured against.
     pub cold_only: bool,
@@ -37,6 +39,7 @@ impl Default for SweepOptions {
             },
             warm: SqpOptions {
                 initial_penalty: 100.0,
+                guess_active_set: true,
                 ..SqpOptions::default()
             },
             cold_only: false,

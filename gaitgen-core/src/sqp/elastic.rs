@@ -4,7 +4,7 @@
 use super::nlp::{Eval, Nlp, Sense};
 use super::polish::ElasticQp;
 use super::qp::{tracing, Qp, QpSolution};
-use super::{binding, GaitError};
+use super::{binding, GaitError, SqpOptions};
 use crate::model::GaitModel;
 use clarabel::solver::SolverStatus;
 use nalgebra::{DMatrix, DVector};
@@ -56,6 +56,9 @@ pub(super) struct Elastic {
     binding: Vec<bool>,
     /// Whether the QP is large enough for the working set.
     use_working_set: bool,
+    /// Whether a QP without a kept active set guesses one from the rows at their bounds
+    /// (`SqpOptions::guess_active_set`).
+    guess_active_set: bool,
     /// The last QP's active rows (of those up to `t >= 0`) and its ball's multiplier over the
     /// radius, when its solution was exact.
     guess: Option<(Vec<bool>, f64)>,
@@ -67,6 +70,13 @@ pub(super) struct Elastic {
 /// human steps (docs/gait-spec.md, section 6) 3e-4 held about 40 rows where 1e-2 held 80, and
 /// converged in all of them.
 const SCREEN: f64 = 3e-4;
+
+/// A QP without a kept active set guesses it: the rows a step this long (on the normalised
+/// coefficients, along its gradient) takes to their bounds. On biped4's atlas (`gaitgen atlas
+/// --step-height-tol 0.05`, warm starts guessing) 1e-2 let 995 of about 1540 such QPs go without
+/// the interior point, 3e-3 and 3e-2 977 and 941, 3e-4 655, 1e-1 461; the whole atlas took
+/// 7.75G instructions at 1e-2 (7.81G and 7.78G at 3e-3 and 3e-2) against 9.79G without a guess.
+const GUESS_REACH: f64 = 1e-2;
 
 /// A left-out row within this (relative) of its bound at the solution joins the working set:
 /// the round-off of evaluating it.
@@ -82,7 +92,7 @@ impl Elastic {
     pub(super) fn new<M: GaitModel<N>, const N: usize>(
         nlp: &Nlp<'_, M, N>,
         ny: usize,
-        working_set_rows: usize,
+        opts: &SqpOptions,
     ) -> Elastic {
         let mut oriented = Vec::new();
         for (k, rw) in nlp.rows.iter().enumerate() {
@@ -137,7 +147,8 @@ impl Elastic {
             tr_start,
             working: vec![false; dense_rows],
             binding: vec![false; dense_rows],
-            use_working_set: dense_rows > working_set_rows,
+            use_working_set: dense_rows > opts.working_set_rows,
+            guess_active_set: opts.guess_active_set,
             guess: None,
         }
     }
@@ -155,6 +166,15 @@ impl Elastic {
         }
     }
 
+    /// The rows (up to `t >= 0`, which is held) a step of [`GUESS_REACH`] along their gradient
+    /// takes to their bounds: a guess of the active set.
+    fn rows_at_bounds(&self, ny: usize) -> Vec<bool> {
+        let t_row = self.tr_start - 1;
+        (0..self.tr_start)
+            .map(|r| r == t_row || self.b[r] <= GUESS_REACH * self.a.row(r).columns(0, ny).norm())
+            .collect()
+    }
+
     /// Solves the QP: on the last QP's active set if that gives its solution, by Clarabel on
     /// the working set otherwise, growing it until the solution satisfies every row.
     fn solve_working(&mut self, ny: usize, radius: f64) -> Result<Option<QpSolution>, GaitError> {
@@ -162,13 +182,18 @@ impl Elastic {
         let nvar = self.a.ncols();
         // The last QP's active set, when its solution was exact: successive QPs of a run often
         // share it, and the minimiser on it, checked against every row and sign, is this QP's
-        // solution without an interior point.
-        if let Some((active, mu)) = &self.guess {
+        // solution without an interior point. Without one, on a start next to a solution
+        // (`guess_active_set`), the rows at their bounds at the current point are most often
+        // that solution's active set.
+        let guessed =
+            (self.guess.is_none() && self.guess_active_set).then(|| (self.rows_at_bounds(ny), 0.0));
+        if let Some((active, mu)) = self.guess.as_ref().or(guessed.as_ref()) {
             let predicted =
                 self.exact(radius)
                     .solve_on(active.clone(), &DVector::zeros(nvar), *mu, nrow);
             if tracing() {
-                eprintln!("    active set kept: {}", predicted.is_some());
+                let what = if guessed.is_some() { "guessed" } else { "kept" };
+                eprintln!("    active set {what}: {}", predicted.is_some());
             }
             if let Some((x, z)) = predicted {
                 return Ok(Some(self.finish(x, z, SolverStatus::Solved, radius, true)));

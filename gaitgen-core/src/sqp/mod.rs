@@ -96,6 +96,13 @@ pub struct SqpOptions {
     /// warm start), whose multipliers the penalty must exceed, saves the re-solves that raise it
     /// from a higher value.
     pub initial_penalty: f64,
+    /// Whether the first QP of a start (and any other without the last QP's active set)
+    /// first tries, as its active set, the rows at their bounds at the start. A start next to a
+    /// solution (an atlas's warm start) mostly holds that solution's active set, and its first
+    /// QP then needs no interior point: on biped4's atlas 995 of about 1540 first QPs, a fifth of
+    /// the atlas's instructions. From a cold start the guess fails, at the cost of trying it:
+    /// off by default, on in `SweepOptions::default().warm`.
+    pub guess_active_set: bool,
 }
 
 impl Default for SqpOptions {
@@ -110,6 +117,7 @@ impl Default for SqpOptions {
             perturbation: 0.15,
             working_set_rows: 0,
             initial_penalty: 10.0,
+            guess_active_set: false,
         }
     }
 }

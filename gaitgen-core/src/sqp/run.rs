@@ -180,7 +180,7 @@ impl<M: GaitModel<N>, const N: usize> Nlp<'_, M, N> {
         })?;
         let ny = self.ny();
         let mut s = State {
-            qp: Elastic::new(self, ny, opts.working_set_rows),
+            qp: Elastic::new(self, ny, opts),
             penalty: Penalty::new(e.cost, opts.initial_penalty),
             region: TrustRegion {
                 radius: opts.initial_radius,
