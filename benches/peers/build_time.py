@@ -1,6 +1,7 @@
 """Build time of a downstream crate per robot of the peer benchmark (not part of CI):
 
     python3 benches/peers/build_time.py --repo . --robots-dir DIR [--robots a,b] [--work DIR] [--no-release]
+                                        [--optimised-macro]
 
 DIR is example-robot-data's `robots` folder (`pip install example-robot-data==6.0.0`: it is
 `<site-packages>/cmeel.prefix/share/example-robot-data/robots`). For each robot a crate holding
@@ -8,7 +9,9 @@ one `gait_model!` of it (every function), gaitgen already built, is touched and 
 `cargo check` (the first after the model changed) and `cargo build --release` wall clock, and
 rustc's own split of a check without incremental reuse (`-Z time-passes`, through
 RUSTC_BOOTSTRAP: macro expansion, type checking, borrow checking).
-Writes `<work>/build_time.json` and prints a table.
+`--optimised-macro` builds the crate's proc macros optimised, as the README recommends
+(`[profile.*.build-override] opt-level = 3`; by default Cargo builds them unoptimised, in both
+profiles). Writes `<work>/build_time.json` and prints a table.
 """
 
 import argparse
@@ -25,7 +28,17 @@ from peers import ROBOTS  # noqa: E402
 PASSES = ["macro_expand_crate", "type_check_crate", "MIR_borrow_checking", "total"]
 
 
-def crate(work, repo, source):
+# What the README recommends a downstream crate add for an optimised `gait_model!`.
+OPTIMISED_MACRO = """
+[profile.dev.build-override]
+opt-level = 3
+
+[profile.release.build-override]
+opt-level = 3
+"""
+
+
+def crate(work, repo, source, optimised_macro=False):
     os.makedirs(os.path.join(work, "src"), exist_ok=True)
     with open(os.path.join(work, "Cargo.toml"), "w") as f:
         f.write(f"""[package]
@@ -38,7 +51,7 @@ publish = false
 gaitgen = {{ path = "{repo}" }}
 
 [workspace]
-""")
+""" + (OPTIMISED_MACRO if optimised_macro else ""))
     with open(os.path.join(work, "src", "lib.rs"), "w") as f:
         f.write(source)
 
@@ -60,13 +73,15 @@ def main():
     ap.add_argument("--robots", default="")
     ap.add_argument("--work", default="target/peers/build_time")
     ap.add_argument("--no-release", action="store_true", help="time the checks only")
+    ap.add_argument("--optimised-macro", action="store_true", help="build the proc macros optimised")
     args = ap.parse_args()
     repo, work = os.path.abspath(args.repo), os.path.abspath(args.work)
     wanted = set(filter(None, args.robots.split(",")))
     # gaitgen built first, in both profiles, on a crate without a model. Every check runs with
     # RUSTC_BOOTSTRAP set (cargo rebuilds every dependency when it changes).
     env = dict(os.environ, RUSTC_BOOTSTRAP="1")
-    crate(work, repo, "pub use gaitgen;\n")
+    opt = args.optimised_macro
+    crate(work, repo, "pub use gaitgen;\n", opt)
     subprocess.run(["cargo", "check"], cwd=work, env=env, check=True, capture_output=True)
     subprocess.run(["cargo", "build", "--release"], cwd=work, check=True, capture_output=True)
     rows = []
@@ -74,7 +89,7 @@ def main():
         if wanted and name not in wanted:
             continue
         path = os.path.join(repo, rel[5:]) if rel.startswith("repo:") else os.path.join(args.robots_dir, rel)
-        crate(work, repo, f'gaitgen::gait_model!("{path}", name = Robot);\n')
+        crate(work, repo, f'gaitgen::gait_model!("{path}", name = Robot);\n', opt)
         check, _ = timed(["cargo", "check"], work, env)
         # The split of a check without incremental reuse (a first build's).
         fresh = dict(env, CARGO_INCREMENTAL="0")
