@@ -1,6 +1,6 @@
 //! `gaitgen atlas`: resuming after `kill -9`, shards and their merge, thread counts, infeasible
-//! cells and the command line's errors. Atlases are compared on every column but `solve_ms`
-//! (a wall time) and on every gait, bit for bit.
+//! cells, the warm starts' guessed active sets and the command line's errors. Atlases are
+//! compared on every column but `solve_ms` (a wall time) and on every gait, bit for bit.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
@@ -343,4 +343,47 @@ fn bad_atlas_flags_are_one_line_with_status_2() {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("holds another atlas"), "{err}");
     let _ = std::fs::remove_dir_all(dir);
+}
+
+/// The warm starts guess their first QP's active set from the rows at their bounds, and next to
+/// a neighbour's solution the guess holds (`GAITGEN_TRACE` names each QP's active set); the
+/// cold start of the first cell does not guess.
+#[test]
+fn warm_starts_guess_their_first_qps_active_set() {
+    let dir = scratch("guess");
+    let out = Command::new(env!("CARGO_BIN_EXE_gaitgen"))
+        .args([
+            "atlas",
+            "--quiet",
+            "--no-repair",
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+        .args([
+            "--speed",
+            "1.0",
+            "--step-length",
+            "0.5:0.56:0.02",
+            "--starts",
+            "1",
+        ])
+        .env("GAITGEN_TRACE", "1")
+        .output()
+        .expect("the gaitgen binary runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let trace = String::from_utf8_lossy(&out.stderr);
+    let held = trace.matches("active set guessed: true").count();
+    let first_guess = trace.find("active set guessed").expect("a guess was tried");
+    // The first cell's cold start runs before any warm start: its QPs come first.
+    let first_qp = trace.find("active set").unwrap();
+    assert!(held >= 2, "{held} guesses held over three warm cells");
+    assert!(
+        first_qp < first_guess,
+        "the cold start guessed its active set"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }
