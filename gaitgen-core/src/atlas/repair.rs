@@ -4,11 +4,12 @@
 //! branch boundary: farther than [`JUMP`] times the atlas's median distance between neighbouring
 //! gaits) is warm-started from that neighbour's gait when the neighbour's branch may be the
 //! cheaper one there, and the lowest cost wins. The neighbours of a cell that changes are tried
-//! from its new gait, round after round until no cell improves (a trial depends only on the gait
-//! it starts from, so no other is repeated). A trial stops as soon as its iterate comes within
-//! the median distance of the cell's own gait: it has entered the cell's own basin, and would end
-//! at the optimum the cell already holds. Each round starts from the gaits the previous one left,
-//! in cell order, so the repaired atlas does not depend on the schedule.
+//! from its new gait, round after round until no cell improves. A trial stops as soon as its
+//! iterate comes within the median distance of the cell's own gait: it has entered the cell's own
+//! basin, and would end at the optimum the cell already holds. A trial depends only on the gait
+//! it starts from (and a stopped one was bound for the cell's gait, which a later change only
+//! lowers), so no other is repeated. Each round starts from the gaits the previous one left, in
+//! cell order, so the repaired atlas does not depend on the schedule.
 
 use super::grid::Grid;
 use super::sweep::{rescale, Finished, SweepOptions};
