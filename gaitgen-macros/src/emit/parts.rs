@@ -99,6 +99,8 @@ pub struct Body {
     pub uses: [bool; 3],
     /// Its code.
     pub code: Emitted,
+    /// The `#[cfg(..)]` its items carry (empty: compiled on every target).
+    pub cfg: TokenStream,
 }
 
 /// What a parted body is built for.
@@ -111,6 +113,8 @@ pub struct PartSpec<'a> {
     pub dof: usize,
     /// The arithmetics to instantiate the parts in.
     pub ariths: &'a [Arith],
+    /// The `#[cfg(..)]` of the items (empty: every target).
+    pub cfg: &'a TokenStream,
 }
 
 /// Emits a lowered body whose outputs are `scalars` and `lanes`, with `ret` building the
@@ -137,6 +141,7 @@ pub fn emit(
         counts: l.counts,
         uses: l.uses,
         code,
+        cfg: spec.cfg.clone(),
     }
 }
 
@@ -534,7 +539,9 @@ impl<'a> Layout<'a> {
             p + 1
         );
         let sig_a = self.params(&quote!(A));
+        let cfg = self.spec.cfg;
         let mut items = vec![quote! {
+            #cfg
             #[doc = #doc]
             #[inline(always)]
             #[allow(unused_variables)]
@@ -554,6 +561,7 @@ impl<'a> Layout<'a> {
             );
             items.push(match a {
                 Arith::Portable => quote! {
+                    #cfg
                     #[doc = #doc]
                     #[inline(never)]
                     fn #wrapper(#sig_x) {
@@ -561,6 +569,7 @@ impl<'a> Layout<'a> {
                     }
                 },
                 Arith::Fused => quote! {
+                    #cfg
                     #[doc = #doc]
                     #[doc = ""]
                     #[doc = "Safety: the CPU must have AVX2 and FMA, as `arith::fused_available()` checks."]
