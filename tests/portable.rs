@@ -1,9 +1,8 @@
 //! Both arithmetics of the generated code against the interpreted oracle: the portable one
 //! (plain IEEE operations, forced with `arith::force_portable`) and the fused one (FMA and AVX2
 //! sines, which the other tests run on a CPU that has them). One test of the switch only: it is
-//! process-wide, and no other test in this binary may see it flip. On x86-64 a Jacobian with a
-//! lane body (four derivatives to a vector) runs it in both arithmetics, and `fused = false`
-//! emits the scalar bodies every target runs otherwise: the two are checked against each other.
+//! process-wide, and no other test in this binary may see it flip. The lane form of the fused
+//! Jacobians is also run in portable arithmetic, which every CPU can, against the scalar form.
 #![deny(warnings, clippy::all)]
 
 mod common;
@@ -15,11 +14,6 @@ gait_model!("models/biped4.urdf");
 gait_model!("models/biped4.urdf", name = Biped4Portable, fused = false);
 gait_model!("tests/models/tree3d.urdf");
 gait_model!("tests/models/biped5.dh.toml");
-gait_model!(
-    "tests/models/biped5.dh.toml",
-    name = Biped5Portable,
-    fused = false
-);
 
 #[test]
 fn portable_and_fused_code_both_match_the_oracle() {
@@ -53,8 +47,8 @@ fn portable_and_fused_code_both_match_the_oracle() {
     check_against_oracle(Tree3d, 32);
     check_against_oracle(Biped5, 36);
     let portable = run(Biped4, &states);
-    // `fused = false` emits the portable instantiation only, whatever the switch says.
-    let scalar = run(Biped4Portable, &states);
+    // `fused = false` emits exactly the portable instantiation, whatever the switch says.
+    assert_eq!(bits(&run(Biped4Portable, &states)), bits(&portable));
     arith::force_portable(false);
     assert_eq!(arith::fused_available(), fused_cpu);
     check_against_oracle(Biped4, 33);
@@ -62,16 +56,7 @@ fn portable_and_fused_code_both_match_the_oracle() {
     check_against_oracle(Biped5, 37);
     check_against_oracle(Biped4Portable, 35);
     let fused = run(Biped4, &states);
-    assert_eq!(bits(&run(Biped4Portable, &states)), bits(&scalar));
-    // Biped4's Jacobians run in lanes on x86-64, in both arithmetics; Biped4Portable's in
-    // scalars. Without lanes the portable code is the same instantiation, bit for bit.
-    if cfg!(target_arch = "x86_64") {
-        for (p, s) in portable.iter().zip(&scalar) {
-            assert!((p - s).abs() <= 1e-12 * (1.0 + s.abs()), "{p} vs {s}");
-        }
-    } else {
-        assert_eq!(bits(&portable), bits(&scalar));
-    }
+    assert_eq!(bits(&run(Biped4Portable, &states)), bits(&portable));
     let differ = portable
         .iter()
         .zip(&fused)
@@ -88,10 +73,8 @@ fn portable_and_fused_code_both_match_the_oracle() {
     }
 }
 
-/// The lane bodies (four derivatives to a vector, which x86-64 runs) and the scalar bodies
-/// (every other target's, and `fused = false`'s) compute the same Jacobians, both in portable
-/// arithmetic, on any x86-64 CPU.
-#[cfg(target_arch = "x86_64")]
+/// The lane bodies (four derivatives to a vector, the fused code's form) and the scalar bodies
+/// compute the same Jacobians, both in portable arithmetic, on any CPU.
 #[test]
 fn lane_and_scalar_jacobians_agree() {
     use arith::Portable;
@@ -112,13 +95,13 @@ fn lane_and_scalar_jacobians_agree() {
             rng.array(-20.0, 20.0),
         );
         let l = Biped4::rnea_derivatives_lanes::<Portable>(&q, &qd, &qdd);
-        let s = Biped4Portable::rnea_derivatives_with::<Portable>(&q, &qd, &qdd);
+        let s = Biped4::rnea_derivatives_with::<Portable>(&q, &qd, &qdd);
         assert_eq!(l.tau, s.tau, "the torques are the same scalar nodes");
         assert_eq!(l.dtau_dqdd, s.dtau_dqdd, "d tau / d qdd is scalar in both");
         close(&flat(&l.dtau_dq), &flat(&s.dtau_dq), "biped4 dtau_dq");
         close(&flat(&l.dtau_dqd), &flat(&s.dtau_dqd), "biped4 dtau_dqd");
         let l = Biped4::zmp_derivatives_lanes::<Portable>(&q, &qd, &qdd);
-        let s = Biped4Portable::zmp_derivatives_with::<Portable>(&q, &qd, &qdd);
+        let s = Biped4::zmp_derivatives_with::<Portable>(&q, &qd, &qdd);
         assert_eq!(l.zmp, s.zmp);
         close(&flat(&l.dzmp_dq), &flat(&s.dzmp_dq), "biped4 dzmp_dq");
         close(&flat(&l.dzmp_dqd), &flat(&s.dzmp_dqd), "biped4 dzmp_dqd");
@@ -131,12 +114,12 @@ fn lane_and_scalar_jacobians_agree() {
             rng.array(-20.0, 20.0),
         );
         let l = Biped5::rnea_derivatives_lanes::<Portable>(&q, &qd, &qdd);
-        let s = Biped5Portable::rnea_derivatives_with::<Portable>(&q, &qd, &qdd);
+        let s = Biped5::rnea_derivatives_with::<Portable>(&q, &qd, &qdd);
         assert_eq!(l.tau, s.tau);
         close(&flat(&l.dtau_dq), &flat(&s.dtau_dq), "biped5 dtau_dq");
         close(&flat(&l.dtau_dqd), &flat(&s.dtau_dqd), "biped5 dtau_dqd");
         let l = Biped5::zmp_derivatives_lanes::<Portable>(&q, &qd, &qdd);
-        let s = Biped5Portable::zmp_derivatives_with::<Portable>(&q, &qd, &qdd);
+        let s = Biped5::zmp_derivatives_with::<Portable>(&q, &qd, &qdd);
         close(&flat(&l.dzmp_dq), &flat(&s.dzmp_dq), "biped5 dzmp_dq");
         close(&flat(&l.dzmp_dqdd), &flat(&s.dzmp_dqdd), "biped5 dzmp_dqdd");
     }

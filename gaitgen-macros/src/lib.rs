@@ -187,22 +187,11 @@ mod snapshots {
         assert!(b5.contains("fn rnea_derivatives_lanes"));
         assert!(b5.contains("let dq4_1 = A::to_array("));
         assert!(b5.contains("dq4_1[0]]") && !b5.contains("dq4_1[1]"));
-        // tree3d's lane bodies are too large for one block: parts, in both arithmetics, on
-        // x86-64 only; the scalar parts only on other targets.
+        // tree3d's lane bodies are too large for one block: parts, instantiated fused only.
         let t3 = expand_model("tests/models/tree3d.urdf");
-        let x86 = "#[cfg(target_arch = \"x86_64\")]";
-        let other = "#[cfg(not(target_arch = \"x86_64\"))]";
-        for (part, cfg) in [
-            ("unsafe fn rnea_derivatives_lanes_p1_fused(", x86),
-            ("fn rnea_derivatives_lanes_p1_portable(", x86),
-            ("fn rnea_derivatives_p1_portable(", other),
-            ("unsafe fn rnea_derivatives_p1_fused(", other),
-        ] {
-            let at = t3.find(part).unwrap_or_else(|| panic!("{part}"));
-            // The item's attributes: from the end of the item before it.
-            let attrs = &t3[t3[..at].rfind("}\n").unwrap_or(0)..at];
-            assert!(attrs.contains(cfg), "{part}: {attrs}");
-        }
+        assert!(t3.contains("unsafe fn rnea_derivatives_lanes_p1_fused("));
+        assert!(!t3.contains("rnea_derivatives_lanes_p0_portable"));
+        assert!(t3.contains("fn rnea_derivatives_p1_portable("));
     }
 }
 

@@ -70,20 +70,14 @@ impl Choice {
              function, against {m} with {other}."
         );
         if let Some(lanes) = self.lanes {
-            doc += &match (self.fused_in_lanes(), self.taken()) {
-                (true, true) => format!(
-                    " On x86-64 the code runs the sweeps in four-lane vectors instead ({lanes} \
-                     operations); other targets run the analytical derivatives."
-                ),
-                (true, false) => format!(
-                    " On x86-64 the sweeps run in four-lane vectors ({lanes} operations), on \
-                     other targets in scalars."
-                ),
-                (false, _) => format!(
-                    " Every target runs {taken} (the sweeps in four-lane vectors would take \
-                     {lanes} operations)."
-                ),
+            let code = if self.fused_in_lanes() {
+                format!("run the sweeps in four-lane vectors instead ({lanes} operations)")
+            } else {
+                format!("run {taken} too (the sweeps in four-lane vectors: {lanes} operations)")
             };
+            if self.taken() || !self.fused_in_lanes() {
+                doc += &format!(" CPUs with AVX2 and FMA {code}.");
+            }
         }
         doc
     }

@@ -56,8 +56,8 @@ impl Counts {
     /// The counts of a lane body, whose code runs fused.
     pub fn lanes_doc(&self) -> String {
         format!(
-            "On x86-64 the derivatives run four inputs at a time, in four-lane vectors (AVX2 \
-             registers on CPUs with AVX2 and FMA): {} add/sub, {} mul ({} of them multiply-adds) and {} neg on lanes, with \
+            "On CPUs with AVX2 and FMA the derivatives run four inputs at a time, in four-lane \
+             vectors: {} add/sub, {} mul ({} of them multiply-adds) and {} neg on lanes, with \
              {} add/sub, {} mul ({} multiply-adds), {} div, {} neg and {} sin/cos evaluations \
              on scalars.",
             self.lane_adds,

@@ -3,8 +3,8 @@
 //! The method calls the fused instantiation, `NAME_fused` (compiled for AVX2 and FMA on
 //! x86-64), when `arith::fused_available()`, else the portable one. A small body is one generic
 //! function `NAME_with::<A>` instantiated twice; a parted body brings its parts and a driver per
-//! arithmetic ([`super::parts`]). A Jacobian may also have a body in lanes (`NAME_lanes`),
-//! which replaces the scalar one on x86-64, in both arithmetics.
+//! arithmetic ([`super::parts`]). A Jacobian's fused code may be a body of its own, in lanes
+//! (`NAME_lanes`).
 
 use super::parts::{Arith, Body, Emitted};
 use proc_macro2::TokenStream;
@@ -35,13 +35,7 @@ impl Signature<'_> {
     }
 
     /// `body` as the generic item `NAME_SUFFIX<A>`, and the call of it in each arithmetic.
-    fn generic_item(
-        &self,
-        suffix: &str,
-        doc: &str,
-        cfg: &TokenStream,
-        block: &TokenStream,
-    ) -> (TokenStream, Calls) {
+    fn generic_item(&self, suffix: &str, doc: &str, block: &TokenStream) -> (TokenStream, Calls) {
         let (krate, params, ret) = (self.krate, &self.params, &self.ret);
         let ident = format_ident!("{}_{}", self.name, suffix);
         let args = self.args();
@@ -51,7 +45,6 @@ impl Signature<'_> {
             quote!(Self::#ident_c::<#path>(#(#args),*))
         };
         let item = quote! {
-            #cfg
             #[doc = #doc]
             #[inline(always)]
             fn #ident<A: #krate::arith::Arith>(#params) -> #ret #block
@@ -62,7 +55,7 @@ impl Signature<'_> {
     /// The items of a body and how each arithmetic calls it.
     fn instantiate(&self, body: &Body, suffix: &str, doc: &str) -> (TokenStream, Calls) {
         match &body.code {
-            Emitted::Block(block) => self.generic_item(suffix, doc, &body.cfg, block),
+            Emitted::Block(block) => self.generic_item(suffix, doc, block),
             Emitted::Parts { items, drivers, .. } => {
                 let drivers = drivers.clone();
                 (items.clone(), Box::new(move |a| drivers[&a].clone()))
@@ -92,39 +85,24 @@ pub fn method(
         let call = scalar_calls(Arith::Portable);
         return (items, quote!(fn #ident(&self, #params) -> #ret { #call }));
     }
+    // A Jacobian's fused code carries four derivatives to a lane (`NAME_lanes`).
+    let (lanes_items, fused_call) = match lanes {
+        Some(lanes) => {
+            let doc = format!(
+                "`{name}` with the derivatives four inputs at a time, in the lanes of `A`."
+            );
+            let (items, calls) = sig.instantiate(lanes, "lanes", &doc);
+            (items, calls(Arith::Fused))
+        }
+        None => (quote!(), scalar_calls(Arith::Fused)),
+    };
+    let portable_call = scalar_calls(Arith::Portable);
     let fused_fn = format_ident!("{}_fused", name);
     let doc_fused = format!(
         "`{name}` in fused arithmetic, compiled for AVX2 and FMA (on x86-64). \
          Safety: the CPU must have them, as `arith::fused_available()` checks."
     );
     let args = sig.args();
-    // A Jacobian with a lane body (four derivatives to a lane, `NAME_lanes`) runs it on x86-64
-    // and the scalar body elsewhere, in both arithmetics (`Emitter::scalar_and_lanes`).
-    let (lanes_items, fused_value, portable_value) = match lanes {
-        Some(lanes) => {
-            let doc = format!(
-                "`{name}` with the derivatives four inputs at a time, in the lanes of `A`."
-            );
-            let (items, lane_calls) = sig.instantiate(lanes, "lanes", &doc);
-            let (on, off) = (&lanes.cfg, &scalar.cfg);
-            let value = |a: Arith| {
-                let (l, s) = (lane_calls(a), scalar_calls(a));
-                quote! {
-                    #on
-                    let value = #l;
-                    #off
-                    let value = #s;
-                    value
-                }
-            };
-            (items, value(Arith::Fused), value(Arith::Portable))
-        }
-        None => (
-            quote!(),
-            scalar_calls(Arith::Fused),
-            scalar_calls(Arith::Portable),
-        ),
-    };
     (
         quote! {
             #items
@@ -134,7 +112,7 @@ pub fn method(
             #[doc = #doc_fused]
             #[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
             unsafe fn #fused_fn(#params) -> #ret {
-                #fused_value
+                #fused_call
             }
         },
         quote! {
@@ -142,7 +120,7 @@ pub fn method(
                 if #krate::arith::fused_available() {
                     return unsafe { Self::#fused_fn(#(#args),*) };
                 }
-                #portable_value
+                #portable_call
             }
         },
     )

@@ -133,13 +133,12 @@ struct Emitter<'a> {
 
 impl Emitter<'_> {
     /// Lowers and emits the body computing `outs`; `name` names its parts, `ariths` the
-    /// arithmetics they are instantiated in, `cfg` the targets they are compiled for.
+    /// arithmetics they are instantiated in.
     fn body(
         &self,
         outs: &Outputs,
         name: &str,
         ariths: &[Arith],
-        cfg: &TokenStream,
         ret: &dyn Fn(&Outs) -> TokenStream,
     ) -> Body {
         let l = lower::lower(self.g, self.lg, &outs.scalars, &outs.lanes, &self.ctx);
@@ -148,18 +147,14 @@ impl Emitter<'_> {
             name,
             dof: self.dof,
             ariths,
-            cfg,
         };
         parts::emit(l, &outs.scalars, &outs.lanes, &spec, ret)
     }
+}
 
-    /// The bodies of a method: the scalar one, and the lane one of a Jacobian that has one,
-    /// with `ret` building the value from either.
-    ///
-    /// A method with a lane body has one body per target, so that rustc checks and compiles
-    /// only one: on x86-64 the lanes, in both arithmetics (the portable code runs only on CPUs
-    /// without AVX2 and FMA, or when `arith::force_portable` asks for it); elsewhere, where
-    /// only the portable code runs, the scalar body (the one with fewer operations).
+impl Emitter<'_> {
+    /// The bodies of a method: the scalar one (portable, and fused too when there is no lane
+    /// body) and the lane one of a Jacobian (fused), with `ret` building the value from either.
     fn scalar_and_lanes(
         &self,
         name: &str,
@@ -168,25 +163,17 @@ impl Emitter<'_> {
         lane_jac: Option<&LaneJacobians>,
         ret: &dyn Fn(&Outs, Option<&LaneJacobians>) -> TokenStream,
     ) -> (Body, Option<Body>) {
-        let (on_x86, off_x86) = match lanes {
-            Some(_) => (target_x86(true), target_x86(false)),
-            None => (TokenStream::new(), TokenStream::new()),
+        let ariths = if lanes.is_some() {
+            &self.ariths[..1]
+        } else {
+            self.ariths
         };
-        let scalar = self.body(scalar, name, self.ariths, &off_x86, &|o| ret(o, None));
+        let scalar = self.body(scalar, name, ariths, &|o| ret(o, None));
         let lanes = lanes.map(|b| {
             let lanes_name = format!("{name}_lanes");
-            self.body(&b, &lanes_name, self.ariths, &on_x86, &|o| ret(o, lane_jac))
+            self.body(&b, &lanes_name, &[Arith::Fused], &|o| ret(o, lane_jac))
         });
         (scalar, lanes)
-    }
-}
-
-/// `#[cfg(..)]` for x86-64 (`true`) or every other target (`false`).
-pub fn target_x86(on: bool) -> TokenStream {
-    if on {
-        quote!(#[cfg(target_arch = "x86_64")])
-    } else {
-        quote!(#[cfg(not(target_arch = "x86_64"))])
     }
 }
 
@@ -290,12 +277,7 @@ fn frame_match(
             }
         }
     };
-    Body {
-        counts,
-        uses,
-        code,
-        cfg: TokenStream::new(),
-    }
+    Body { counts, uses, code }
 }
 
 /// The model's joint and frame index constants; two names mapping to one constant are an

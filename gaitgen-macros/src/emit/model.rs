@@ -175,7 +175,7 @@ fn bodies(e: &Emitter, p: &Program, m: Planned, krate: &TokenStream) -> Bodies {
             .enumerate()
             .map(|(k, (value, outs))| {
                 let name = format!("{}_{k}", def.name);
-                e.body(outs, &name, e.ariths, &TokenStream::new(), &|o| {
+                e.body(outs, &name, e.ariths, &|o| {
                     returned(value, o, None, dof, krate)
                 })
             })

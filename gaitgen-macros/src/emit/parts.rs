@@ -99,8 +99,6 @@ pub struct Body {
     pub uses: [bool; 3],
     /// Its code.
     pub code: Emitted,
-    /// The `#[cfg(..)]` its items carry (empty: compiled on every target).
-    pub cfg: TokenStream,
 }
 
 /// What a parted body is built for.
@@ -113,8 +111,6 @@ pub struct PartSpec<'a> {
     pub dof: usize,
     /// The arithmetics to instantiate the parts in.
     pub ariths: &'a [Arith],
-    /// The `#[cfg(..)]` of the items (empty: every target).
-    pub cfg: &'a TokenStream,
 }
 
 /// Emits a lowered body whose outputs are `scalars` and `lanes`, with `ret` building the
@@ -141,7 +137,6 @@ pub fn emit(
         counts: l.counts,
         uses: l.uses,
         code,
-        cfg: spec.cfg.clone(),
     }
 }
 
@@ -539,9 +534,7 @@ impl<'a> Layout<'a> {
             p + 1
         );
         let sig_a = self.params(&quote!(A));
-        let cfg = self.spec.cfg;
         let mut items = vec![quote! {
-            #cfg
             #[doc = #doc]
             #[inline(always)]
             #[allow(unused_variables)]
@@ -561,7 +554,6 @@ impl<'a> Layout<'a> {
             );
             items.push(match a {
                 Arith::Portable => quote! {
-                    #cfg
                     #[doc = #doc]
                     #[inline(never)]
                     fn #wrapper(#sig_x) {
@@ -569,7 +561,6 @@ impl<'a> Layout<'a> {
                     }
                 },
                 Arith::Fused => quote! {
-                    #cfg
                     #[doc = #doc]
                     #[doc = ""]
                     #[doc = "Safety: the CPU must have AVX2 and FMA, as `arith::fused_available()` checks."]
