@@ -4,13 +4,15 @@
 //! The sines and cosines of all joint angles come first, from one vectorised `A::sin_cos`
 //! call. Inputs (`q[i]`, ...) and constants are written in place and bind nothing. The list is
 //! the input of [`super::parts`], which emits it as one body or cuts it into functions.
+//!
+//! Statements are written as text, parsed into tokens once per body or part: inside a proc
+//! macro every token built one at a time is a call into the compiler, and the large models
+//! emit hundreds of thousands of statements.
 
 use super::counts::Counts;
 use super::fusion::Context;
-use super::names::literal;
+use super::names::literal_text as literal;
 use crate::sym::{Graph, Id, LId, LNode, LaneGraph, Node, Var};
-use proc_macro2::{Ident, Literal, Span, TokenStream};
-use quote::{format_ident, quote};
 use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
 
 /// A value a statement binds: a scalar node or a lane node.
@@ -28,8 +30,8 @@ pub struct Instr {
     pub defs: Vec<Val>,
     /// The bound values it reads.
     pub uses: Vec<Val>,
-    /// The statement (`let x3 = x1 * x2;`).
-    pub code: TokenStream,
+    /// The statement's text (`let x3 = x1 * x2;`).
+    pub code: String,
 }
 
 /// A function body lowered to statements.
@@ -37,9 +39,9 @@ pub struct Lowered {
     /// The statements, in an order where each value is bound before it is read.
     pub instrs: Vec<Instr>,
     /// How each scalar node is written: its binding's name, an input, or a literal.
-    pub exprs: HashMap<Id, TokenStream>,
+    pub exprs: HashMap<Id, String>,
     /// The bindings of lane nodes.
-    pub lane_exprs: HashMap<LId, TokenStream>,
+    pub lane_exprs: HashMap<LId, String>,
     /// Operation counts.
     pub counts: Counts,
     /// Whether q, qd, qdd are read.
@@ -63,19 +65,16 @@ impl Lowered {
 /// An angle written out as an expression of `q` (a joint coordinate, or sums, differences,
 /// negations and constant multiples of them, as joint offsets, mimic multipliers and partial
 /// angle sums make), for the argument list of the fused `sin_cos` call; `None` otherwise.
-fn angle_expr(g: &Graph, a: Id) -> Option<TokenStream> {
+fn angle_expr(g: &Graph, a: Id) -> Option<String> {
     angle_prec(g, a).map(|(t, _)| t)
 }
 
 /// [`angle_expr`] with its precedence (0 sum, 1 product, 2 negation, 3 atom), to parenthesise
 /// exactly where the graph's grouping needs it (no `unused_parens` in the user's crate).
-fn angle_prec(g: &Graph, a: Id) -> Option<(TokenStream, u8)> {
-    let wrap = |(t, p): (TokenStream, u8), min: u8| if p >= min { t } else { quote!((#t)) };
+fn angle_prec(g: &Graph, a: Id) -> Option<(String, u8)> {
+    let wrap = |(t, p): (String, u8), min: u8| if p >= min { t } else { format!("({t})") };
     Some(match g.node(a) {
-        Node::Var(Var::Q(i)) => {
-            let i = Literal::usize_unsuffixed(i as usize);
-            (quote!(q[#i]), 3)
-        }
+        Node::Var(Var::Q(i)) => (format!("q[{i}]"), 3),
         Node::Const(bits) => {
             let x = f64::from_bits(bits);
             (literal(x), if x < 0.0 { 2 } else { 3 })
@@ -83,21 +82,21 @@ fn angle_prec(g: &Graph, a: Id) -> Option<(TokenStream, u8)> {
         Node::Add(x, y) => {
             let (x, y) = (angle_prec(g, x)?, angle_prec(g, y)?);
             let (x, y) = (wrap(x, 0), wrap(y, 1));
-            (quote!(#x + #y), 0)
+            (format!("{x} + {y}"), 0)
         }
         Node::Sub(x, y) => {
             let (x, y) = (angle_prec(g, x)?, angle_prec(g, y)?);
             let (x, y) = (wrap(x, 0), wrap(y, 1));
-            (quote!(#x - #y), 0)
+            (format!("{x} - {y}"), 0)
         }
         Node::Neg(x) => {
             let x = wrap(angle_prec(g, x)?, 2);
-            (quote!(-#x), 2)
+            (negated(&x), 2)
         }
         Node::Mul(x, y) if g.as_const(x).is_some() || g.as_const(y).is_some() => {
             let (x, y) = (angle_prec(g, x)?, angle_prec(g, y)?);
             let (x, y) = (wrap(x, 1), wrap(y, 2));
-            (quote!(#x * #y), 1)
+            (format!("{x} * {y}"), 1)
         }
         _ => return None,
     })
@@ -105,13 +104,23 @@ fn angle_prec(g: &Graph, a: Id) -> Option<(TokenStream, u8)> {
 
 /// The `Arith` operation of a product fused into a sum or difference (`prefix` `l_` for lanes):
 /// `p + c` is `mul_add`, `p - c` is `mul_sub`, `c - p` is `neg_mul_add`.
-fn multiply_add(prefix: &str, sub: bool, product_first: bool) -> Ident {
+fn multiply_add(prefix: &str, sub: bool, product_first: bool) -> String {
     let name = match (sub, product_first) {
         (false, _) => "mul_add",
         (true, true) => "mul_sub",
         (true, false) => "neg_mul_add",
     };
-    format_ident!("{prefix}{name}")
+    format!("{prefix}{name}")
+}
+
+/// `-x`, spaced when `x` is itself negative (`- -0.5`: the same tokens as `-` before a
+/// negative literal, never the joint `--`).
+fn negated(x: &str) -> String {
+    if x.starts_with('-') {
+        format!("- {x}")
+    } else {
+        format!("-{x}")
+    }
 }
 
 /// The nodes a body of `outputs` and `lane_outputs` reaches: the lane nodes, the outputs
@@ -136,8 +145,8 @@ struct Builder<'a> {
 }
 
 impl Builder<'_> {
-    fn expr(&self, id: Id) -> TokenStream {
-        self.l.exprs[&id].clone()
+    fn expr(&self, id: Id) -> &str {
+        &self.l.exprs[&id]
     }
 
     /// The value a scalar operand reads, if it is bound.
@@ -145,7 +154,7 @@ impl Builder<'_> {
         self.l.bound.contains(&id).then_some(Val::S(id))
     }
 
-    fn push(&mut self, defs: Vec<Val>, reads: &[Id], lane_reads: &[LId], code: TokenStream) {
+    fn push(&mut self, defs: Vec<Val>, reads: &[Id], lane_reads: &[LId], code: String) {
         let mut uses: Vec<Val> = reads.iter().filter_map(|&r| self.val(r)).collect();
         uses.extend(lane_reads.iter().map(|&r| Val::L(r)));
         for d in &defs {
@@ -188,13 +197,15 @@ pub fn lower(
             Node::Var(v) => input(&mut b, v),
             Node::Spline { spline, order, a } => {
                 b.l.counts.splines += 1;
-                let x = b.expr(a);
-                let (s, k) = (spline_name(spline), Literal::u8_unsuffixed(order));
-                let name = format_ident!("x{}", next);
+                let name = format!("x{next}");
                 next += 1;
-                let code = quote!(let #name = Self::#s.derivative(#x, #k););
+                let code = format!(
+                    "let {name} = Self::{}.derivative({}, {order});",
+                    spline_name(spline),
+                    b.expr(a)
+                );
                 b.push(vec![Val::S(n)], &[a], &[], code);
-                quote!(#name)
+                name
             }
             Node::Sin(a) | Node::Cos(a) => {
                 // Unless bound together with its twin by `sin_cos`.
@@ -208,10 +219,15 @@ pub fn lower(
                 let Some((value, reads)) = operation(&mut b, n, ctx) else {
                     continue;
                 };
-                let name = format_ident!("x{}", next);
+                let name = format!("x{next}");
                 next += 1;
-                b.push(vec![Val::S(n)], &reads, &[], quote!(let #name = #value;));
-                quote!(#name)
+                b.push(
+                    vec![Val::S(n)],
+                    &reads,
+                    &[],
+                    format!("let {name} = {value};"),
+                );
+                name
             }
         };
         b.l.exprs.insert(n, expr);
@@ -226,7 +242,7 @@ pub fn lower(
 /// call's argument list.
 fn lower_angles(b: &mut Builder, order: &[Id], reached: &HashSet<Id>) {
     let g = b.g;
-    let mut angles: Vec<(String, TokenStream, Option<Id>, Option<Id>)> = Vec::new();
+    let mut angles: Vec<(String, String, Option<Id>, Option<Id>)> = Vec::new();
     let mut seen_angles = HashSet::default();
     for &n in order {
         if let Node::Sin(a) | Node::Cos(a) = g.node(n) {
@@ -251,25 +267,24 @@ fn lower_angles(b: &mut Builder, order: &[Id], reached: &HashSet<Id>) {
     for (i, arg, sin, cos) in angles {
         let mut pat = |id: Option<Id>, name: String| match id {
             Some(id) => {
-                let ident = format_ident!("{}", name);
-                b.l.exprs.insert(id, quote!(#ident));
+                b.l.exprs.insert(id, name.clone());
                 defs.push(Val::S(id));
-                quote!(#ident)
+                name
             }
-            None => quote!(_),
+            None => "_".to_string(),
         };
         let ps = pat(sin, format!("s{i}"));
         let pc = pat(cos, format!("c{i}"));
-        pats.push(quote!((#ps, #pc)));
+        pats.push(format!("({ps}, {pc})"));
         args.push(arg);
     }
     b.l.uses[0] = true;
-    b.push(
-        defs,
-        &[],
-        &[],
-        quote!(let [#(#pats),*] = A::sin_cos([#(#args),*]);),
+    let code = format!(
+        "let [{}] = A::sin_cos([{}]);",
+        pats.join(", "),
+        args.join(", ")
     );
+    b.push(defs, &[], &[], code);
 }
 
 /// The nodes the body still computes, by index: the angles of the `sin_cos` call are written
@@ -287,26 +302,24 @@ fn needed(b: &Builder, outputs: &[Id]) -> Vec<bool> {
 }
 
 /// The inherent constant holding the graph's spline `index` (`SPLINE_3`).
-pub fn spline_name(index: u32) -> Ident {
-    format_ident!("SPLINE_{}", index)
+pub fn spline_name(index: u32) -> String {
+    format!("SPLINE_{index}")
 }
 
 /// An input, `q[i]`, `qd[i]` or `qdd[i]`, marked read.
-fn input(b: &mut Builder, v: Var) -> TokenStream {
+fn input(b: &mut Builder, v: Var) -> String {
     let (k, name, i) = match v {
         Var::Q(i) => (0, "q", i),
         Var::Qd(i) => (1, "qd", i),
         Var::Qdd(i) => (2, "qdd", i),
     };
     b.l.uses[k] = true;
-    let name = Ident::new(name, Span::call_site());
-    let i = Literal::usize_unsuffixed(i as usize);
-    quote!(#name[#i])
+    format!("{name}[{i}]")
 }
 
 /// An arithmetic node's value expression and the nodes it reads, counted; `None` for a product
 /// fused into the sum that uses it (counted here, written there).
-fn operation(b: &mut Builder, n: Id, ctx: &Context) -> Option<(TokenStream, Vec<Id>)> {
+fn operation(b: &mut Builder, n: Id, ctx: &Context) -> Option<(String, Vec<Id>)> {
     let fused = |id: Id| ctx.fused.contains(&id);
     let node = b.g.node(n);
     let c = &mut b.l.counts;
@@ -317,12 +330,9 @@ fn operation(b: &mut Builder, n: Id, ctx: &Context) -> Option<(TokenStream, Vec<
         Node::Div(..) => c.divs += 1,
         _ => unreachable!("leaves are lowered apart"),
     }
-    let binary = |b: &Builder, a: Id, c: Id| (b.expr(a), b.expr(c));
+    let binary = |b: &Builder, a: Id, op: &str, c: Id| format!("{} {op} {}", b.expr(a), b.expr(c));
     Some(match node {
-        Node::Neg(a) => {
-            let x = b.expr(a);
-            (quote!(-#x), vec![a])
-        }
+        Node::Neg(a) => (negated(b.expr(a)), vec![a]),
         Node::Add(a, c) | Node::Sub(a, c) if fused(a) || fused(c) => {
             b.l.counts.fmas += 1;
             let sub = matches!(node, Node::Sub(..));
@@ -332,25 +342,13 @@ fn operation(b: &mut Builder, n: Id, ctx: &Context) -> Option<(TokenStream, Vec<
             };
             let (x1, x2, y) = (b.expr(m1), b.expr(m2), b.expr(other));
             let f = multiply_add("", sub, product == a);
-            (quote!(A::#f(#x1, #x2, #y)), vec![m1, m2, other])
+            (format!("A::{f}({x1}, {x2}, {y})"), vec![m1, m2, other])
         }
         Node::Mul(..) if fused(n) => return None,
-        Node::Add(a, c) => {
-            let (x, y) = binary(b, a, c);
-            (quote!(#x + #y), vec![a, c])
-        }
-        Node::Sub(a, c) => {
-            let (x, y) = binary(b, a, c);
-            (quote!(#x - #y), vec![a, c])
-        }
-        Node::Mul(a, c) => {
-            let (x, y) = binary(b, a, c);
-            (quote!(#x * #y), vec![a, c])
-        }
-        Node::Div(a, c) => {
-            let (x, y) = binary(b, a, c);
-            (quote!(#x / #y), vec![a, c])
-        }
+        Node::Add(a, c) => (binary(b, a, "+", c), vec![a, c]),
+        Node::Sub(a, c) => (binary(b, a, "-", c), vec![a, c]),
+        Node::Mul(a, c) => (binary(b, a, "*", c), vec![a, c]),
+        Node::Div(a, c) => (binary(b, a, "/", c), vec![a, c]),
         _ => unreachable!("leaves are lowered apart"),
     })
 }
@@ -361,37 +359,29 @@ fn lower_lone_trig(b: &mut Builder, n: Id, a: Id, reached: &HashSet<Id>) {
     let g = b.g;
     let k = b.l.counts.trig;
     let (s_name, c_name) = match g.node(a) {
-        Node::Var(Var::Q(i)) => (format_ident!("s{}", i), format_ident!("c{}", i)),
-        _ => (format_ident!("s_{}", k), format_ident!("c_{}", k)),
+        Node::Var(Var::Q(i)) => (format!("s{i}"), format!("c{i}")),
+        _ => (format!("s_{k}"), format!("c_{k}")),
     };
-    let arg = b.expr(a);
+    let arg = b.expr(a).to_string();
     let sin_id = g.lookup(Node::Sin(a)).filter(|s| reached.contains(s));
     let cos_id = g.lookup(Node::Cos(a)).filter(|c| reached.contains(c));
     b.l.counts.trig += 1;
     match (sin_id, cos_id) {
         (Some(s), Some(c)) => {
-            b.l.exprs.insert(s, quote!(#s_name));
-            b.l.exprs.insert(c, quote!(#c_name));
-            let code = quote!(let (#s_name, #c_name) = #arg.sin_cos(););
+            let code = format!("let ({s_name}, {c_name}) = {arg}.sin_cos();");
+            b.l.exprs.insert(s, s_name);
+            b.l.exprs.insert(c, c_name);
             b.push(vec![Val::S(s), Val::S(c)], &[a], &[], code);
         }
         _ if matches!(g.node(n), Node::Sin(_)) => {
-            b.l.exprs.insert(n, quote!(#s_name));
-            b.push(
-                vec![Val::S(n)],
-                &[a],
-                &[],
-                quote!(let #s_name = #arg.sin();),
-            );
+            let code = format!("let {s_name} = {arg}.sin();");
+            b.l.exprs.insert(n, s_name);
+            b.push(vec![Val::S(n)], &[a], &[], code);
         }
         _ => {
-            b.l.exprs.insert(n, quote!(#c_name));
-            b.push(
-                vec![Val::S(n)],
-                &[a],
-                &[],
-                quote!(let #c_name = #arg.cos();),
-            );
+            let code = format!("let {c_name} = {arg}.cos();");
+            b.l.exprs.insert(n, c_name);
+            b.push(vec![Val::S(n)], &[a], &[], code);
         }
     }
 }
@@ -406,7 +396,11 @@ fn lower_lanes(b: &mut Builder, lg: &LaneGraph, lane_order: &[LId], ctx: &Contex
         let (value, reads, lane_reads) = match node {
             LNode::Const(bits) => {
                 let x = bits.map(|b| literal(f64::from_bits(b)));
-                (quote!(A::lanes(simd, [#(#x),*])), vec![], vec![])
+                (
+                    format!("A::lanes(simd, [{}])", x.join(", ")),
+                    vec![],
+                    vec![],
+                )
             }
             LNode::Add(a, c) | LNode::Sub(a, c) if fused(a) || fused(c) => {
                 b.l.counts.lane_adds += 1;
@@ -418,22 +412,22 @@ fn lower_lanes(b: &mut Builder, lg: &LaneGraph, lane_order: &[LId], ctx: &Contex
                 };
                 let (x, s, y) = (e(b, v), b.expr(f), e(b, other));
                 let op = multiply_add("l_", sub, product == a);
-                (quote!(A::#op(#x, #s, #y)), vec![f], vec![v, other])
+                (format!("A::{op}({x}, {s}, {y})"), vec![f], vec![v, other])
             }
             LNode::Add(a, c) => {
                 b.l.counts.lane_adds += 1;
                 let (x, y) = (e(b, a), e(b, c));
-                (quote!(A::l_add(#x, #y)), vec![], vec![a, c])
+                (format!("A::l_add({x}, {y})"), vec![], vec![a, c])
             }
             LNode::Sub(a, c) => {
                 b.l.counts.lane_adds += 1;
                 let (x, y) = (e(b, a), e(b, c));
-                (quote!(A::l_sub(#x, #y)), vec![], vec![a, c])
+                (format!("A::l_sub({x}, {y})"), vec![], vec![a, c])
             }
             LNode::Neg(a) => {
                 b.l.counts.lane_negs += 1;
                 let x = e(b, a);
-                (quote!(A::l_neg(#x)), vec![], vec![a])
+                (format!("A::l_neg({x})"), vec![], vec![a])
             }
             LNode::Scale(..) if fused(n) => {
                 b.l.counts.lane_muls += 1;
@@ -442,17 +436,13 @@ fn lower_lanes(b: &mut Builder, lg: &LaneGraph, lane_order: &[LId], ctx: &Contex
             LNode::Scale(a, f) => {
                 b.l.counts.lane_muls += 1;
                 let (x, s) = (e(b, a), b.expr(f));
-                (quote!(A::l_mul(#x, #s)), vec![f], vec![a])
+                (format!("A::l_mul({x}, {s})"), vec![f], vec![a])
             }
         };
-        let name = format_ident!("v{}", next_lane);
+        let name = format!("v{next_lane}");
         next_lane += 1;
-        b.push(
-            vec![Val::L(n)],
-            &reads,
-            &lane_reads,
-            quote!(let #name = #value;),
-        );
-        b.l.lane_exprs.insert(n, quote!(#name));
+        let code = format!("let {name} = {value};");
+        b.push(vec![Val::L(n)], &reads, &lane_reads, code);
+        b.l.lane_exprs.insert(n, name);
     }
 }

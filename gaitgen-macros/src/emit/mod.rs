@@ -34,13 +34,18 @@ use quote::{format_ident, quote};
 use rustc_hash::FxHashMap as HashMap;
 
 fn array(o: &Outs, ids: &[Id]) -> TokenStream {
-    let items = ids.iter().map(|&id| o.s(id));
-    quote!([#(#items),*])
+    parts::tokens(&array_text(o, ids))
 }
 
 fn matrix(o: &Outs, rows: &[Vec<Id>]) -> TokenStream {
-    let rows = rows.iter().map(|r| array(o, r));
-    quote!([#(#rows),*])
+    let rows: Vec<String> = rows.iter().map(|r| array_text(o, r)).collect();
+    parts::tokens(&format!("[{}]", rows.join(", ")))
+}
+
+/// `[a, b, ...]` of the outputs `ids`, as text.
+fn array_text(o: &Outs, ids: &[Id]) -> String {
+    let items: Vec<&str> = ids.iter().map(|&id| o.s(id)).collect();
+    format!("[{}]", items.join(", "))
 }
 
 fn flatten<T: Copy>(rows: &[Vec<T>]) -> Vec<T> {
@@ -85,25 +90,26 @@ fn jacobian_matrices(
 /// four joints, else a block that unpacks the chunks.
 fn lane_matrix(o: &Outs, rows: &[Vec<LId>], n: usize, prefix: &str) -> TokenStream {
     if n == 4 {
-        let rows = rows.iter().map(|r| o.l(r[0]));
-        return quote!([#(#rows),*]);
+        let rows: Vec<&str> = rows.iter().map(|r| o.l(r[0])).collect();
+        return parts::tokens(&format!("[{}]", rows.join(", ")));
     }
-    let name = |i: usize, k: usize| format_ident!("{}{}_{}", prefix, i, k);
-    let mut stmts = Vec::new();
+    let name = |i: usize, k: usize| format!("{prefix}{i}_{k}");
+    let mut text = String::from("{\n");
     for (i, r) in rows.iter().enumerate() {
         for (k, &v) in r.iter().enumerate() {
-            let (name, v) = (name(i, k), o.l(v));
-            stmts.push(quote!(let #name = #v;));
+            text += &format!("let {} = {};\n", name(i, k), o.l(v));
         }
     }
-    let out = (0..rows.len()).map(|i| {
-        let row = (0..n).map(|j| {
-            let (name, lane) = (name(i, j / 4), Literal::usize_unsuffixed(j % 4));
-            quote!(#name[#lane])
-        });
-        quote!([#(#row),*])
-    });
-    quote!({ #(#stmts)* [#(#out),*] })
+    let out: Vec<String> = (0..rows.len())
+        .map(|i| {
+            let row: Vec<String> = (0..n)
+                .map(|j| format!("{}[{}]", name(i, j / 4), j % 4))
+                .collect();
+            format!("[{}]", row.join(", "))
+        })
+        .collect();
+    text += &format!("[{}]\n}}", out.join(", "));
+    parts::tokens(&text)
 }
 
 /// What a function body computes: scalar outputs, and lane outputs (Jacobian rows).

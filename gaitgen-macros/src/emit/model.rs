@@ -259,7 +259,7 @@ fn items(
     let frame_names: Vec<&str> = tree.frames.iter().map(|f| f.name.as_str()).collect();
     let mut consts = constants(&joint_names, &frame_names)?;
     consts.extend(p.graph.splines().iter().enumerate().map(|(i, s)| {
-        let name = crate::emit::lower::spline_name(i as u32);
+        let name = format_ident!("{}", crate::emit::lower::spline_name(i as u32));
         let value = tree::spline(s, krate);
         let doc = format!(
             "A spline joints follow their coordinates along ({} knots).",

@@ -14,6 +14,19 @@ pub fn literal(x: f64) -> TokenStream {
     }
 }
 
+/// [`literal`] as text: the digits `Literal::f64_unsuffixed` writes (Rust's shortest
+/// round-trip decimal, with `.0` when it has no point), after a `-` when negative.
+pub fn literal_text(x: f64) -> String {
+    let mut s = x.abs().to_string();
+    if !s.contains('.') {
+        s.push_str(".0");
+    }
+    if x < 0.0 {
+        s.insert(0, '-');
+    }
+    s
+}
+
 /// The constant-name form of a model name: `swing-ankle` -> `SWING_ANKLE`.
 pub fn const_name(name: &str) -> String {
     let mut s: String = name
@@ -46,4 +59,19 @@ pub fn type_name(name: &str) -> String {
         s.insert(0, 'M');
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn literal_text_writes_the_tokens_of_literal() {
+        for x in [
+            0.0, -0.0, 1.0, -3.0, 0.5, -0.25, 1e-20, -1e300, 0.1, 9.81, 123456789.0,
+        ] {
+            let text: TokenStream = literal_text(x).parse().unwrap();
+            assert_eq!(text.to_string(), literal(x).to_string(), "{x}");
+        }
+    }
 }

@@ -26,6 +26,7 @@ use crate::sym::{Id, LId};
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 use rustc_hash::FxHashMap as HashMap;
+use std::fmt::Write;
 
 /// The most statements in one block: bodies above it are cut into parts of at most this many.
 pub const PART: usize = 1500;
@@ -60,21 +61,34 @@ impl Arith {
     }
 }
 
-/// How a body's return value reads its outputs.
+/// How a body's return value reads its outputs, as text.
 pub struct Outs {
-    scalars: HashMap<Id, TokenStream>,
-    lanes: HashMap<LId, TokenStream>,
+    scalars: HashMap<Id, String>,
+    lanes: HashMap<LId, String>,
 }
 
 impl Outs {
     /// A scalar output.
-    pub fn s(&self, id: Id) -> TokenStream {
-        self.scalars[&id].clone()
+    pub fn s(&self, id: Id) -> &str {
+        &self.scalars[&id]
     }
 
     /// A lane output, as `[f64; 4]`.
-    pub fn l(&self, id: LId) -> TokenStream {
-        self.lanes[&id].clone()
+    pub fn l(&self, id: LId) -> &str {
+        &self.lanes[&id]
+    }
+}
+
+/// Generated statements' text as tokens, lexed by the compiler itself inside a proc macro
+/// (`proc_macro2`'s own parse would first lex it again, in the macro's unoptimised build:
+/// three quarters of the parse), by `proc_macro2` elsewhere (the snapshot tests). The text is
+/// the macro's own, so it always lexes.
+pub fn tokens(text: &str) -> TokenStream {
+    if proc_macro::is_available() {
+        let ts: proc_macro::TokenStream = text.parse().expect("generated code lexes");
+        ts.into()
+    } else {
+        text.parse().expect("generated code lexes")
     }
 }
 
@@ -142,8 +156,7 @@ pub fn emit(
 
 /// One block of `let`s.
 fn block(l: &Lowered, ret: &dyn Fn(&Outs) -> TokenStream) -> Emitted {
-    let mut stmts: Vec<&TokenStream> = Vec::new();
-    let simd = quote!(let simd = A::simd(););
+    let mut text = String::new();
     // The token comes right before the first lane statement.
     let first_lane = l
         .instrs
@@ -151,20 +164,21 @@ fn block(l: &Lowered, ret: &dyn Fn(&Outs) -> TokenStream) -> Emitted {
         .position(|i| i.defs.iter().any(|d| matches!(d, Val::L(_))));
     for (i, instr) in l.instrs.iter().enumerate() {
         if first_lane == Some(i) {
-            stmts.push(&simd);
+            text.push_str("let simd = A::simd();\n");
         }
-        stmts.push(&instr.code);
+        text.push_str(&instr.code);
+        text.push('\n');
     }
     let outs = Outs {
         scalars: l.exprs.clone(),
         lanes: l
             .lane_exprs
             .iter()
-            .map(|(&id, v)| (id, quote!(A::to_array(#v))))
+            .map(|(&id, v)| (id, format!("A::to_array({v})")))
             .collect(),
     };
-    let value = ret(&outs);
-    Emitted::Block(quote!({ #(#stmts)* #value }))
+    let (stmts, value) = (tokens(&text), ret(&outs));
+    Emitted::Block(quote!({ #stmts #value }))
 }
 
 /// Cut points: `[0, c1, c2, ..., n]`, each part at most [`PART`] statements with the loads of
@@ -478,10 +492,10 @@ impl<'a> Layout<'a> {
         args
     }
 
-    fn name_of(&self, v: Val) -> TokenStream {
+    fn name_of(&self, v: Val) -> &str {
         match v {
-            Val::S(id) => self.l.exprs[&id].clone(),
-            Val::L(id) => self.l.lane_exprs[&id].clone(),
+            Val::S(id) => &self.l.exprs[&id],
+            Val::L(id) => &self.l.lane_exprs[&id],
         }
     }
 
@@ -491,38 +505,37 @@ impl<'a> Layout<'a> {
     /// right after it is bound. The indices are `usize` literals: rustc then infers no integer
     /// type for them (a check of the expanded code runs 3.8% fewer instructions on alexander,
     /// 5.5% on example-robot-data's human).
-    fn statements(&self, p: usize) -> Vec<TokenStream> {
-        let lit = Literal::usize_suffixed;
-        let mut stmts = Vec::new();
+    fn statements(&self, p: usize) -> TokenStream {
+        let array = |v: Val| match v {
+            Val::S(_) => "t",
+            Val::L(_) => "lt",
+        };
+        let mut text = String::new();
         let mut loaded = rustc_hash::FxHashSet::default();
+        // Writing into a `String` cannot fail.
         for instr in &self.l.instrs[self.bounds[p]..self.bounds[p + 1]] {
             for &u in &instr.uses {
                 if self.part_of[self.span[&u].0] < p && loaded.insert(u) {
-                    let (name, k) = (self.name_of(u), lit(self.slot[&u]));
-                    stmts.push(match u {
-                        Val::S(_) => quote!(let #name = t[#k];),
-                        Val::L(_) => quote!(let #name = lt[#k];),
-                    });
+                    let (name, k, t) = (self.name_of(u), self.slot[&u], array(u));
+                    writeln!(text, "let {name} = {t}[{k}usize];").unwrap();
                 }
             }
-            stmts.push(instr.code.clone());
+            text.push_str(&instr.code);
+            text.push('\n');
             for &d in &instr.defs {
                 let name = self.name_of(d);
-                if let Some(k) = self.slot.get(&d).copied().map(lit) {
-                    stmts.push(match d {
-                        Val::S(_) => quote!(t[#k] = #name;),
-                        Val::L(_) => quote!(lt[#k] = #name;),
-                    });
+                if let Some(k) = self.slot.get(&d) {
+                    writeln!(text, "{}[{k}usize] = {name};", array(d)).unwrap();
                 }
-                if let Some(k) = self.out_slot.get(&d).copied().map(lit) {
-                    stmts.push(quote!(out[#k] = #name;));
+                if let Some(k) = self.out_slot.get(&d) {
+                    writeln!(text, "out[{k}usize] = {name};").unwrap();
                 }
-                if let Some(k) = self.lane_out.get(&d).copied().map(lit) {
-                    stmts.push(quote!(lout[#k] = A::to_array(#name);));
+                if let Some(k) = self.lane_out.get(&d) {
+                    writeln!(text, "lout[{k}usize] = A::to_array({name});").unwrap();
                 }
             }
         }
-        stmts
+        tokens(&text)
     }
 
     /// Part `p`: the generic function, and its non-inlined wrapper in each arithmetic.
@@ -541,7 +554,7 @@ impl<'a> Layout<'a> {
             #[inline(always)]
             #[allow(unused_variables)]
             fn #part<A: #krate::arith::Arith>(#sig_a) {
-                #(#stmts)*
+                #stmts
             }
         }];
         let args = self.args();
@@ -580,15 +593,11 @@ impl<'a> Layout<'a> {
     /// How the value reads the outputs: from the output arrays (an output never bound, a
     /// constant or an input, as its expression).
     fn outs(&self, scalars: &[Id], lanes: &[LId]) -> Outs {
-        let lit = Literal::usize_suffixed;
-        let scalar = |s: Id| match self.out_slot.get(&Val::S(s)).copied().map(lit) {
-            Some(k) => quote!(out[#k]),
+        let scalar = |s: Id| match self.out_slot.get(&Val::S(s)) {
+            Some(k) => format!("out[{k}usize]"),
             None => self.l.exprs[&s].clone(),
         };
-        let lane = |v: LId| {
-            let k = lit(self.lane_out[&Val::L(v)]);
-            quote!(lout[#k])
-        };
+        let lane = |v: LId| format!("lout[{}usize]", self.lane_out[&Val::L(v)]);
         Outs {
             scalars: scalars.iter().map(|&s| (s, scalar(s))).collect(),
             lanes: lanes.iter().map(|&v| (v, lane(v))).collect(),

@@ -105,15 +105,18 @@ impl<N: Copy + Eq + std::hash::Hash> Dag<N> {
     pub fn reachable(&self, roots: &[u32], operands: impl Fn(u32) -> Operands) -> Vec<u32> {
         let mut seen = vec![false; self.nodes.len()];
         let mut stack: Vec<u32> = roots.to_vec();
+        let mut found = Vec::new();
         while let Some(id) = stack.pop() {
             if std::mem::replace(&mut seen[id as usize], true) {
                 continue;
             }
+            found.push(id);
             stack.extend(operands(id).ids());
         }
-        (0..self.nodes.len() as u32)
-            .filter(|&i| seen[i as usize])
-            .collect()
+        // Sorting what was found, not scanning every node: a frame's small body reaches a few
+        // hundred of the graph's hundreds of thousands.
+        found.sort_unstable();
+        found
     }
 }
 
