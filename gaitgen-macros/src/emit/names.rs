@@ -68,7 +68,17 @@ mod tests {
     #[test]
     fn literal_text_writes_the_tokens_of_literal() {
         for x in [
-            0.0, -0.0, 1.0, -3.0, 0.5, -0.25, 1e-20, -1e300, 0.1, 9.81, 123456789.0,
+            0.0,
+            -0.0,
+            1.0,
+            -3.0,
+            0.5,
+            -0.25,
+            1e-20,
+            -1e300,
+            0.1,
+            9.81,
+            123456789.0,
         ] {
             let text: TokenStream = literal_text(x).parse().unwrap();
             assert_eq!(text.to_string(), literal(x).to_string(), "{x}");
