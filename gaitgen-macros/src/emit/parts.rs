@@ -81,7 +81,7 @@ impl Outs {
 
 /// Generated statements' text as tokens, lexed by the compiler itself inside a proc macro
 /// (`proc_macro2`'s own parse would first lex it again, in the macro's unoptimised build:
-/// three quarters of the parse), by `proc_macro2` elsewhere (the snapshot tests). The text is
+/// four fifths of the parse), by `proc_macro2` elsewhere (the snapshot tests). The text is
 /// the macro's own, so it always lexes.
 pub fn tokens(text: &str) -> TokenStream {
     if proc_macro::is_available() {
