@@ -34,12 +34,12 @@ use quote::{format_ident, quote};
 use rustc_hash::FxHashMap as HashMap;
 
 fn array(o: &Outs, ids: &[Id]) -> TokenStream {
-    parts::tokens(&array_text(o, ids))
+    names::tokens(&array_text(o, ids))
 }
 
 fn matrix(o: &Outs, rows: &[Vec<Id>]) -> TokenStream {
     let rows: Vec<String> = rows.iter().map(|r| array_text(o, r)).collect();
-    parts::tokens(&format!("[{}]", rows.join(", ")))
+    names::tokens(&format!("[{}]", rows.join(", ")))
 }
 
 /// `[a, b, ...]` of the outputs `ids`, as text.
@@ -91,7 +91,7 @@ fn jacobian_matrices(
 fn lane_matrix(o: &Outs, rows: &[Vec<LId>], n: usize, prefix: &str) -> TokenStream {
     if n == 4 {
         let rows: Vec<&str> = rows.iter().map(|r| o.l(r[0])).collect();
-        return parts::tokens(&format!("[{}]", rows.join(", ")));
+        return names::tokens(&format!("[{}]", rows.join(", ")));
     }
     let name = |i: usize, k: usize| format!("{prefix}{i}_{k}");
     let mut text = String::from("{\n");
@@ -109,7 +109,7 @@ fn lane_matrix(o: &Outs, rows: &[Vec<LId>], n: usize, prefix: &str) -> TokenStre
         })
         .collect();
     text += &format!("[{}]\n}}", out.join(", "));
-    parts::tokens(&text)
+    names::tokens(&text)
 }
 
 /// What a function body computes: scalar outputs, and lane outputs (Jacobian rows).

@@ -1,17 +1,24 @@
 //! Names and literals of generated code.
 
-use proc_macro2::{Literal, TokenStream};
-use quote::quote;
+use proc_macro2::TokenStream;
+
+/// Generated statements' text as tokens, lexed by the compiler itself inside a proc macro
+/// (`proc_macro2`'s own parse would first lex it again, in the macro's unoptimised build:
+/// four fifths of the parse), by `proc_macro2` elsewhere (the snapshot tests). The text is
+/// the macro's own, so it always lexes.
+pub fn tokens(text: &str) -> TokenStream {
+    if proc_macro::is_available() {
+        let ts: proc_macro::TokenStream = text.parse().expect("generated code lexes");
+        ts.into()
+    } else {
+        text.parse().expect("generated code lexes")
+    }
+}
 
 /// A float literal without suffix (`1.5`, `-0.25`); callers pass finite values only (the
 /// graph folds and validates its constants).
 pub fn literal(x: f64) -> TokenStream {
-    let lit = Literal::f64_unsuffixed(x.abs());
-    if x < 0.0 {
-        quote!(-#lit)
-    } else {
-        quote!(#lit)
-    }
+    tokens(&literal_text(x))
 }
 
 /// [`literal`] as text: the digits `Literal::f64_unsuffixed` writes (Rust's shortest
@@ -64,11 +71,14 @@ pub fn type_name(name: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proc_macro2::Literal;
+    use quote::quote;
 
+    /// Against `proc_macro2`'s own literal, negated as a token.
     #[test]
     fn literal_text_writes_the_tokens_of_literal() {
         for x in [
-            0.0,
+            0.0f64,
             -0.0,
             1.0,
             -3.0,
@@ -80,8 +90,9 @@ mod tests {
             9.81,
             123456789.0,
         ] {
-            let text: TokenStream = literal_text(x).parse().unwrap();
-            assert_eq!(text.to_string(), literal(x).to_string(), "{x}");
+            let lit = Literal::f64_unsuffixed(x.abs());
+            let reference = if x < 0.0 { quote!(-#lit) } else { quote!(#lit) };
+            assert_eq!(literal(x).to_string(), reference.to_string(), "{x}");
         }
     }
 }

@@ -22,6 +22,7 @@
 
 use super::counts::Counts;
 use super::lower::{Instr, Lowered, Val};
+use super::names::tokens;
 use crate::sym::{Id, LId};
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
@@ -76,19 +77,6 @@ impl Outs {
     /// A lane output, as `[f64; 4]`.
     pub fn l(&self, id: LId) -> &str {
         &self.lanes[&id]
-    }
-}
-
-/// Generated statements' text as tokens, lexed by the compiler itself inside a proc macro
-/// (`proc_macro2`'s own parse would first lex it again, in the macro's unoptimised build:
-/// four fifths of the parse), by `proc_macro2` elsewhere (the snapshot tests). The text is
-/// the macro's own, so it always lexes.
-pub fn tokens(text: &str) -> TokenStream {
-    if proc_macro::is_available() {
-        let ts: proc_macro::TokenStream = text.parse().expect("generated code lexes");
-        ts.into()
-    } else {
-        text.parse().expect("generated code lexes")
     }
 }
 
